@@ -1,0 +1,33 @@
+"""deplan: energy-optimal robot-arm path planning among moving obstacles with DE.
+
+Typical use::
+
+    import deplan
+    scenario = deplan.load_scenario("examples/paper.toml")
+    plan = deplan.plan(scenario)
+    deplan.write_plan_json(plan, "plan.json")
+"""
+
+from deplan.errors import DeplanError, PlanFileError, RobotModelError, ScenarioError
+from deplan.plan import Plan, read_plan, write_plan_csv, write_plan_json
+from deplan.planner import plan
+from deplan.robot import Robot, load_robot
+from deplan.scenario import Scenario, load_scenario
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DeplanError",
+    "Plan",
+    "PlanFileError",
+    "Robot",
+    "RobotModelError",
+    "Scenario",
+    "ScenarioError",
+    "load_robot",
+    "load_scenario",
+    "plan",
+    "read_plan",
+    "write_plan_csv",
+    "write_plan_json",
+]

@@ -1,0 +1,216 @@
+"""The paper's cost for one waypoint, batched over a DE population.
+
+For candidate q at step i (time ``t_i = t_{i-1} + dt``), with ``q_prev`` the
+previous waypoint (the paper's ``F_final``, Sec. II-B):
+
+    F(q) = w_P |P(q) - P(q_prev)| / E + w_K K(q, (q - q_prev)/dt) / E + w_D D(q) / L + A(q)
+
+* ``P`` potential energy, ``K = 1/2 qdot^T M(q) qdot`` kinetic energy (J);
+* ``D = ||x_ee(q) - x_goal||`` (m);
+* ``A`` the obstacle term of the chosen model (below);
+* ``E`` and ``L`` normalise: the paper states its weights (all 1) in
+  "relative units".  In SI a 0.1 rad shoulder step of the PUMA-like arm
+  changes P by ~4 J while the goal distance changes by ~0.05 m, so raw weights
+  let energy drown the goal and the arm stalls.  With ``normalize = true``
+  (the default) ``L`` is the arm length (``Robot.arm_length``, the paper's
+  ``L2 + L3``) and ``E = m g L`` the potential energy of lifting the arm's
+  moving mass by that length, which makes every term dimensionless and
+  O(1) per arm length; ``normalize = false`` uses ``E = 1 J`` and ``L = 1 m``
+  (the paper's formula literally, in SI).  Both scales can be set.
+
+Obstacle models (``obstacle_model``):
+
+``paper-basic``
+    The paper's first model: ``A = sum_ij (n_f + d_ij)`` over segment i and
+    obstacle j with ``d_ij < Th_ij``, where ``d_ij`` is the distance from the
+    obstacle centre to the *line* through the segment (``|AB x AC| / |AB|``).
+    Flaw: false alarms when the foot of the perpendicular lies beyond the
+    segment (the paper's Fig. 3).
+``paper``
+    The paper's refined model, exactly as written: ``n_f + d_ij`` when
+    ``d_ij < Th_ij`` and the foot lies on the segment (``L1 + L2 = L``),
+    otherwise ``d_ij``.  Flaws: (1) the "otherwise d_ij" term grows with
+    distance, so the cost *rewards* moving close to obstacles; (2) a sphere
+    near a joint or beyond the tip whose foot falls outside every segment is
+    never penalised, however deep it penetrates; (3) both paper models look
+    only at the waypoint, so an obstacle can pass through the arm between two
+    waypoints unseen.
+``clearance`` (default)
+    Sound: with ``c`` the smallest signed capsule-sphere clearance over every
+    pair and every sub-step between ``q_prev`` (at ``t_{i-1}``) and ``q`` (at
+    ``t_i``), joints moving linearly and obstacles at the matching times,
+    ``A = n_f (1 + (m - c) / L)`` when ``c < m`` (the safety margin), else 0.
+    The slope lets DE climb out of a violation.  Sub-steps are spaced so that
+    no point of the arm moves by more than ``m`` relative to any obstacle
+    between two of them, so all sampled clearances ``>= m`` prove a true
+    clearance ``>= m / 2`` over the whole step.
+
+Thresholds of the paper models: ``Th_ij = r_i + R_j + m`` (capsule radius,
+obstacle radius, safety margin); the paper leaves them to the user.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from deplan import geometry
+from deplan.backends.base import Backend
+from deplan.errors import ScenarioError
+from deplan.obstacles import ObstacleSet
+from deplan.robot import GRAVITY, Robot
+
+OBSTACLE_MODELS = ("clearance", "paper", "paper-basic")
+
+
+@dataclass(frozen=True)
+class CostOptions:
+    """Weights and obstacle model of the per-waypoint cost (``[planner.cost]``)."""
+
+    obstacle_model: str = "clearance"
+    w_potential: float = 1.0
+    w_kinetic: float = 1.0
+    w_distance: float = 1.0
+    normalize: bool = True
+    #: The paper's n_f: the constant added for a (threatened) collision.
+    penalty: float = 1.0e4
+    #: Safety margin m (m) of the clearance model and of the paper's thresholds.
+    safety_margin: float = 0.05
+    #: Energy scale E (J); None: m g L when normalising, 1 J otherwise.
+    energy_scale: float | None = None
+    #: Length scale L (m); None: the arm length when normalising, 1 m otherwise.
+    length_scale: float | None = None
+
+    def __post_init__(self) -> None:
+        where = "[planner.cost]"
+        if self.obstacle_model not in OBSTACLE_MODELS:
+            raise ScenarioError(
+                f"{where} obstacle_model = {self.obstacle_model!r}: expected one of "
+                f"{', '.join(repr(m) for m in OBSTACLE_MODELS)}"
+            )
+        for key in ("w_potential", "w_kinetic", "w_distance", "penalty"):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and value >= 0):
+                raise ScenarioError(f"{where} {key} = {value!r}: expected a finite number >= 0")
+        if not (math.isfinite(self.safety_margin) and self.safety_margin > 0):
+            raise ScenarioError(
+                f"{where} safety_margin = {self.safety_margin!r}: expected a number > 0 (m)"
+            )
+        for key in ("energy_scale", "length_scale"):
+            value = getattr(self, key)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ScenarioError(f"{where} {key} = {value!r}: expected a number > 0")
+
+    def scales(self, robot: Robot) -> tuple[float, float]:
+        """``(E, L)``: the energy (J) and length (m) that divide the cost's terms."""
+        if self.normalize:
+            length = self.length_scale or robot.arm_length
+            energy = self.energy_scale or robot.moving_mass * GRAVITY * length
+        else:
+            length = self.length_scale or 1.0
+            energy = self.energy_scale or 1.0
+        return energy, length
+
+
+def substep_count(
+    robot: Robot, dt: float, obstacle_speed: float, spacing: float, joint_step: np.ndarray | None = None
+) -> int:
+    """Sub-steps per motion step so that nothing moves more than ``spacing`` (m) between samples.
+
+    Over one step of ``dt`` with joint changes at most ``joint_step`` (rad; by
+    default the velocity limits times dt) no arm point moves more than
+    ``sum_j |dq_j| rho_j`` (``Robot.motion_radius``) and no obstacle more than
+    ``speed * dt``.
+    """
+    if joint_step is None:
+        joint_step = robot.velocity_limit * dt
+    travel = float(np.dot(np.abs(joint_step), robot.motion_radius())) + obstacle_speed * dt
+    return max(1, math.ceil(travel / spacing))
+
+
+@dataclass(frozen=True, eq=False)
+class StepTerms:
+    """The cost's terms for each candidate, SI: ``potential_change`` and ``kinetic`` (J),
+    ``distance`` (m), ``obstacle`` (the model's A, dimensionless), ``cost`` (F), and
+    ``clearance`` (m): the sub-stepped minimum for the clearance model, else NaN."""
+
+    potential_change: np.ndarray
+    kinetic: np.ndarray
+    distance: np.ndarray
+    obstacle: np.ndarray
+    cost: np.ndarray
+    clearance: np.ndarray
+
+
+class StepCost:
+    """The batched cost ``F`` of candidates for waypoint i, one call per DE generation."""
+
+    def __init__(
+        self,
+        backend: Backend,
+        obstacles: ObstacleSet,
+        goal: np.ndarray,
+        q_prev: np.ndarray,
+        t_prev: float,
+        dt: float,
+        options: CostOptions,
+        substeps: int,
+    ) -> None:
+        self.backend = backend
+        self.options = options
+        self.goal = np.asarray(goal, dtype=float)
+        self.q_prev = np.asarray(q_prev, dtype=float)
+        self.dt = dt
+        self.energy_scale, self.length_scale = options.scales(backend.robot)
+        self.p_prev = float(backend.potential_energy(self.q_prev[None])[0])
+        self.tau = np.arange(1, substeps + 1) / substeps
+        self.has_obstacles = len(obstacles) > 0
+        self.centers_sub = obstacles.at(t_prev + self.tau * dt)  # (S, J, 3)
+        self.centers_end = self.centers_sub[-1:]  # at t_i
+        margin = options.safety_margin
+        self.threshold = (
+            backend.segment_radius[:, None] + obstacles.radii[None, :] + margin
+        )  # (C, J)
+
+    def terms(self, Q: np.ndarray) -> StepTerms:
+        Q = np.asarray(Q, dtype=float)
+        backend, opt = self.backend, self.options
+        velocity = (Q - self.q_prev) / self.dt
+        potential_change = np.abs(backend.potential_energy(Q) - self.p_prev)
+        kinetic = backend.kinetic_energy(Q, velocity)
+        distance = np.linalg.norm(backend.ee_position(Q) - self.goal, axis=1)
+        obstacle, clearance = self._obstacle_term(Q)
+        cost = (
+            (opt.w_potential * potential_change + opt.w_kinetic * kinetic) / self.energy_scale
+            + opt.w_distance * distance / self.length_scale
+            + obstacle
+        )
+        return StepTerms(potential_change, kinetic, distance, obstacle, cost, clearance)
+
+    def __call__(self, Q: np.ndarray) -> np.ndarray:
+        return self.terms(Q).cost
+
+    def _obstacle_term(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = Q.shape[0]
+        nan = np.full(n, np.nan)
+        if not self.has_obstacles:
+            return np.zeros(n), np.full(n, np.inf)
+        opt, scale = self.options, self.length_scale
+        if opt.obstacle_model == "clearance":
+            Q_sub = self.tau[:, None, None] * (Q - self.q_prev)[None]
+            Q_sub += self.q_prev
+            clearance = self.backend.min_clearance(Q_sub, self.centers_sub).min(axis=0)
+            violation = opt.safety_margin - clearance
+            term = np.where(violation > 0, opt.penalty * (1.0 + violation / scale), 0.0)
+            return term, clearance
+        A, B = self.backend.segments(Q[None])
+        d, on_segment = geometry.perpendicular_distance(A, B, self.centers_end)
+        d, on_segment = d[0], on_segment[0]  # (N, C, J)
+        threat = d < self.threshold
+        if opt.obstacle_model == "paper-basic":
+            per_pair = np.where(threat, opt.penalty + d / scale, 0.0)
+        else:  # "paper"
+            per_pair = np.where(threat & on_segment, opt.penalty + d / scale, d / scale)
+        return per_pair.sum(axis=(1, 2)), nan

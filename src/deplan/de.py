@@ -1,0 +1,146 @@
+"""Differential Evolution, DE/rand/1/bin (Storn & Price 1997), as the paper uses it.
+
+Knows nothing about robots: it minimises a batched function ``f(X) -> (N,)``
+over a box, one call per generation (the paper's Sec. III):
+
+* initialisation: ``x_i ~ U(lower, upper)``, i = 1..N;
+* mutation: ``v_i = x_r1 + F (x_r2 - x_r3)`` with r1, r2, r3 distinct and
+  different from i;
+* binomial crossover: ``u_ij = v_ij`` if ``rand_ij <= CR`` or ``j == j_rand(i)``,
+  else ``x_ij``;
+* bound repair (not in the paper, whose mutants can leave the box): a trial
+  component beyond a bound is put half-way between the target's component and
+  that bound, ``u_ij = (x_ij + bound_j) / 2``.  The result is always inside,
+  keeps the population's spread, and can approach a bound geometrically,
+  which matters here: the best waypoint often lies on the step's bound;
+* selection: ``x_i <- u_i`` if ``f(u_i) <= f(x_i)``.
+
+The paper does not give F; deplan uses F = 0.5, Storn and Price's usual choice.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from deplan.errors import ScenarioError
+
+BatchedFunction = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class DEOptions:
+    """DE/rand/1/bin settings; defaults are the paper's Table II (and F = 0.5)."""
+
+    population: int = 150
+    generations: int = 100
+    cr: float = 0.96
+    f: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.population, int) and self.population >= 4):
+            raise ScenarioError(
+                f"[planner.de] population = {self.population!r}: expected an integer >= 4 "
+                f"(DE/rand/1 needs three other members)"
+            )
+        if not (isinstance(self.generations, int) and self.generations >= 1):
+            raise ScenarioError(
+                f"[planner.de] generations = {self.generations!r}: expected an integer >= 1"
+            )
+        if not 0.0 <= self.cr <= 1.0:
+            raise ScenarioError(f"[planner.de] cr = {self.cr!r}: expected 0 <= cr <= 1")
+        if not 0.0 < self.f <= 2.0:
+            raise ScenarioError(f"[planner.de] f = {self.f!r}: expected 0 < f <= 2")
+
+
+@dataclass(frozen=True, eq=False)
+class DEResult:
+    """Outcome of one DE run.
+
+    ``history[g]`` is the best cost after generation g (``history[0]``: the
+    initial population), as in the paper's Fig. 5; ``nfev`` counts candidate
+    evaluations, ``N * (generations + 1)``.
+    """
+
+    x: np.ndarray
+    fun: float
+    nfev: int
+    history: np.ndarray
+    population: np.ndarray
+    costs: np.ndarray
+
+
+def distinct_donors(uniform: np.ndarray) -> np.ndarray:
+    """For each i in 0..n-1, three distinct indices in 0..n-1 other than i, ``(n, 3)``.
+
+    ``uniform`` is ``(n, 3)`` of U[0, 1) draws.  Samples without replacement from
+    the n-1 other members: ``a`` from n-1 values, ``b`` from n-2 and ``c`` from
+    n-3, each then shifted past the indices already taken, and finally past i.
+    Every ordered triple is equally likely.
+    """
+    n = uniform.shape[0]
+    picks = (uniform * np.array([n - 1, n - 2, n - 3])).astype(np.intp)
+    a, b, c = picks[:, 0], picks[:, 1], picks[:, 2]
+    b += b >= a
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    c += c >= lo
+    c += c >= hi
+    picks += picks >= np.arange(n)[:, None]
+    return picks
+
+
+def minimize(
+    func: BatchedFunction,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    rng: np.random.Generator,
+    options: DEOptions = DEOptions(),
+    initial: np.ndarray | None = None,
+) -> DEResult:
+    """Minimise ``func`` over the box ``[lower, upper]`` with DE/rand/1/bin.
+
+    ``func`` takes an ``(N, D)`` array and returns ``(N,)`` costs.  ``initial``
+    optionally replaces the first members of the random initial population.
+    The same ``rng`` state gives the same result, bit for bit.
+    """
+    lower = np.asarray(lower, dtype=float)
+    upper = np.asarray(upper, dtype=float)
+    if lower.shape != upper.shape or lower.ndim != 1 or np.any(upper < lower):
+        raise ValueError(f"bad bounds: lower {lower}, upper {upper}")
+    n, dim = options.population, lower.size
+    span = upper - lower
+    pop = lower + rng.random((n, dim)) * span
+    if initial is not None:
+        initial = np.clip(np.atleast_2d(np.asarray(initial, dtype=float)), lower, upper)
+        pop[: len(initial)] = initial[:n]
+    cost = np.asarray(func(pop), dtype=float)
+    history = np.empty(options.generations + 1)
+    history[0] = cost.min()
+    rows = np.arange(n)
+    lower_half, upper_half = 0.5 * lower, 0.5 * upper
+    for g in range(1, options.generations + 1):
+        # One draw per generation: 3 donor picks, j_rand, then D crossover draws per member.
+        u = rng.random((n, 4 + dim))
+        donors = pop[distinct_donors(u[:, :3])]
+        mutant = donors[:, 0] + options.f * (donors[:, 1] - donors[:, 2])
+        cross = u[:, 4:] <= options.cr
+        cross[rows, (u[:, 3] * dim).astype(np.intp)] = True
+        trial = np.where(cross, mutant, pop)
+        np.copyto(trial, 0.5 * pop + lower_half, where=trial < lower)
+        np.copyto(trial, 0.5 * pop + upper_half, where=trial > upper)
+        trial_cost = np.asarray(func(trial), dtype=float)
+        better = trial_cost <= cost
+        pop[better] = trial[better]
+        cost[better] = trial_cost[better]
+        history[g] = cost.min()
+    best = int(np.argmin(cost))
+    return DEResult(
+        x=pop[best].copy(),
+        fun=float(cost[best]),
+        nfev=n * (options.generations + 1),
+        history=history,
+        population=pop,
+        costs=cost,
+    )

@@ -1,0 +1,134 @@
+"""Batched distances between the arm's segments and spherical obstacles.
+
+Arrays are laid out ``(S, N, C, 3)`` for segment ends (S time samples, N
+candidates, C segments) and ``(S, J, 3)`` for sphere centres (J spheres at the
+time of each sample).  The kernels are compiled with numba: they are the hot
+path of the analytic backend and of the paper's obstacle models.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+#: Relative tolerance of the paper's test ``L1 + L2 == L`` (foot of the perpendicular on the segment).
+FOOT_TOLERANCE = 1e-9
+
+
+@numba.njit(cache=True)
+def _closest_offset(ax, ay, az, bx, by, bz, cx, cy, cz):
+    """Distance from point C to segment AB (m), exact, for a degenerate AB too."""
+    abx, aby, abz = bx - ax, by - ay, bz - az
+    acx, acy, acz = cx - ax, cy - ay, cz - az
+    ab2 = abx * abx + aby * aby + abz * abz
+    u = 0.0
+    if ab2 > 0.0:
+        u = (acx * abx + acy * aby + acz * abz) / ab2
+        if u < 0.0:
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+    dx, dy, dz = acx - u * abx, acy - u * aby, acz - u * abz
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True)
+def pair_clearance(A, B, seg_radius, centers, sphere_radius):
+    """Signed clearance of every segment-sphere pair (m), shape ``(S, N, C, J)``.
+
+    ``clearance = dist(c_j, [a_i, b_i]) - r_i - R_j``: the distance between the
+    capsule of radius ``r_i`` around segment i and sphere j, negative when they
+    overlap (a penetration depth).
+    """
+    S, N, C = A.shape[0], A.shape[1], A.shape[2]
+    J = centers.shape[1]
+    out = np.empty((S, N, C, J))
+    for s in range(S):
+        for n in range(N):
+            for c in range(C):
+                ax, ay, az = A[s, n, c, 0], A[s, n, c, 1], A[s, n, c, 2]
+                bx, by, bz = B[s, n, c, 0], B[s, n, c, 1], B[s, n, c, 2]
+                for j in range(J):
+                    d = _closest_offset(
+                        ax, ay, az, bx, by, bz, centers[s, j, 0], centers[s, j, 1], centers[s, j, 2]
+                    )
+                    out[s, n, c, j] = d - seg_radius[c] - sphere_radius[j]
+    return out
+
+
+@numba.njit(cache=True)
+def min_clearance(A, B, seg_radius, centers, sphere_radius):
+    """Smallest signed clearance over all segment-sphere pairs (m), shape ``(S, N)``.
+
+    ``+inf`` when there are no spheres.
+    """
+    S, N, C = A.shape[0], A.shape[1], A.shape[2]
+    J = centers.shape[1]
+    out = np.full((S, N), np.inf)
+    for s in range(S):
+        for n in range(N):
+            best = np.inf
+            for c in range(C):
+                ax, ay, az = A[s, n, c, 0], A[s, n, c, 1], A[s, n, c, 2]
+                bx, by, bz = B[s, n, c, 0], B[s, n, c, 1], B[s, n, c, 2]
+                for j in range(J):
+                    d = _closest_offset(
+                        ax, ay, az, bx, by, bz, centers[s, j, 0], centers[s, j, 1], centers[s, j, 2]
+                    )
+                    d -= seg_radius[c] + sphere_radius[j]
+                    if d < best:
+                        best = d
+            out[s, n] = best
+    return out
+
+
+@numba.njit(cache=True)
+def perpendicular_distance(A, B, centers):
+    """The paper's perpendicular distance and foot-of-perpendicular test.
+
+    For segment AB of length L and sphere centre C (the paper's Fig. 2-4):
+    ``d = |AB x AC| / |AB|`` (distance from C to the *line* AB),
+    ``L1 = sqrt(AC^2 - d^2)``, ``L2 = sqrt(BC^2 - d^2)``, and the foot of the
+    perpendicular lies on the segment when ``L1 + L2 == L`` (tested to a
+    relative tolerance of FOOT_TOLERANCE).  Returns ``(d, on_segment)``, each
+    ``(S, N, C, J)``.  A degenerate segment (a point) gives ``d = |AC|`` and
+    ``on_segment = True``.
+    """
+    S, N, C = A.shape[0], A.shape[1], A.shape[2]
+    J = centers.shape[1]
+    dist = np.empty((S, N, C, J))
+    on = np.empty((S, N, C, J), dtype=np.bool_)
+    for s in range(S):
+        for n in range(N):
+            for c in range(C):
+                abx = B[s, n, c, 0] - A[s, n, c, 0]
+                aby = B[s, n, c, 1] - A[s, n, c, 1]
+                abz = B[s, n, c, 2] - A[s, n, c, 2]
+                length = np.sqrt(abx * abx + aby * aby + abz * abz)
+                for j in range(J):
+                    acx = centers[s, j, 0] - A[s, n, c, 0]
+                    acy = centers[s, j, 1] - A[s, n, c, 1]
+                    acz = centers[s, j, 2] - A[s, n, c, 2]
+                    ac2 = acx * acx + acy * acy + acz * acz
+                    if length == 0.0:
+                        dist[s, n, c, j] = np.sqrt(ac2)
+                        on[s, n, c, j] = True
+                        continue
+                    # |AB x AC| / |AB|
+                    crx = aby * acz - abz * acy
+                    cry = abz * acx - abx * acz
+                    crz = abx * acy - aby * acx
+                    d = np.sqrt(crx * crx + cry * cry + crz * crz) / length
+                    bcx, bcy, bcz = acx - abx, acy - aby, acz - abz
+                    bc2 = bcx * bcx + bcy * bcy + bcz * bcz
+                    l1 = np.sqrt(max(ac2 - d * d, 0.0))
+                    l2 = np.sqrt(max(bc2 - d * d, 0.0))
+                    dist[s, n, c, j] = d
+                    on[s, n, c, j] = abs(l1 + l2 - length) <= FOOT_TOLERANCE * length
+    return dist, on
+
+
+def obstacle_centers(centers0: np.ndarray, velocities: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Sphere centres at each time, ``c_j(t) = c_j + t v_j`` (the paper's model), ``(S, J, 3)``."""
+    times = np.asarray(times, dtype=float).reshape(-1, 1, 1)
+    return centers0[None, :, :] + times * velocities[None, :, :]

@@ -1,0 +1,77 @@
+"""A collision check of a whole joint path, continuous in time up to a stated resolution.
+
+Between waypoints ``q_{i-1}`` (at ``t_{i-1}``) and ``q_i`` (at ``t_i``) the joints
+move linearly and each obstacle moves on its line.  Each step is sampled
+finely enough that no point of the arm moves by more than ``resolution``
+relative to any obstacle between two samples (``Robot.motion_radius`` bounds
+the arm's motion).  The signed clearance then cannot dip more than
+``resolution / 2`` below the smaller of two neighbouring samples, so
+``min_sampled - resolution / 2 > 0`` proves the motion collision-free.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from deplan.backends.base import Backend
+from deplan.obstacles import ObstacleSet
+
+
+@dataclass(frozen=True, eq=False)
+class PathCheck:
+    """Result of :func:`check_path`; clearances in m, times in s.
+
+    ``step_clearance[i]`` is the smallest sampled clearance over step i
+    (``q_{i-1} -> q_i``); ``step_clearance[0]`` is the start configuration's.
+    """
+
+    min_clearance: float
+    time_of_min: float
+    lower_bound: float
+    resolution: float
+    samples: int
+    step_clearance: np.ndarray
+
+    @property
+    def collision_free(self) -> bool:
+        return self.lower_bound > 0.0
+
+
+def check_path(
+    backend: Backend,
+    Q: np.ndarray,
+    dt: float,
+    obstacles: ObstacleSet,
+    resolution: float = 0.002,
+) -> PathCheck:
+    """Check the motion through waypoints ``Q`` (``(M, nq)``, ``t_i = i dt``) against ``obstacles``."""
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    rho = backend.robot.motion_radius()
+    speed = obstacles.max_speed
+    samples_q, samples_t, owner = [Q[:1]], [np.zeros(1)], [np.zeros(1, dtype=int)]
+    for i in range(1, len(Q)):
+        travel = float(np.abs(Q[i] - Q[i - 1]) @ rho) + speed * dt
+        k = max(1, math.ceil(travel / resolution))
+        tau = np.arange(1, k + 1) / k
+        samples_q.append(Q[i - 1] + tau[:, None] * (Q[i] - Q[i - 1]))
+        samples_t.append((i - 1 + tau) * dt)
+        owner.append(np.full(k, i))
+    q_all = np.concatenate(samples_q)
+    t_all = np.concatenate(samples_t)
+    step_of = np.concatenate(owner)
+    clearance = backend.min_clearance(q_all[:, None, :], obstacles.at(t_all))[:, 0]
+    step_clearance = np.full(len(Q), np.inf)
+    np.minimum.at(step_clearance, step_of, clearance)
+    k_min = int(np.argmin(clearance))
+    lowest = float(clearance[k_min])
+    return PathCheck(
+        min_clearance=lowest,
+        time_of_min=float(t_all[k_min]),
+        lower_bound=lowest - resolution / 2.0,
+        resolution=resolution,
+        samples=len(t_all),
+        step_clearance=step_clearance,
+    )

@@ -1,0 +1,253 @@
+"""The result of planning, and its files: plan JSON (``deplan.plan/1``) and CSV.
+
+The JSON keys listed in DESIGN.md ("Plan JSON") are a contract read by the
+validator, the viewer and outside tools; other keys may be added, those never
+renamed.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from deplan.errors import PlanFileError
+from deplan.obstacles import ObstacleSet
+from deplan.path_check import PathCheck
+from deplan.robot import Capsule
+
+FORMAT = "deplan.plan/1"
+STATUSES = ("reached", "not_reached", "collision", "start_in_collision", "goal_unreachable")
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A planned path and how it was found; SI units (rad, m, s, J).
+
+    ``q[i]`` is waypoint i at ``t[i] = i dt`` (``q[0]`` the start).  Per-step
+    arrays (``potential_change``, ``kinetic``, ``obstacle_term``, ``cost``,
+    ``history``) have one entry per step i >= 1; ``goal_distance`` and
+    ``ee`` have one per waypoint.
+    """
+
+    status: str
+    message: str
+    urdf: Path
+    ee_frame: str
+    joint_names: tuple[str, ...]
+    capsules: tuple[Capsule, ...]
+    dt: float
+    q: np.ndarray
+    ee: np.ndarray
+    goal: np.ndarray
+    goal_tolerance: float
+    obstacles: ObstacleSet
+    goal_error: float
+    planning_time_s: float
+    evaluations: int
+    backend: str
+    obstacle_model: str
+    seed: int
+    potential_change: np.ndarray
+    kinetic: np.ndarray
+    goal_distance: np.ndarray
+    obstacle_term: np.ndarray
+    cost: np.ndarray
+    history: tuple[np.ndarray, ...]
+    path_check: PathCheck | None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def t(self) -> np.ndarray:
+        return np.arange(len(self.q)) * self.dt
+
+    @property
+    def steps(self) -> int:
+        return len(self.q) - 1
+
+    @property
+    def reached(self) -> bool:
+        return self.status == "reached"
+
+    @property
+    def evaluations_per_second(self) -> float:
+        return self.evaluations / self.planning_time_s if self.planning_time_s > 0 else math.nan
+
+
+def _floats(array: np.ndarray) -> Any:
+    """JSON-safe nested lists: non-finite numbers become None."""
+    values = np.asarray(array, dtype=float).tolist()
+
+    def clean(v: Any) -> Any:
+        if isinstance(v, list):
+            return [clean(x) for x in v]
+        return v if math.isfinite(v) else None
+
+    return clean(values)
+
+
+def _number(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def plan_to_dict(plan: Plan) -> dict[str, Any]:
+    """The ``deplan.plan/1`` document of ``plan``."""
+    check = plan.path_check
+    doc: dict[str, Any] = {
+        "format": FORMAT,
+        "robot": {
+            "urdf": str(plan.urdf),
+            "ee_frame": plan.ee_frame,
+            "joint_names": list(plan.joint_names),
+        },
+        "dt": plan.dt,
+        "t": _floats(plan.t),
+        "q": _floats(plan.q),
+        "goal": _floats(plan.goal),
+        "goal_tolerance": plan.goal_tolerance,
+        "obstacles": [
+            {"center": _floats(c), "radius": float(r), "velocity": _floats(v)}
+            for c, r, v in zip(plan.obstacles.centers, plan.obstacles.radii,
+                               plan.obstacles.velocities)
+        ],
+        "capsules": [
+            {"frame": c.link, "a": _floats(c.a), "b": _floats(c.b), "radius": c.radius}
+            for c in plan.capsules
+        ],
+        "status": plan.status,
+        "message": plan.message,
+        "goal_error": _number(plan.goal_error),
+        "planning_time_s": plan.planning_time_s,
+        "evaluations": plan.evaluations,
+        "history": [_floats(h) for h in plan.history],
+        "backend": plan.backend,
+        "obstacle_model": plan.obstacle_model,
+        "seed": plan.seed,
+        "ee": _floats(plan.ee),
+        "terms": {
+            "potential_change_J": _floats(plan.potential_change),
+            "kinetic_J": _floats(plan.kinetic),
+            "goal_distance_m": _floats(plan.goal_distance),
+            "obstacle": _floats(plan.obstacle_term),
+            "cost": _floats(plan.cost),
+        },
+        "energy_proxy_J": float(plan.potential_change.sum() + plan.kinetic.sum()),
+    }
+    if check is not None:
+        doc["collision_check"] = {
+            "min_clearance_m": _number(check.min_clearance),
+            "time_of_min_s": check.time_of_min,
+            "lower_bound_m": _number(check.lower_bound),
+            "resolution_m": check.resolution,
+            "samples": check.samples,
+            "collision_free": check.collision_free,
+            "step_clearance_m": _floats(check.step_clearance),
+        }
+    doc.update(plan.extra)
+    return doc
+
+
+def write_plan_json(plan: Plan, path: str | Path) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps(plan_to_dict(plan), indent=1) + "\n")
+    return path
+
+
+def write_plan_csv(plan: Plan, path: str | Path) -> Path:
+    """The joint trajectory: a header ``t_s,<joint>_rad,...`` and one row per waypoint."""
+    path = Path(path)
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["t_s"] + [f"{name}_rad" for name in plan.joint_names])
+        for t, q in zip(plan.t, plan.q):
+            writer.writerow([repr(float(t))] + [repr(float(v)) for v in q])
+    return path
+
+
+@dataclass(frozen=True, eq=False)
+class PlanFile:
+    """The contract fields of a plan JSON, as arrays; ``urdf`` resolved to an absolute path."""
+
+    path: Path
+    urdf: Path
+    ee_frame: str
+    joint_names: tuple[str, ...]
+    dt: float
+    t: np.ndarray
+    q: np.ndarray
+    goal: np.ndarray
+    goal_tolerance: float
+    obstacles: ObstacleSet
+    capsules: tuple[dict[str, Any], ...]
+    status: str
+    goal_error: float | None
+    document: dict[str, Any]
+
+
+def read_plan(path: str | Path) -> PlanFile:
+    """Read and check a ``deplan.plan/1`` file; raises PlanFileError naming the bad field."""
+    path = Path(path).expanduser().resolve()
+    if not path.is_file():
+        raise PlanFileError(f"plan file not found: {path}")
+    try:
+        doc = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise PlanFileError(f"{path}: not valid JSON: {exc}") from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise PlanFileError(f"{path}: 'format' is not {FORMAT!r}")
+
+    def field_(key: str, kind: type | tuple[type, ...], where: dict[str, Any] = doc) -> Any:
+        if key not in where:
+            raise PlanFileError(f"{path}: missing '{key}'")
+        if not isinstance(where[key], kind):
+            raise PlanFileError(f"{path}: '{key}' = {where[key]!r} has the wrong type")
+        return where[key]
+
+    def array(key: str, value: Any, shape: tuple[int | None, ...]) -> np.ndarray:
+        try:
+            out = np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise PlanFileError(f"{path}: '{key}' is not numeric") from None
+        if out.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, out.shape)):
+            raise PlanFileError(f"{path}: '{key}' has shape {out.shape}, expected {shape}")
+        if not np.all(np.isfinite(out)):
+            raise PlanFileError(f"{path}: '{key}' holds non-finite values")
+        return out
+
+    robot = field_("robot", dict)
+    urdf = Path(field_("urdf", str, robot))
+    if not urdf.is_absolute():
+        urdf = (path.parent / urdf).resolve()
+    names = tuple(field_("joint_names", list, robot))
+    dt = float(field_("dt", (int, float)))
+    q = array("q", field_("q", list), (None, len(names)))
+    t = array("t", field_("t", list), (len(q),))
+    obstacles = field_("obstacles", list)
+    centers = array("obstacles.center", [o.get("center") for o in obstacles], (len(obstacles), 3))
+    velocities = array("obstacles.velocity", [o.get("velocity") for o in obstacles],
+                       (len(obstacles), 3))
+    radii = array("obstacles.radius", [o.get("radius") for o in obstacles], (len(obstacles),))
+    if len(obstacles) == 0:
+        centers, velocities = np.zeros((0, 3)), np.zeros((0, 3))
+    goal_error = doc.get("goal_error")
+    return PlanFile(
+        path=path,
+        urdf=urdf,
+        ee_frame=field_("ee_frame", str, robot),
+        joint_names=names,
+        dt=dt,
+        t=t,
+        q=q,
+        goal=array("goal", field_("goal", list), (3,)),
+        goal_tolerance=float(field_("goal_tolerance", (int, float))),
+        obstacles=ObstacleSet(centers, velocities, radii),
+        capsules=tuple(field_("capsules", list)),
+        status=field_("status", str),
+        goal_error=None if goal_error is None else float(goal_error),
+        document=doc,
+    )

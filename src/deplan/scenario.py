@@ -1,0 +1,275 @@
+"""Scenario files (TOML): robot, start, goal, moving obstacles and planner options.
+
+The key names are a contract that outside tools write; every key is checked
+and an unknown key is an error, so a typo is never silently ignored.  See the
+README's "Scenario format" for a commented example.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from deplan.cost import OBSTACLE_MODELS, CostOptions
+from deplan.de import DEOptions
+from deplan.errors import DeplanError, ScenarioError
+from deplan.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
+from deplan.options import BACKEND_NAMES, PlannerOptions
+from deplan.robot import Robot, load_robot
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+TOP_KEYS = {"name", "description", "robot", "start", "goal", "obstacle", "planner"}
+ROBOT_KEYS = {"urdf", "ee_frame", "package_dirs"}
+START_KEYS = {"q", "q_deg"}
+GOAL_KEYS = {"position"}
+OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
+PLANNER_KEYS = {
+    "backend", "dt", "max_steps", "goal_tolerance", "seed", "check_resolution", "de", "cost"
+}
+DE_KEYS = {"population", "generations", "cr", "f"}
+COST_KEYS = {
+    "obstacle_model", "w_potential", "w_kinetic", "w_distance", "normalize", "penalty",
+    "safety_margin", "energy_scale", "length_scale",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A planning problem: robot, start configuration (rad), goal (m), obstacles, options."""
+
+    robot: Robot
+    start: np.ndarray
+    goal: np.ndarray
+    obstacles: tuple[Obstacle, ...]
+    options: PlannerOptions
+    name: str = ""
+    source: Path | None = None
+
+    @property
+    def obstacle_set(self) -> ObstacleSet:
+        return ObstacleSet.of(self.obstacles)
+
+    def with_options(self, **changes: Any) -> "Scenario":
+        """A copy whose planner options have ``changes`` (validated)."""
+        return replace(self, options=replace(self.options, **changes))
+
+
+class _Reader:
+    """Typed access to one TOML table, with messages that name file, table, key and value."""
+
+    def __init__(self, source: str, table: str, data: Any, allowed: set[str]) -> None:
+        self.source, self.table = source, table
+        if not isinstance(data, dict):
+            self.fail(f"[{table}] must be a table, got {type(data).__name__}")
+        self.data = data
+        unknown = sorted(set(data) - allowed)
+        if unknown:
+            self.fail(
+                f"[{table}] has unknown key(s) {', '.join(repr(k) for k in unknown)}; "
+                f"expected some of: {', '.join(sorted(allowed))}"
+            )
+
+    def fail(self, message: str) -> None:
+        raise ScenarioError(f"{self.source}: {message}")
+
+    def where(self, key: str) -> str:
+        return f"[{self.table}] {key}"
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def require(self, key: str) -> Any:
+        if key not in self.data:
+            self.fail(f"[{self.table}] is missing '{key}'")
+        return self.data[key]
+
+    def number(self, key: str, default: float | None = None, *, positive: bool = False,
+               nonnegative: bool = False, unit: str = "") -> float:
+        if key not in self.data:
+            if default is None:
+                self.require(key)
+            return default  # type: ignore[return-value]
+        value = self.data[key]
+        unit_text = f" ({unit})" if unit else ""
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(f"{self.where(key)} = {value!r}: expected a number{unit_text}")
+        if not math.isfinite(value):
+            self.fail(f"{self.where(key)} = {value}: expected a finite number{unit_text}")
+        if positive and value <= 0:
+            self.fail(f"{self.where(key)} = {value}: expected a number > 0{unit_text}")
+        if nonnegative and value < 0:
+            self.fail(f"{self.where(key)} = {value}: expected a number >= 0{unit_text}")
+        return float(value)
+
+    def integer(self, key: str, default: int, minimum: int) -> int:
+        value = self.data.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+            self.fail(f"{self.where(key)} = {value!r}: expected an integer >= {minimum}")
+        return int(value)
+
+    def boolean(self, key: str, default: bool) -> bool:
+        value = self.data.get(key, default)
+        if not isinstance(value, bool):
+            self.fail(f"{self.where(key)} = {value!r}: expected true or false")
+        return value
+
+    def choice(self, key: str, default: str, choices: tuple[str, ...]) -> str:
+        value = self.data.get(key, default)
+        if value not in choices:
+            self.fail(
+                f"{self.where(key)} = {value!r}: expected one of "
+                f"{', '.join(repr(c) for c in choices)}"
+            )
+        return value
+
+    def string(self, key: str, default: str | None = None) -> str:
+        value = self.data.get(key, default) if default is not None else self.require(key)
+        if not isinstance(value, str) or not value:
+            self.fail(f"{self.where(key)} = {value!r}: expected a non-empty string")
+        return value
+
+    def vector(self, key: str, length: int, unit: str, default: list[float] | None = None
+               ) -> np.ndarray:
+        if key not in self.data and default is not None:
+            return np.array(default, dtype=float)
+        value = self.require(key)
+        if not isinstance(value, list) or any(
+            isinstance(v, bool) or not isinstance(v, (int, float)) for v in value
+        ):
+            self.fail(f"{self.where(key)} = {value!r}: expected a list of {length} numbers ({unit})")
+        if len(value) != length:
+            self.fail(
+                f"{self.where(key)} has {len(value)} values; expected {length} ({unit})"
+            )
+        array = np.array(value, dtype=float)
+        if not np.all(np.isfinite(array)):
+            self.fail(f"{self.where(key)} = {value}: expected finite numbers ({unit})")
+        return array
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise ScenarioError(f"scenario file not found: {path}")
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: malformed TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a UTF-8 text file: {exc}") from None
+
+
+def _planner_options(src: str, data: Any) -> PlannerOptions:
+    planner = _Reader(src, "planner", data, PLANNER_KEYS)
+    de_table = _Reader(src, "planner.de", planner.data.get("de", {}), DE_KEYS)
+    cost_table = _Reader(src, "planner.cost", planner.data.get("cost", {}), COST_KEYS)
+    base, base_de, base_cost = PlannerOptions(), DEOptions(), CostOptions()
+    try:
+        de_options = DEOptions(
+            population=de_table.integer("population", base_de.population, 4),
+            generations=de_table.integer("generations", base_de.generations, 1),
+            cr=de_table.number("cr", base_de.cr),
+            f=de_table.number("f", base_de.f),
+        )
+        cost_options = CostOptions(
+            obstacle_model=cost_table.choice("obstacle_model", base_cost.obstacle_model,
+                                             OBSTACLE_MODELS),
+            w_potential=cost_table.number("w_potential", base_cost.w_potential, nonnegative=True),
+            w_kinetic=cost_table.number("w_kinetic", base_cost.w_kinetic, nonnegative=True),
+            w_distance=cost_table.number("w_distance", base_cost.w_distance, nonnegative=True),
+            normalize=cost_table.boolean("normalize", base_cost.normalize),
+            penalty=cost_table.number("penalty", base_cost.penalty, nonnegative=True),
+            safety_margin=cost_table.number("safety_margin", base_cost.safety_margin,
+                                            positive=True, unit="m"),
+            energy_scale=(cost_table.number("energy_scale", positive=True, unit="J")
+                          if cost_table.has("energy_scale") else None),
+            length_scale=(cost_table.number("length_scale", positive=True, unit="m")
+                          if cost_table.has("length_scale") else None),
+        )
+        return PlannerOptions(
+            backend=planner.choice("backend", base.backend, BACKEND_NAMES),
+            dt=planner.number("dt", base.dt, positive=True, unit="s"),
+            max_steps=planner.integer("max_steps", base.max_steps, 1),
+            goal_tolerance=planner.number("goal_tolerance", base.goal_tolerance, positive=True,
+                                          unit="m"),
+            seed=planner.integer("seed", base.seed, 0),
+            check_resolution=planner.number("check_resolution", base.check_resolution,
+                                            positive=True, unit="m"),
+            de=de_options,
+            cost=cost_options,
+        )
+    except ScenarioError as exc:
+        if str(exc).startswith(src):
+            raise
+        raise ScenarioError(f"{src}: {exc}") from None
+
+
+def _obstacle(src: str, index: int, data: Any) -> Obstacle:
+    table = _Reader(src, f"obstacle {index + 1}", data, OBSTACLE_KEYS)
+    center = table.vector("center", 3, "m")
+    velocity = table.vector("velocity", 3, "m/s", default=[0.0, 0.0, 0.0])
+    if table.has("radius") == table.has("cube_edge"):
+        table.fail(f"[obstacle {index + 1}] needs exactly one of 'radius' (m) or 'cube_edge' (m)")
+    if table.has("radius"):
+        radius = table.number("radius", positive=True, unit="m")
+    else:
+        radius = CUBE_TO_SPHERE * table.number("cube_edge", positive=True, unit="m")
+    return Obstacle(center=center, radius=radius, velocity=velocity)
+
+
+def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenario:
+    """Build a :class:`Scenario` from parsed TOML ``data``; relative paths are from ``base_dir``."""
+    top = _Reader(source, "scenario", data, TOP_KEYS)
+    robot_table = _Reader(source, "robot", top.require("robot"), ROBOT_KEYS)
+    urdf = base_dir / robot_table.string("urdf")
+    ee_frame = robot_table.string("ee_frame")
+    dirs = robot_table.data.get("package_dirs", [])
+    if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
+        robot_table.fail(f"[robot] package_dirs = {dirs!r}: expected a list of folder paths")
+    try:
+        robot = load_robot(urdf, ee_frame, [base_dir / d for d in dirs])
+    except DeplanError as exc:
+        raise type(exc)(f"{source}: [robot] {exc}") from None
+
+    start_table = _Reader(source, "start", top.require("start"), START_KEYS)
+    if start_table.has("q") == start_table.has("q_deg"):
+        start_table.fail("[start] needs exactly one of 'q' (rad) or 'q_deg' (degrees)")
+    if start_table.has("q"):
+        start = start_table.vector("q", robot.nq, "rad")
+    else:
+        start = np.radians(start_table.vector("q_deg", robot.nq, "degrees"))
+    outside = (start < robot.lower) | (start > robot.upper)
+    if outside.any():
+        j = int(np.argmax(outside))
+        start_table.fail(
+            f"[start] joint '{robot.joint_names[j]}' = {math.degrees(start[j]):.3f} deg is outside "
+            f"its limits [{math.degrees(robot.lower[j]):.3f}, {math.degrees(robot.upper[j]):.3f}] deg"
+        )
+
+    goal = _Reader(source, "goal", top.require("goal"), GOAL_KEYS).vector("position", 3, "m")
+    raw_obstacles = data.get("obstacle", [])
+    if not isinstance(raw_obstacles, list):
+        top.fail("obstacles are written as [[obstacle]] tables")
+    obstacles = tuple(_obstacle(source, i, o) for i, o in enumerate(raw_obstacles))
+    options = _planner_options(source, data.get("planner", {}))
+    name = top.data.get("name", "")
+    if not isinstance(name, str):
+        top.fail(f"name = {name!r}: expected a string")
+    return Scenario(robot, start, goal, obstacles, options, name=name)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file; raises ScenarioError/RobotModelError on bad input."""
+    path = Path(path).expanduser().resolve()
+    data = _read_toml(path)
+    scenario = parse_scenario(data, str(path), path.parent)
+    return replace(scenario, source=path)
