@@ -91,6 +91,15 @@ def distinct_donors(uniform: np.ndarray) -> np.ndarray:
     return picks
 
 
+def repair_bounds(
+    trial: np.ndarray, target: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> np.ndarray:
+    """Put each out-of-box trial component half-way between its target's and the bound, in place."""
+    np.copyto(trial, 0.5 * (target + lower), where=trial < lower)
+    np.copyto(trial, 0.5 * (target + upper), where=trial > upper)
+    return trial
+
+
 def minimize(
     func: BatchedFunction,
     lower: np.ndarray,
@@ -119,7 +128,6 @@ def minimize(
     history = np.empty(options.generations + 1)
     history[0] = cost.min()
     rows = np.arange(n)
-    lower_half, upper_half = 0.5 * lower, 0.5 * upper
     for g in range(1, options.generations + 1):
         # One draw per generation: 3 donor picks, j_rand, then D crossover draws per member.
         u = rng.random((n, 4 + dim))
@@ -127,9 +135,7 @@ def minimize(
         mutant = donors[:, 0] + options.f * (donors[:, 1] - donors[:, 2])
         cross = u[:, 4:] <= options.cr
         cross[rows, (u[:, 3] * dim).astype(np.intp)] = True
-        trial = np.where(cross, mutant, pop)
-        np.copyto(trial, 0.5 * pop + lower_half, where=trial < lower)
-        np.copyto(trial, 0.5 * pop + upper_half, where=trial > upper)
+        trial = repair_bounds(np.where(cross, mutant, pop), pop, lower, upper)
         trial_cost = np.asarray(func(trial), dtype=float)
         better = trial_cost <= cost
         pop[better] = trial[better]

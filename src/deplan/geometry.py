@@ -74,8 +74,7 @@ def min_clearance(A, B, seg_radius, centers, sphere_radius):
                 for j in range(J):
                     d = _closest_offset(
                         ax, ay, az, bx, by, bz, centers[s, j, 0], centers[s, j, 1], centers[s, j, 2]
-                    )
-                    d -= seg_radius[c] + sphere_radius[j]
+                    ) - seg_radius[c] - sphere_radius[j]
                     if d < best:
                         best = d
             out[s, n] = best

@@ -126,7 +126,7 @@ def _check_joints(model: pin.Model, path: Path) -> None:
     for j in range(1, model.njoints):
         kind = model.joints[j].shortname()
         name = model.names[j]
-        if kind.startswith("JointModelRUB"):
+        if kind.startswith("JointModelRUB") or "Unbounded" in kind:
             raise RobotModelError(
                 f"URDF {path}: joint '{name}' is continuous (Pinocchio gives it nq = 2); deplan "
                 f"plans for revolute joints with limits: make it type=\"revolute\" with a <limit>"

@@ -1,0 +1,86 @@
+"""Shared fixtures: the paper's arm, scenario writers, URDF variants."""
+
+from __future__ import annotations
+
+import re
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import deplan
+from deplan.robot import load_robot
+
+ROOT = Path(__file__).resolve().parents[1]
+ARM_URDF = ROOT / "urdf" / "arm3dof.urdf"
+EXAMPLES = ROOT / "examples"
+
+
+@pytest.fixture(scope="session")
+def arm():
+    return load_robot(ARM_URDF, "ee")
+
+
+@pytest.fixture(scope="session")
+def paper_scenario():
+    return deplan.load_scenario(EXAMPLES / "paper.toml")
+
+
+@pytest.fixture(scope="session")
+def paper_plan(paper_scenario):
+    return deplan.plan(paper_scenario)
+
+
+BASE_SCENARIO = """
+[robot]
+urdf = "{urdf}"
+ee_frame = "ee"
+
+[start]
+q_deg = [-60.0, 30.0, 60.0]
+
+[goal]
+position = [0.70, 0.40, 0.88]
+
+[[obstacle]]
+center = [0.05, 1.00, 0.95]
+velocity = [0.0, -0.30, 0.0]
+radius = 0.10
+
+[planner]
+backend = "analytic"
+seed = 3
+"""
+
+
+@pytest.fixture
+def write_scenario(tmp_path):
+    """Write a scenario file; ``text`` may use ``{urdf}`` for the paper arm's path."""
+
+    def write(text: str = BASE_SCENARIO, name: str = "scenario.toml", urdf: Path = ARM_URDF) -> Path:
+        path = tmp_path / name
+        path.write_text(textwrap.dedent(text).replace("{urdf}", str(urdf)))
+        return path
+
+    return write
+
+
+@pytest.fixture
+def arm_variant(tmp_path):
+    """Write a copy of arm3dof.urdf with regex substitutions applied; returns its path."""
+
+    def make(*substitutions: tuple[str, str], name: str = "variant.urdf") -> Path:
+        text = ARM_URDF.read_text()
+        for pattern, replacement in substitutions:
+            text, count = re.subn(pattern, replacement, text, count=1, flags=re.S)
+            assert count == 1, f"pattern {pattern!r} not found"
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    return make
+
+
+def random_configurations(robot, n: int, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(robot.lower, robot.upper, (n, robot.nq))

@@ -1,0 +1,154 @@
+"""Cross-check: the analytic oracle and the Pinocchio/Coal backend agree on every term."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import random_configurations
+from deplan import geometry
+from deplan.backends import AnalyticBackend, PinocchioBackend, make_backend
+from deplan.cost import CostOptions, StepCost
+from deplan.errors import BackendError
+from deplan.obstacles import Obstacle, ObstacleSet
+from deplan.robot import load_robot
+
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def obstacles():
+    rng = np.random.default_rng(42)
+    centers = rng.uniform([-0.5, -0.5, 0.5], [0.5, 0.5, 1.2], (4, 3))
+    return ObstacleSet(centers, rng.normal(scale=0.2, size=(4, 3)), np.array([0.15, 0.2, 0.25, 0.3]))
+
+
+@pytest.fixture(scope="module")
+def backends(arm, obstacles):
+    return AnalyticBackend(arm, obstacles.radii), PinocchioBackend(arm, obstacles.radii)
+
+
+@pytest.fixture(scope="module")
+def batch(arm):
+    Q = random_configurations(arm, 3 * 60, seed=7).reshape(3, 60, 3)
+    V = np.random.default_rng(8).normal(scale=1.5, size=(60, 3))
+    return Q, V
+
+
+def test_positions_and_energies_agree(backends, batch):
+    analytic, pinocchio = backends
+    Q, V = batch
+    q = Q[0]
+    np.testing.assert_allclose(analytic.ee_position(q), pinocchio.ee_position(q), atol=TOL, rtol=0)
+    np.testing.assert_allclose(
+        analytic.kinetic_energy(q, V), pinocchio.kinetic_energy(q, V), atol=TOL, rtol=0
+    )
+    np.testing.assert_allclose(
+        analytic.potential_energy(q), pinocchio.potential_energy(q), atol=TOL, rtol=0
+    )
+    for a, b in zip(analytic.segments(Q), pinocchio.segments(Q)):
+        np.testing.assert_allclose(a, b, atol=TOL, rtol=0)
+
+
+def test_clearances_agree_including_penetrations(backends, batch, obstacles):
+    analytic, pinocchio = backends
+    Q, _ = batch
+    centers = obstacles.at(np.array([0.0, 0.7, 1.9]))
+    ca, cp = analytic.clearances(Q, centers), pinocchio.clearances(Q, centers)
+    assert (ca < 0).mean() > 0.05, "the batch must include penetrating configurations"
+    np.testing.assert_allclose(ca, cp, atol=TOL, rtol=0)
+    np.testing.assert_allclose(
+        analytic.min_clearance(Q, centers), pinocchio.min_clearance(Q, centers), atol=TOL, rtol=0
+    )
+    np.testing.assert_allclose(pinocchio.min_clearance(Q, centers), cp.min(axis=(2, 3)), atol=TOL)
+
+
+def test_paper_distances_agree(backends, batch, obstacles):
+    analytic, pinocchio = backends
+    Q, _ = batch
+    centers = obstacles.at(np.array([0.0, 0.7, 1.9]))
+    da, on_a = geometry.perpendicular_distance(*analytic.segments(Q), centers)
+    dp, on_p = geometry.perpendicular_distance(*pinocchio.segments(Q), centers)
+    np.testing.assert_allclose(da, dp, atol=TOL, rtol=0)
+    np.testing.assert_array_equal(on_a, on_p)
+    assert 0.1 < on_a.mean() < 0.9
+
+
+@pytest.mark.parametrize("model", ["clearance", "paper", "paper-basic"])
+@pytest.mark.parametrize("normalize", [True, False])
+def test_step_cost_terms_agree(backends, batch, obstacles, arm, model, normalize):
+    analytic, pinocchio = backends
+    Q, _ = batch
+    options = CostOptions(obstacle_model=model, normalize=normalize, safety_margin=0.05)
+    goal = np.array([0.5, 0.3, 0.9])
+    q_prev = Q[1, 0]
+    # Put a sphere on the previous end-effector position at t_prev: many candidates hit it.
+    centers = obstacles.centers.copy()
+    centers[0] = analytic.ee_position(q_prev[None])[0] - 0.4 * obstacles.velocities[0]
+    obstacles = ObstacleSet(centers, obstacles.velocities, obstacles.radii)
+    candidates = np.clip(q_prev + np.random.default_rng(1).uniform(-0.3, 0.3, (60, 3)),
+                         arm.lower, arm.upper)
+    terms = [
+        StepCost(b, obstacles, goal, q_prev, 0.4, 0.1, options, substeps=5).terms(candidates)
+        for b in (analytic, pinocchio)
+    ]
+    for field in dataclasses.fields(terms[0]):
+        a, p = getattr(terms[0], field.name), getattr(terms[1], field.name)
+        np.testing.assert_allclose(a, p, atol=TOL, rtol=1e-12, err_msg=field.name)
+    assert (terms[0].obstacle > 0).any(), "some candidates must be penalised"
+
+
+def test_kinetic_energy_is_half_qdot_crba_qdot(arm, backends, batch):
+    analytic, _ = backends
+    Q, V = batch
+    data = arm.model.createData()
+    M_closed = analytic.arm.mass_matrix(Q[0])
+    for q, v, M in zip(Q[0], V, M_closed):
+        crba = pin.crba(arm.model, data, q)
+        crba = np.triu(crba) + np.triu(crba, 1).T
+        np.testing.assert_allclose(M, crba, atol=TOL, rtol=0)
+    expected = 0.5 * np.einsum("ni,nij,nj->n", V, M_closed, V)
+    np.testing.assert_allclose(analytic.kinetic_energy(Q[0], V), expected, atol=TOL, rtol=0)
+
+
+def test_potential_energy_is_sum_m_g_z(arm, backends, batch):
+    analytic, _ = backends
+    Q, _ = batch
+    data = arm.model.createData()
+    for q, P in zip(Q[0], analytic.potential_energy(Q[0])):
+        pin.forwardKinematics(arm.model, data, q)
+        z = [
+            (data.oMi[j].act(arm.model.inertias[j].lever))[2] * arm.model.inertias[j].mass
+            for j in range(1, 4)
+        ]
+        assert abs(P - 9.81 * sum(z)) < TOL
+
+
+def test_no_obstacles_gives_infinite_clearance(arm):
+    for name in ("analytic", "pinocchio"):
+        backend = make_backend(name, arm, np.zeros(0))
+        out = backend.min_clearance(random_configurations(arm, 4, 0)[None], np.zeros((1, 0, 3)))
+        assert np.all(np.isinf(out))
+
+
+def test_analytic_backend_refuses_other_arms(arm_variant):
+    tilted = arm_variant((r'(<joint name="joint2".*?<axis xyz=")-1 0 0', r"\g<1>0 1 0"))
+    with pytest.raises(BackendError, match="paper's 3-DOF arm"):
+        AnalyticBackend(load_robot(tilted, "ee"), np.zeros(0))
+    off_axis = arm_variant((r'<origin xyz="0 0 0.2159"', '<origin xyz="0.01 0 0.2159"'))
+    with pytest.raises(BackendError, match="centre of mass off its axis"):
+        AnalyticBackend(load_robot(off_axis, "ee"), np.zeros(0))
+
+
+def test_unknown_backend_is_refused(arm):
+    with pytest.raises(BackendError, match="unknown backend 'mujoco'"):
+        make_backend("mujoco", arm, np.zeros(0))
+
+
+def test_obstacle_from_dataclass(arm):
+    obstacles = ObstacleSet.of([Obstacle(np.array([0.0, 0.5, 1.0]), 0.1, np.array([0.0, 0.1, 0.0]))])
+    np.testing.assert_allclose(obstacles.at(2.0)[0, 0], [0.0, 0.7, 1.0])
+    assert obstacles.max_speed == pytest.approx(0.1)

@@ -1,0 +1,155 @@
+"""DE/rand/1/bin: known optima, determinism, operators, validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from deplan.de import DEOptions, distinct_donors, minimize, repair_bounds
+from deplan.errors import ScenarioError
+
+
+def sphere(X):
+    return (X**2).sum(axis=1)
+
+
+def rosenbrock(X):
+    return (100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1.0 - X[:, :-1]) ** 2).sum(axis=1)
+
+
+def rastrigin(X):
+    return 10.0 * X.shape[1] + (X**2 - 10.0 * np.cos(2.0 * np.pi * X)).sum(axis=1)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sphere_5d(seed):
+    """Budget: 50 members x 200 generations; optimum 0 at the origin, reached to 1e-12."""
+    r = minimize(sphere, np.full(5, -5.0), np.full(5, 5.0), np.random.default_rng(seed),
+                 DEOptions(population=50, generations=200, cr=0.9, f=0.5))
+    assert r.fun < 1e-12
+    assert np.abs(r.x).max() < 1e-6
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rosenbrock_2d(seed):
+    """Budget: 40 members x 300 generations; optimum 0 at (1, 1), reached to 1e-10."""
+    r = minimize(rosenbrock, np.full(2, -2.0), np.full(2, 2.0), np.random.default_rng(seed),
+                 DEOptions(population=40, generations=300, cr=0.9, f=0.5))
+    assert r.fun < 1e-10
+    np.testing.assert_allclose(r.x, [1.0, 1.0], atol=1e-5)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rastrigin_3d(seed):
+    """Budget: 60 members x 400 generations, CR = 0.1 (separable); global optimum 0 at 0."""
+    r = minimize(rastrigin, np.full(3, -5.12), np.full(3, 5.12), np.random.default_rng(seed),
+                 DEOptions(population=60, generations=400, cr=0.1, f=0.5))
+    assert r.fun < 1e-10
+    assert np.abs(r.x).max() < 1e-6
+
+
+def test_paper_settings_find_rastrigin_basin():
+    """The paper's settings (150 x 100, CR = 0.96) land in the global basin (|x| < 0.05)."""
+    for seed in range(3):
+        r = minimize(rastrigin, np.full(3, -5.12), np.full(3, 5.12), np.random.default_rng(seed))
+        assert np.abs(r.x).max() < 0.05 and r.fun < 0.5
+
+
+def test_same_seed_same_result_bit_for_bit():
+    runs = [
+        minimize(rosenbrock, np.full(3, -2.0), np.full(3, 2.0), np.random.default_rng(7))
+        for _ in range(2)
+    ]
+    assert runs[0].x.tobytes() == runs[1].x.tobytes()
+    assert runs[0].history.tobytes() == runs[1].history.tobytes()
+    other = minimize(rosenbrock, np.full(3, -2.0), np.full(3, 2.0), np.random.default_rng(8))
+    assert other.history.tobytes() != runs[0].history.tobytes()
+
+
+def test_history_and_evaluation_count():
+    calls = []
+
+    def f(X):
+        calls.append(len(X))
+        return sphere(X)
+
+    opts = DEOptions(population=20, generations=30)
+    r = minimize(f, -np.ones(2), np.ones(2), np.random.default_rng(0), opts)
+    assert calls == [20] * 31, "one batched call per generation plus the initial population"
+    assert r.nfev == 20 * 31
+    assert len(r.history) == 31
+    assert np.all(np.diff(r.history) <= 0)
+    assert r.history[-1] == r.fun
+
+
+def test_population_never_leaves_the_box():
+    lower, upper = np.array([0.0, -1.0, 2.0]), np.array([0.1, 1.0, 2.5])
+
+    def f(X):
+        assert np.all(X >= lower) and np.all(X <= upper)
+        return -X.sum(axis=1)  # optimum on the upper corner
+
+    r = minimize(f, lower, upper, np.random.default_rng(1), DEOptions(population=30, f=1.5))
+    np.testing.assert_allclose(r.x, upper, atol=1e-6)
+
+
+def test_repair_puts_components_half_way_to_the_bound():
+    target = np.array([[0.2, 0.5]])
+    trial = np.array([[-3.0, 7.0]])
+    repair_bounds(trial, target, np.zeros(2), np.ones(2))
+    np.testing.assert_allclose(trial, [[0.1, 0.75]])
+
+
+def test_selection_accepts_equal_cost():
+    """Greedy selection with <=: on a flat function every trial replaces its target."""
+    seen = []
+
+    def flat(X):
+        seen.append(X.copy())
+        return np.zeros(len(X))
+
+    r = minimize(flat, -np.ones(2), np.ones(2), np.random.default_rng(3),
+                 DEOptions(population=10, generations=1, cr=1.0))
+    np.testing.assert_array_equal(r.population, seen[1])
+
+
+def test_donors_are_distinct_and_not_self():
+    rng = np.random.default_rng(0)
+    counts = np.zeros(8)
+    for _ in range(2000):
+        d = distinct_donors(rng.random((8, 3)))
+        assert np.all(d != np.arange(8)[:, None])
+        assert np.all((d[:, 0] != d[:, 1]) & (d[:, 1] != d[:, 2]) & (d[:, 0] != d[:, 2]))
+        assert d.min() >= 0 and d.max() < 8
+        counts += np.bincount(d.ravel(), minlength=8)
+    frequency = counts / counts.sum()
+    np.testing.assert_allclose(frequency, 1 / 8, atol=0.01)
+
+
+def test_crossover_takes_at_least_one_mutant_component():
+    """With CR = 0 only j_rand comes from the mutant: each trial differs from its target in 1 place."""
+    seen = []
+
+    def f(X):
+        seen.append(X.copy())
+        return sphere(X)
+
+    minimize(f, -np.ones(4), np.ones(4), np.random.default_rng(2),
+             DEOptions(population=12, generations=1, cr=0.0))
+    changed = (seen[1] != seen[0]).sum(axis=1)
+    assert np.all(changed == 1)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"population": 3}, "population"),
+        ({"population": 0}, "population"),
+        ({"generations": 0}, "generations"),
+        ({"cr": 1.5}, "cr"),
+        ({"f": 0.0}, "f"),
+    ],
+)
+def test_bad_options_are_refused(kwargs, match):
+    with pytest.raises(ScenarioError, match=match):
+        DEOptions(**kwargs)
