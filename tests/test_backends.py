@@ -152,3 +152,17 @@ def test_obstacle_from_dataclass(arm):
     obstacles = ObstacleSet.of([Obstacle(np.array([0.0, 0.5, 1.0]), 0.1, np.array([0.0, 0.1, 0.0]))])
     np.testing.assert_allclose(obstacles.at(2.0)[0, 0], [0.0, 0.7, 1.0])
     assert obstacles.max_speed == pytest.approx(0.1)
+
+
+def test_sweep_clearance_agrees_with_interpolated_samples(backends, batch, obstacles):
+    analytic, pinocchio = backends
+    Q, _ = batch
+    q_prev = Q[2, 0]
+    S = 9
+    centers = obstacles.at(0.3 + np.arange(1, S + 1) / S * 0.1)
+    tau = np.arange(1, S + 1) / S
+    explicit = q_prev + tau[:, None, None] * (Q[0] - q_prev)[None]
+    expected = pinocchio.min_clearance(explicit, centers)
+    assert (expected < 0).any() and (expected > 0).any()
+    np.testing.assert_allclose(analytic.sweep_clearance(q_prev, Q[0], centers), expected, atol=TOL)
+    np.testing.assert_allclose(pinocchio.sweep_clearance(q_prev, Q[0], centers), expected, atol=TOL)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from deplan.de import DEOptions, distinct_donors, minimize, repair_bounds
+from deplan.de import DEOptions, make_trials, minimize
 from deplan.errors import ScenarioError
 
 
@@ -94,10 +94,48 @@ def test_population_never_leaves_the_box():
 
 
 def test_repair_puts_components_half_way_to_the_bound():
-    target = np.array([[0.2, 0.5]])
-    trial = np.array([[-3.0, 7.0]])
-    repair_bounds(trial, target, np.zeros(2), np.ones(2))
-    np.testing.assert_allclose(trial, [[0.1, 0.75]])
+    """F = 2 with far-apart donors pushes the mutant out of the box on both sides."""
+    pop = np.array([[0.2, 0.5], [0.0, 0.0], [1.0, 1.0], [0.0, 0.0], [1.0, 1.0]])
+    # member 0: donors a=1 (pick 0), b=2 (pick 1 -> 1, shifted past a -> 2), c=3; all past i=0.
+    uniform = np.zeros((5, 6))
+    uniform[0, :4] = [0.0, 0.0, 0.0, 0.0]
+    trial = make_trials(pop, uniform, 2.0, 1.0, np.zeros(2), np.ones(2))
+    # v = x1 + 2 (x2 - x3) = (2, 2): above the upper bound -> half-way from the target to 1
+    np.testing.assert_allclose(trial[0], [0.6, 0.75])
+    pop[2] = [-1.0, -1.0]
+    trial = make_trials(pop, uniform, 2.0, 1.0, np.zeros(2), np.ones(2))
+    np.testing.assert_allclose(trial[0], [0.1, 0.25])  # v = (-2, -2): half-way to 0
+
+
+def reference_trials(pop, uniform, f, cr, lower, upper):
+    """The operators written with numpy, independently of the compiled kernel."""
+    n, dim = pop.shape
+    a = (uniform[:, 0] * (n - 1)).astype(int)
+    b = (uniform[:, 1] * (n - 2)).astype(int)
+    c = (uniform[:, 2] * (n - 3)).astype(int)
+    b += b >= a
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    c += c >= lo
+    c += c >= hi
+    donors = np.stack([a, b, c], axis=1)
+    donors += donors >= np.arange(n)[:, None]
+    mutant = pop[donors[:, 0]] + f * (pop[donors[:, 1]] - pop[donors[:, 2]])
+    cross = uniform[:, 4:] <= cr
+    cross[np.arange(n), (uniform[:, 3] * dim).astype(int)] = True
+    trial = np.where(cross, mutant, pop)
+    trial = np.where(trial < lower, 0.5 * (pop + lower), trial)
+    trial = np.where(trial > upper, 0.5 * (pop + upper), trial)
+    return trial, donors
+
+
+def test_kernel_matches_numpy_reference():
+    rng = np.random.default_rng(4)
+    pop = rng.random((30, 5))
+    for _ in range(50):
+        uniform = rng.random((30, 9))
+        expected, _ = reference_trials(pop, uniform, 0.8, 0.7, np.zeros(5), np.ones(5))
+        np.testing.assert_array_equal(make_trials(pop, uniform, 0.8, 0.7, np.zeros(5), np.ones(5)),
+                                      expected)
 
 
 def test_selection_accepts_equal_cost():
@@ -116,14 +154,30 @@ def test_selection_accepts_equal_cost():
 def test_donors_are_distinct_and_not_self():
     rng = np.random.default_rng(0)
     counts = np.zeros(8)
+    pop = np.zeros((8, 1))
     for _ in range(2000):
-        d = distinct_donors(rng.random((8, 3)))
+        _, d = reference_trials(pop, rng.random((8, 5)), 0.5, 1.0, -np.ones(1), np.ones(1))
         assert np.all(d != np.arange(8)[:, None])
         assert np.all((d[:, 0] != d[:, 1]) & (d[:, 1] != d[:, 2]) & (d[:, 0] != d[:, 2]))
         assert d.min() >= 0 and d.max() < 8
         counts += np.bincount(d.ravel(), minlength=8)
     frequency = counts / counts.sum()
     np.testing.assert_allclose(frequency, 1 / 8, atol=0.01)
+
+
+def test_kernel_donors_are_distinct_and_not_self():
+    """Feed the kernel one-hot populations: the mutant reveals which donors it used."""
+    n = 6
+    pop = np.eye(n) * np.array([1.0, 10.0, 100.0, 1000.0, 10000.0, 100000.0])
+    rng = np.random.default_rng(1)
+    for _ in range(500):
+        uniform = rng.random((n, 4 + n))
+        uniform[:, 4:] = 0.0  # take every mutant component
+        trial = make_trials(pop, uniform, 1.0, 1.0, np.full(n, -1e9), np.full(n, 1e9))
+        for i in range(n):
+            used = np.flatnonzero(trial[i])
+            # v = x_r1 + (x_r2 - x_r3): three distinct non-zero columns, none of them i
+            assert len(used) == 3 and i not in used
 
 
 def test_crossover_takes_at_least_one_mutant_component():

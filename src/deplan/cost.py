@@ -164,6 +164,9 @@ class StepCost:
         self.q_prev = np.asarray(q_prev, dtype=float)
         self.dt = dt
         self.energy_scale, self.length_scale = options.scales(backend.robot)
+        self._w_potential = options.w_potential / self.energy_scale
+        self._w_kinetic = options.w_kinetic / self.energy_scale
+        self._w_distance = options.w_distance / self.length_scale
         self.p_prev = float(backend.potential_energy(self.q_prev[None])[0])
         self.tau = np.arange(1, substeps + 1) / substeps
         self.has_obstacles = len(obstacles) > 0
@@ -176,17 +179,17 @@ class StepCost:
 
     def terms(self, Q: np.ndarray) -> StepTerms:
         Q = np.asarray(Q, dtype=float)
-        backend, opt = self.backend, self.options
+        backend = self.backend
         velocity = (Q - self.q_prev) / self.dt
         potential_change = np.abs(backend.potential_energy(Q) - self.p_prev)
         kinetic = backend.kinetic_energy(Q, velocity)
-        distance = np.linalg.norm(backend.ee_position(Q) - self.goal, axis=1)
+        offset = backend.ee_position(Q) - self.goal
+        distance = np.sqrt(np.einsum("ij,ij->i", offset, offset))
         obstacle, clearance = self._obstacle_term(Q)
-        cost = (
-            (opt.w_potential * potential_change + opt.w_kinetic * kinetic) / self.energy_scale
-            + opt.w_distance * distance / self.length_scale
-            + obstacle
-        )
+        cost = self._w_potential * potential_change
+        cost += self._w_kinetic * kinetic
+        cost += self._w_distance * distance
+        cost += obstacle
         return StepTerms(potential_change, kinetic, distance, obstacle, cost, clearance)
 
     def __call__(self, Q: np.ndarray) -> np.ndarray:
@@ -199,9 +202,7 @@ class StepCost:
             return np.zeros(n), np.full(n, np.inf)
         opt, scale = self.options, self.length_scale
         if opt.obstacle_model == "clearance":
-            Q_sub = self.tau[:, None, None] * (Q - self.q_prev)[None]
-            Q_sub += self.q_prev
-            clearance = self.backend.min_clearance(Q_sub, self.centers_sub).min(axis=0)
+            clearance = self.backend.sweep_clearance(self.q_prev, Q, self.centers_sub).min(axis=0)
             violation = opt.safety_margin - clearance
             term = np.where(violation > 0, opt.penalty * (1.0 + violation / scale), 0.0)
             return term, clearance

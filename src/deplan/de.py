@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+import numba
 import numpy as np
 
 from deplan.errors import ScenarioError
@@ -72,31 +73,48 @@ class DEResult:
     costs: np.ndarray
 
 
-def distinct_donors(uniform: np.ndarray) -> np.ndarray:
-    """For each i in 0..n-1, three distinct indices in 0..n-1 other than i, ``(n, 3)``.
+@numba.njit(cache=True)
+def make_trials(pop, uniform, f, cr, lower, upper):
+    """One generation's trial vectors: rand/1 mutation, binomial crossover, bound repair.
 
-    ``uniform`` is ``(n, 3)`` of U[0, 1) draws.  Samples without replacement from
-    the n-1 other members: ``a`` from n-1 values, ``b`` from n-2 and ``c`` from
-    n-3, each then shifted past the indices already taken, and finally past i.
-    Every ordered triple is equally likely.
+    ``uniform`` is ``(n, 4 + D)`` of U[0, 1) draws.  Donors r1, r2, r3 are
+    sampled without replacement from the n - 1 members other than i: ``a``
+    from n - 1 values, ``b`` from n - 2 and ``c`` from n - 3, each shifted past
+    the indices already taken and finally past i, so every ordered triple is
+    equally likely.  Then ``j_rand`` from the 4th draw and one crossover draw
+    per component; out-of-box mutant components are repaired half-way
+    towards the bound.  One compiled pass, no temporaries.
     """
-    n = uniform.shape[0]
-    picks = (uniform * np.array([n - 1, n - 2, n - 3])).astype(np.intp)
-    a, b, c = picks[:, 0], picks[:, 1], picks[:, 2]
-    b += b >= a
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    c += c >= lo
-    c += c >= hi
-    picks += picks >= np.arange(n)[:, None]
-    return picks
-
-
-def repair_bounds(
-    trial: np.ndarray, target: np.ndarray, lower: np.ndarray, upper: np.ndarray
-) -> np.ndarray:
-    """Put each out-of-box trial component half-way between its target's and the bound, in place."""
-    np.copyto(trial, 0.5 * (target + lower), where=trial < lower)
-    np.copyto(trial, 0.5 * (target + upper), where=trial > upper)
+    n, dim = pop.shape
+    trial = np.empty_like(pop)
+    for i in range(n):
+        a = int(uniform[i, 0] * (n - 1))
+        b = int(uniform[i, 1] * (n - 2))
+        c = int(uniform[i, 2] * (n - 3))
+        if b >= a:
+            b += 1
+        lo, hi = min(a, b), max(a, b)
+        if c >= lo:
+            c += 1
+        if c >= hi:
+            c += 1
+        if a >= i:
+            a += 1
+        if b >= i:
+            b += 1
+        if c >= i:
+            c += 1
+        j_rand = int(uniform[i, 3] * dim)
+        for j in range(dim):
+            if uniform[i, 4 + j] <= cr or j == j_rand:
+                v = pop[a, j] + f * (pop[b, j] - pop[c, j])
+                if v < lower[j]:
+                    v = 0.5 * (pop[i, j] + lower[j])
+                elif v > upper[j]:
+                    v = 0.5 * (pop[i, j] + upper[j])
+                trial[i, j] = v
+            else:
+                trial[i, j] = pop[i, j]
     return trial
 
 
@@ -127,15 +145,9 @@ def minimize(
     cost = np.asarray(func(pop), dtype=float)
     history = np.empty(options.generations + 1)
     history[0] = cost.min()
-    rows = np.arange(n)
     for g in range(1, options.generations + 1):
         # One draw per generation: 3 donor picks, j_rand, then D crossover draws per member.
-        u = rng.random((n, 4 + dim))
-        donors = pop[distinct_donors(u[:, :3])]
-        mutant = donors[:, 0] + options.f * (donors[:, 1] - donors[:, 2])
-        cross = u[:, 4:] <= options.cr
-        cross[rows, (u[:, 3] * dim).astype(np.intp)] = True
-        trial = repair_bounds(np.where(cross, mutant, pop), pop, lower, upper)
+        trial = make_trials(pop, rng.random((n, 4 + dim)), options.f, options.cr, lower, upper)
         trial_cost = np.asarray(func(trial), dtype=float)
         better = trial_cost <= cost
         pop[better] = trial[better]

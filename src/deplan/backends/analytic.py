@@ -194,6 +194,76 @@ def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius):
 
 
 @numba.njit(cache=True)
+def _offset_known_length(ax, ay, az, abx, aby, abz, inv_ab2, cx, cy, cz):
+    """Distance from C to segment A + u AB, u in [0, 1], given 1 / |AB|^2."""
+    acx, acy, acz = cx - ax, cy - ay, cz - az
+    u = (acx * abx + acy * aby + acz * abz) * inv_ab2
+    if u < 0.0:
+        u = 0.0
+    elif u > 1.0:
+        u = 1.0
+    dx, dy, dz = acx - u * abx, acy - u * aby, acz - u * abz
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True)
+def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, sphere_radius):
+    """Smallest clearance at ``q_prev + (k / S) (q - q_prev)``, k = 1..S, ``(S, N)``.
+
+    Specialised to the paper's arm: the column (base to shoulder) only spins
+    about its own axis, so its clearance depends on time alone and is computed
+    once per sub-step; the two moving links have fixed lengths L2, L3.  The
+    angles advance by a fixed increment per sub-step, so their sines and
+    cosines follow the rotation recurrence ``sin(x + d) = sin x cos d + cos x sin d``
+    (and likewise for cos): 12 trigonometric calls per candidate instead of 6 per
+    sub-step.  Rounding grows like k * 1e-16, far below the 1e-9 cross-check.
+    """
+    N = Q.shape[0]
+    J = centers.shape[1]
+    out = np.empty((substeps, N))
+    column = np.full(substeps, np.inf)
+    for k in range(substeps):
+        for j in range(J):
+            d = geometry._closest_offset(
+                0.0, 0.0, 0.0, 0.0, 0.0, L1, centers[k, j, 0], centers[k, j, 1], centers[k, j, 2]
+            ) - seg_radius[0] - sphere_radius[j]
+            column[k] = min(column[k], d)
+    inv2, inv3 = 1.0 / (L2 * L2), 1.0 / (L3 * L3)
+    a1, a2, a23 = q_prev[0], q_prev[1], q_prev[1] + q_prev[2]
+    s1_0, c1_0, s2_0, c2_0 = np.sin(a1), np.cos(a1), np.sin(a2), np.cos(a2)
+    s23_0, c23_0 = np.sin(a23), np.cos(a23)
+    for n in range(N):
+        d1 = (Q[n, 0] - q_prev[0]) / substeps
+        d2 = (Q[n, 1] - q_prev[1]) / substeps
+        d23 = d2 + (Q[n, 2] - q_prev[2]) / substeps
+        sd1, cd1, sd2, cd2, sd23, cd23 = (
+            np.sin(d1), np.cos(d1), np.sin(d2), np.cos(d2), np.sin(d23), np.cos(d23)
+        )
+        s1, c1, s2, c2, s23, c23 = s1_0, c1_0, s2_0, c2_0, s23_0, c23_0
+        for k in range(substeps):
+            s1, c1 = s1 * cd1 + c1 * sd1, c1 * cd1 - s1 * sd1
+            s2, c2 = s2 * cd2 + c2 * sd2, c2 * cd2 - s2 * sd2
+            s23, c23 = s23 * cd23 + c23 * sd23, c23 * cd23 - s23 * sd23
+            # upper arm: shoulder (0, 0, L1) + u * e2, e2 = L2 (s1 s2, c1 s2, c2)
+            ux, uy, uz = L2 * s1 * s2, L2 * c1 * s2, L2 * c2
+            # forearm: elbow + u * e3, e3 = L3 (s1 s23, c1 s23, c23)
+            fx, fy, fz = L3 * s1 * s23, L3 * c1 * s23, L3 * c23
+            best = column[k]
+            for j in range(J):
+                cx, cy, cz = centers[k, j, 0], centers[k, j, 1], centers[k, j, 2]
+                d = _offset_known_length(0.0, 0.0, L1, ux, uy, uz, inv2, cx, cy, cz) \
+                    - seg_radius[1] - sphere_radius[j]
+                if d < best:
+                    best = d
+                d = _offset_known_length(ux, uy, L1 + uz, fx, fy, fz, inv3, cx, cy, cz) \
+                    - seg_radius[2] - sphere_radius[j]
+                if d < best:
+                    best = d
+            out[k, n] = best
+    return out
+
+
+@numba.njit(cache=True)
 def _mass_matrix_terms(Q, p, out):
     L2 = p[1]
     m3, lc2, lc3 = p[4], p[6], p[7]
@@ -279,6 +349,14 @@ class AnalyticBackend:
     def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         A, B = self.segments(Q)
         return geometry.pair_clearance(A, B, self.segment_radius, centers, self.obstacle_radius)
+
+    def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+        arm = self.arm
+        return _sweep_clearance(
+            np.asarray(q_prev, dtype=float), np.asarray(Q, dtype=float), centers.shape[0],
+            arm.L1, arm.L2, arm.L3, self.segment_radius, np.asarray(centers, dtype=float),
+            self.obstacle_radius,
+        )
 
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         arm = self.arm

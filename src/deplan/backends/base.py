@@ -53,6 +53,14 @@ class Backend(Protocol):
         """Smallest signed clearance over all pairs (m), ``(S, N)``; ``+inf`` without obstacles."""
         ...
 
+    def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+        """:meth:`min_clearance` along the straight joint motions from ``q_prev`` to each ``Q[n]``.
+
+        With ``S = len(centers)``, sample k = 1..S is ``q_prev + (k / S) (Q[n] - q_prev)``
+        against the obstacles at ``centers[k - 1]``; returns ``(S, N)``.
+        """
+        ...
+
 
 def as_samples(Q: np.ndarray, nq: int) -> np.ndarray:
     """View ``Q`` as ``(S, N, nq)`` float64, accepting ``(N, nq)`` as one sample."""

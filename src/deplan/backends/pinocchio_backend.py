@@ -117,6 +117,13 @@ class PinocchioBackend:
                 out[s, n] = np.array([r.min_distance for r in res]).reshape(C, J)
         return out
 
+    def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+        S = centers.shape[0]
+        tau = np.arange(1, S + 1) / S
+        Q_sub = tau[:, None, None] * (np.asarray(Q, dtype=float) - q_prev)[None]
+        Q_sub += q_prev
+        return self.min_clearance(Q_sub, centers)
+
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         Q = as_samples(Q, self.model.nq)
         S, N = Q.shape[:2]

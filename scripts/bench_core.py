@@ -1,0 +1,140 @@
+"""Speed of deplan's core: cost evaluations, waypoint solves, whole plans, and scipy's DE.
+
+Prints markdown tables.  Needs the bench extra for the scipy comparison:
+``pip install -e ".[bench]"``.  Usage::
+
+    python scripts/bench_core.py [--repeats 5]
+
+Measured on the first waypoint of examples/paper.toml (N = 150, the paper's
+DE settings: 100 generations, CR = 0.96, F = 0.5), with the default
+``clearance`` obstacle model (sub-stepped capsule-sphere clearance).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+import deplan
+from deplan import de
+from deplan.backends import make_backend
+from deplan.cost import StepCost, substep_count
+from deplan.planner import step_bounds
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def best_of(fn, repeats: int) -> float:
+    """Median wall time (s) of ``repeats`` calls after one warm-up call."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def first_step(scenario, backend_name: str):
+    obstacles = scenario.obstacle_set
+    backend = make_backend(backend_name, scenario.robot, obstacles.radii)
+    opts = scenario.options
+    substeps = substep_count(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
+    cost = StepCost(backend, obstacles, scenario.goal, scenario.start, 0.0, opts.dt, opts.cost,
+                    substeps)
+    lower, upper = step_bounds(backend, scenario.start, opts.dt)
+    return backend, cost, lower, upper, substeps
+
+
+def scipy_solve(cost, lower, upper, options: de.DEOptions, seed: int):
+    from scipy.optimize import differential_evolution
+
+    dim = len(lower)
+    return differential_evolution(
+        lambda x: cost(np.atleast_2d(x.T)),  # scipy passes (D, S) when vectorized
+        list(zip(lower, upper)),
+        strategy="rand1bin",
+        popsize=options.population // dim,  # a multiplier: 50 x 3 = 150 members
+        maxiter=options.generations,
+        mutation=options.f,
+        recombination=options.cr,
+        tol=0.0,
+        atol=0.0,
+        polish=False,
+        init="random",
+        updating="deferred",
+        vectorized=True,
+        rng=np.random.default_rng(seed),
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--scenario", type=Path, default=ROOT / "examples" / "paper.toml")
+    args = parser.parse_args()
+    logging.getLogger("numba").setLevel(logging.WARNING)
+
+    scenario = deplan.load_scenario(args.scenario)
+    options = scenario.options.de
+    n = options.population
+    print(f"# deplan core benchmark: {args.scenario.name}, N = {n}, "
+          f"{options.generations} generations\n")
+    print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, "
+          f"numpy {np.__version__}\n")
+    print("| backend | cost evals/s | ms / waypoint solve | whole plan (s) | steps | status |")
+    print("|---|---:|---:|---:|---:|---:|")
+    solve_ms = {}
+    for name in ("analytic", "pinocchio"):
+        backend, cost, lower, upper, substeps = first_step(scenario, name)
+        pop = lower + np.random.default_rng(0).random((n, len(lower))) * (upper - lower)
+        t_cost = best_of(lambda: cost(pop), args.repeats * 20 if name == "analytic" else args.repeats)
+        t_solve = best_of(
+            lambda: de.minimize(cost, lower, upper, np.random.default_rng(1), options), args.repeats
+        )
+        solve_ms[name] = t_solve * 1e3
+        s = scenario.with_options(backend=name)
+        plan = deplan.plan(s)
+        t_plan = best_of(lambda: deplan.plan(s), 1 if name == "pinocchio" else args.repeats)
+        print(f"| {name} | {n / t_cost:,.0f} | {t_solve * 1e3:.1f} | {t_plan:.2f} | {plan.steps} | "
+              f"{plan.status} |")
+    print(f"\n(clearance model: {substeps} sub-steps per step, so one evaluation is "
+          f"{substeps} configurations x {len(scenario.robot.capsules)} capsules x "
+          f"{len(scenario.obstacles)} obstacles)\n")
+
+    try:
+        import scipy
+    except ImportError:
+        print("scipy not installed: pip install -e \".[bench]\" for the comparison")
+        return
+    _, cost, lower, upper, _ = first_step(scenario, "analytic")
+    ours_once = lambda: de.minimize(cost, lower, upper, np.random.default_rng(1), options)  # noqa: E731
+    scipy_once = lambda: scipy_solve(cost, lower, upper, options, 1)  # noqa: E731
+    ours_once(), scipy_once()
+    ours_t, scipy_t = [], []
+    for _ in range(max(args.repeats, 5)):  # interleaved, so machine noise hits both alike
+        for fn, bucket in ((ours_once, ours_t), (scipy_once, scipy_t)):
+            start = time.perf_counter()
+            fn()
+            bucket.append(time.perf_counter() - start)
+    ours, t_scipy = statistics.median(ours_t), statistics.median(scipy_t)
+    res_scipy, res_ours = scipy_once(), ours_once()
+    print(f"## Same waypoint problem, analytic cost, scipy {scipy.__version__}\n")
+    print("| solver | ms / solve | best cost | evaluations |")
+    print("|---|---:|---:|---:|")
+    print(f"| deplan DE/rand/1/bin | {ours * 1e3:.1f} | {res_ours.fun:.6f} | {res_ours.nfev:,} |")
+    print(f"| scipy differential_evolution (rand1bin, vectorized) | {t_scipy * 1e3:.1f} | "
+          f"{res_scipy.fun:.6f} | {(res_scipy.nit + 1) * n:,} |")
+    ratios = [b / a for a, b in zip(ours_t, scipy_t)]
+    print(f"\nspeed ratio scipy / deplan (median of {len(ratios)} interleaved pairs): "
+          f"{statistics.median(ratios):.1f}x")
+
+
+if __name__ == "__main__":
+    main()
