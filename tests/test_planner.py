@@ -34,10 +34,20 @@ def test_paper_example_is_reached(paper_plan, paper_scenario):
     assert p.evaluations >= p.steps * 150 * 101
 
 
-def test_paper_example_crosses_an_obstacle_path(paper_scenario, paper_plan):
-    """At least one obstacle comes within 0.15 m of the planned arm while it moves."""
+def test_paper_example_has_an_obstacle_crossing_the_direct_route(paper_scenario, paper_plan):
+    """An obstacle sweeps over the straight start-goal end-effector segment while the arm moves."""
+    start, goal = paper_plan.ee[0], paper_scenario.goal
+    times = np.linspace(0.0, paper_plan.t[-1], 500)
+    centres = paper_scenario.obstacle_set.at(times)  # (T, J, 3)
+    u = np.clip((centres - start) @ (goal - start) / np.dot(goal - start, goal - start), 0, 1)
+    nearest = start + u[..., None] * (goal - start)
+    gap = np.linalg.norm(centres - nearest, axis=2) - paper_scenario.obstacle_set.radii
+    crossing = np.flatnonzero((gap < 0).any(axis=0))
+    assert len(crossing) >= 1
+    when = times[(gap[:, crossing[0]] < 0)]
+    assert 0.0 < when.min() < paper_plan.t[-1]
+    # and the planner had to get round it: it came within 15 cm of the arm
     assert paper_plan.path_check.min_clearance < 0.15
-    assert paper_plan.path_check.time_of_min > 0
 
 
 def test_same_seed_same_plan_bit_for_bit(paper_scenario, paper_plan):

@@ -1,0 +1,120 @@
+"""Seeded random scenarios of the paper's kind: reachable goal, moving spheres, one crossing.
+
+A scenario is drawn as follows (all from one ``numpy.random.Generator``):
+
+1. start and goal configurations uniformly within the joint limits (shrunk
+   by ``limit_margin`` so the start is not pinned to a limit); the goal
+   position is the goal configuration's end effector, so it is reachable by
+   construction.  Start and goal ends must be at least ``min_travel`` apart.
+2. The motion time is estimated as ``T = max_j |dq_j| / w_max_j`` (the direct
+   joint motion at full speed).  The *crossing* obstacle passes through a
+   point ``u`` (uniform in [0.3, 0.7]) of the way along the straight
+   end-effector route at time ``u T``, moving in a random direction.
+3. The other obstacles start at random points of the workspace (within the
+   arm's reach of the shoulder) and move in random directions.
+4. A draw is rejected if the start is within ``start_clearance`` of an
+   obstacle at t = 0, if an obstacle comes within ``goal_clearance`` of the
+   goal point during [0, 3T] (the goal must not be occupied on arrival), or
+   if the collision is unavoidable: at some time of the planning horizon
+   (``max_steps * dt``) none of ``avoid_samples`` random configurations (and
+   the start) is at least ``avoid_clearance`` from every obstacle -- an
+   obstacle flying through the arm's base column, say, hits whatever the arm
+   does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from deplan.backends import make_backend
+from deplan.obstacles import Obstacle, ObstacleSet
+from deplan.options import PlannerOptions
+from deplan.robot import Robot
+from deplan.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class Family:
+    """Parameters of a family of random scenarios (SI: m, m/s)."""
+
+    name: str = "paper"
+    obstacles: int = 3
+    speed: tuple[float, float] = (0.05, 0.25)
+    radius: tuple[float, float] = (0.05, 0.15)
+    min_travel: float = 0.3
+    limit_margin: float = 0.1
+    start_clearance: float = 0.1
+    goal_clearance: float = 0.1
+    avoid_clearance: float = 0.05
+    avoid_samples: int = 64
+
+
+PAPER = Family()
+
+
+def _random_direction(rng: np.random.Generator) -> np.ndarray:
+    v = rng.normal(size=3)
+    return v / np.linalg.norm(v)
+
+
+def random_scenario(
+    robot: Robot,
+    rng: np.random.Generator,
+    family: Family = PAPER,
+    options: PlannerOptions | None = None,
+    max_tries: int = 1000,
+) -> Scenario:
+    """Draw one scenario of ``family`` for ``robot`` (see the module docstring)."""
+    options = options or PlannerOptions()
+    kinematics = make_backend("pinocchio", robot, np.zeros(0))
+    half_span = (robot.upper - robot.lower) / 2
+    lower = robot.lower + family.limit_margin * half_span
+    upper = robot.upper - family.limit_margin * half_span
+    shoulder = np.array([0.0, 0.0, _shoulder_height(robot)])
+    for _ in range(max_tries):
+        q_start, q_goal = rng.uniform(lower, upper), rng.uniform(lower, upper)
+        ee_start, goal = kinematics.ee_position(np.array([q_start, q_goal]))
+        if np.linalg.norm(goal - ee_start) < family.min_travel:
+            continue
+        duration = max(float(np.max(np.abs(q_goal - q_start) / robot.velocity_limit)), options.dt)
+        u = rng.uniform(0.3, 0.7)
+        velocity = rng.uniform(*family.speed) * _random_direction(rng)
+        crossing = ee_start + u * (goal - ee_start) - u * duration * velocity
+        obstacles = [Obstacle(crossing, rng.uniform(*family.radius), velocity)]
+        for _ in range(family.obstacles - 1):
+            centre = shoulder + robot.arm_length * rng.uniform() ** (1 / 3) * _random_direction(rng)
+            velocity = rng.uniform(*family.speed) * _random_direction(rng)
+            obstacles.append(Obstacle(centre, rng.uniform(*family.radius), velocity))
+        horizon = options.max_steps * options.dt
+        if _acceptable(robot, rng, q_start, goal, obstacles, duration, horizon, family):
+            return Scenario(robot=robot, start=q_start, goal=goal, obstacles=tuple(obstacles),
+                            options=options, name=family.name)
+    raise RuntimeError(f"no acceptable '{family.name}' scenario in {max_tries} draws")
+
+
+def _shoulder_height(robot: Robot) -> float:
+    """Height of the second joint (the paper's shoulder) above the base at q = 0 (m)."""
+    model = robot.model
+    return float(model.jointPlacements[min(2, model.njoints - 1)].translation[2])
+
+
+def _acceptable(robot: Robot, rng: np.random.Generator, q_start: np.ndarray, goal: np.ndarray,
+                obstacles: list[Obstacle], duration: float, horizon: float, family: Family) -> bool:
+    """Start clear at t = 0; goal point clear during [0, 3T]; every instant avoidable."""
+    obstacle_set = ObstacleSet.of(obstacles)
+    backend = make_backend("pinocchio", robot, obstacle_set.radii)
+    start = backend.min_clearance(q_start[None, None], obstacle_set.at(0.0))[0, 0]
+    if start < family.start_clearance:
+        return False
+    centres = obstacle_set.at(np.linspace(0.0, 3.0 * duration, 61))  # (T, J, 3)
+    gap = np.linalg.norm(centres - goal, axis=2) - obstacle_set.radii
+    if gap.min() < family.goal_clearance:
+        return False
+    times = np.linspace(0.0, horizon, max(2, int(horizon / 0.1) + 1))
+    probes = np.vstack([q_start, rng.uniform(robot.lower, robot.upper,
+                                             (family.avoid_samples, robot.nq))])
+    Q = np.broadcast_to(probes, (len(times),) + probes.shape)
+    best = backend.min_clearance(Q, obstacle_set.at(times)).max(axis=1)  # per time
+    return bool(best.min() >= family.avoid_clearance)
