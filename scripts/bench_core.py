@@ -46,8 +46,9 @@ def first_step(scenario, backend_name: str):
     backend = make_backend(backend_name, scenario.robot, obstacles.radii)
     opts = scenario.options
     substeps = substep_count(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
-    cost = StepCost(backend, obstacles, scenario.goal, scenario.start, 0.0, opts.dt, opts.cost,
-                    substeps)
+    cost = StepCost(
+        backend, obstacles, scenario.goal, scenario.start, 0.0, opts.dt, opts.cost, substeps
+    )
     lower, upper = step_bounds(backend, scenario.start, opts.dt)
     return backend, cost, lower, upper, substeps
 
@@ -84,17 +85,24 @@ def main() -> None:
     scenario = deplan.load_scenario(args.scenario)
     options = scenario.options.de
     n = options.population
-    print(f"# deplan core benchmark: {args.scenario.name}, N = {n}, "
-          f"{options.generations} generations\n")
-    print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, "
-          f"numpy {np.__version__}\n")
+    print(
+        f"# deplan core benchmark: {args.scenario.name}, N = {n}, "
+        f"{options.generations} generations\n"
+    )
+    print(
+        f"machine: {platform.processor() or platform.machine()}, "
+        f"Python {platform.python_version()}, "
+        f"numpy {np.__version__}\n"
+    )
     print("| backend | cost evals/s | ms / waypoint solve | whole plan (s) | steps | status |")
     print("|---|---:|---:|---:|---:|---:|")
     solve_ms = {}
     for name in ("analytic", "pinocchio"):
         backend, cost, lower, upper, substeps = first_step(scenario, name)
         pop = lower + np.random.default_rng(0).random((n, len(lower))) * (upper - lower)
-        t_cost = best_of(lambda: cost(pop), args.repeats * 20 if name == "analytic" else args.repeats)
+        t_cost = best_of(
+            lambda: cost(pop), args.repeats * 20 if name == "analytic" else args.repeats
+        )
         t_solve = best_of(
             lambda: de.minimize(cost, lower, upper, np.random.default_rng(1), options), args.repeats
         )
@@ -102,16 +110,20 @@ def main() -> None:
         s = scenario.with_options(backend=name)
         plan = deplan.plan(s)
         t_plan = best_of(lambda: deplan.plan(s), 1 if name == "pinocchio" else args.repeats)
-        print(f"| {name} | {n / t_cost:,.0f} | {t_solve * 1e3:.1f} | {t_plan:.2f} | {plan.steps} | "
-              f"{plan.status} |")
-    print(f"\n(clearance model: {substeps} sub-steps per step, so one evaluation is "
-          f"{substeps} configurations x {len(scenario.robot.capsules)} capsules x "
-          f"{len(scenario.obstacles)} obstacles)\n")
+        print(
+            f"| {name} | {n / t_cost:,.0f} | {t_solve * 1e3:.1f} | {t_plan:.2f} | {plan.steps} | "
+            f"{plan.status} |"
+        )
+    print(
+        f"\n(clearance model: {substeps} sub-steps per step, so one evaluation is "
+        f"{substeps} configurations x {len(scenario.robot.capsules)} capsules x "
+        f"{len(scenario.obstacles)} obstacles)\n"
+    )
 
     try:
         import scipy
     except ImportError:
-        print("scipy not installed: pip install -e \".[bench]\" for the comparison")
+        print('scipy not installed: pip install -e ".[bench]" for the comparison')
         return
     _, cost, lower, upper, _ = first_step(scenario, "analytic")
     ours_once = lambda: de.minimize(cost, lower, upper, np.random.default_rng(1), options)  # noqa: E731
@@ -129,11 +141,15 @@ def main() -> None:
     print("| solver | ms / solve | best cost | evaluations |")
     print("|---|---:|---:|---:|")
     print(f"| deplan DE/rand/1/bin | {ours * 1e3:.1f} | {res_ours.fun:.6f} | {res_ours.nfev:,} |")
-    print(f"| scipy differential_evolution (rand1bin, vectorized) | {t_scipy * 1e3:.1f} | "
-          f"{res_scipy.fun:.6f} | {(res_scipy.nit + 1) * n:,} |")
+    print(
+        f"| scipy differential_evolution (rand1bin, vectorized) | {t_scipy * 1e3:.1f} | "
+        f"{res_scipy.fun:.6f} | {(res_scipy.nit + 1) * n:,} |"
+    )
     ratios = [b / a for a, b in zip(ours_t, scipy_t)]
-    print(f"\nspeed ratio scipy / deplan (median of {len(ratios)} interleaved pairs): "
-          f"{statistics.median(ratios):.1f}x")
+    print(
+        f"\nspeed ratio scipy / deplan (median of {len(ratios)} interleaved pairs): "
+        f"{statistics.median(ratios):.1f}x"
+    )
 
 
 if __name__ == "__main__":

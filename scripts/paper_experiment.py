@@ -48,9 +48,7 @@ def run_one(args: tuple[int, int, str, int]) -> dict:
     rng = np.random.default_rng([seed, index])
     options = PlannerOptions(backend="analytic", max_steps=max_steps, seed=index)
     scenario = random_scenario(robot, rng, PAPER, options)
-    scenario = scenario.with_options(
-        cost=dataclasses.replace(options.cost, obstacle_model=model)
-    )
+    scenario = scenario.with_options(cost=dataclasses.replace(options.cost, obstacle_model=model))
     plan = deplan.plan(scenario)
     free = plan.path_check is not None and plan.path_check.collision_free
     pinned = bool(
@@ -103,8 +101,11 @@ def main() -> None:
     parser.add_argument("--rows", type=Path, help="write one JSON line per run here")
     args = parser.parse_args()
 
-    jobs = [(i, args.seed, model, args.max_steps)
-            for i in range(args.scenarios) for model in OBSTACLE_MODELS]
+    jobs = [
+        (i, args.seed, model, args.max_steps)
+        for i in range(args.scenarios)
+        for model in OBSTACLE_MODELS
+    ]
     began = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         rows = list(pool.map(run_one, jobs, chunksize=4))
@@ -114,9 +115,11 @@ def main() -> None:
     unit = 0.4318  # L2 of urdf/arm3dof.urdf, the paper's length unit here
     print(f"# Paper experiment: {args.scenarios} random 'paper' scenarios, seed {args.seed}\n")
     print("\n".join(summarise(rows, unit)))
-    print(f"\nThe paper reports 98.72 % (error < 0.1). Analytic backend, DE 150 x 100, "
-          f"CR 0.96, F 0.5; {len(rows)} plans in {elapsed:.0f} s with {args.jobs} jobs on "
-          f"{platform.machine()} / Python {platform.python_version()}.")
+    print(
+        f"\nThe paper reports 98.72 % (error < 0.1). Analytic backend, DE 150 x 100, "
+        f"CR 0.96, F 0.5; {len(rows)} plans in {elapsed:.0f} s with {args.jobs} jobs on "
+        f"{platform.machine()} / Python {platform.python_version()}."
+    )
 
 
 if __name__ == "__main__":

@@ -58,7 +58,9 @@ seed = 3
 def write_scenario(tmp_path):
     """Write a scenario file; ``text`` may use ``{urdf}`` for the paper arm's path."""
 
-    def write(text: str = BASE_SCENARIO, name: str = "scenario.toml", urdf: Path = ARM_URDF) -> Path:
+    def write(
+        text: str = BASE_SCENARIO, name: str = "scenario.toml", urdf: Path = ARM_URDF
+    ) -> Path:
         path = tmp_path / name
         path.write_text(textwrap.dedent(text).replace("{urdf}", str(urdf)))
         return path

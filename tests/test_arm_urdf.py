@@ -17,7 +17,9 @@ def paper_ee(q: np.ndarray, L1: float, L2: float, L3: float) -> np.ndarray:
     """The paper's closed form (Sec. II-A), shoulder at height L1."""
     t1, t2, t3 = q
     r = L2 * math.sin(t2) + L3 * math.sin(t2 + t3)
-    return np.array([math.sin(t1) * r, math.cos(t1) * r, L1 + L2 * math.cos(t2) + L3 * math.cos(t2 + t3)])
+    return np.array(
+        [math.sin(t1) * r, math.cos(t1) * r, L1 + L2 * math.cos(t2) + L3 * math.cos(t2 + t3)]
+    )
 
 
 def test_file_is_what_the_generator_writes():

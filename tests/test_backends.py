@@ -23,7 +23,9 @@ TOL = 1e-9
 def obstacles():
     rng = np.random.default_rng(42)
     centers = rng.uniform([-0.5, -0.5, 0.5], [0.5, 0.5, 1.2], (4, 3))
-    return ObstacleSet(centers, rng.normal(scale=0.2, size=(4, 3)), np.array([0.15, 0.2, 0.25, 0.3]))
+    return ObstacleSet(
+        centers, rng.normal(scale=0.2, size=(4, 3)), np.array([0.15, 0.2, 0.25, 0.3])
+    )
 
 
 @pytest.fixture(scope="module")
@@ -89,8 +91,9 @@ def test_step_cost_terms_agree(backends, batch, obstacles, arm, model, normalize
     centers = obstacles.centers.copy()
     centers[0] = analytic.ee_position(q_prev[None])[0] - 0.4 * obstacles.velocities[0]
     obstacles = ObstacleSet(centers, obstacles.velocities, obstacles.radii)
-    candidates = np.clip(q_prev + np.random.default_rng(1).uniform(-0.3, 0.3, (60, 3)),
-                         arm.lower, arm.upper)
+    candidates = np.clip(
+        q_prev + np.random.default_rng(1).uniform(-0.3, 0.3, (60, 3)), arm.lower, arm.upper
+    )
     terms = [
         StepCost(b, obstacles, goal, q_prev, 0.4, 0.1, options, substeps=5).terms(candidates)
         for b in (analytic, pinocchio)
@@ -106,7 +109,7 @@ def test_kinetic_energy_is_half_qdot_crba_qdot(arm, backends, batch):
     Q, V = batch
     data = arm.model.createData()
     M_closed = analytic.arm.mass_matrix(Q[0])
-    for q, v, M in zip(Q[0], V, M_closed):
+    for q, M in zip(Q[0], M_closed):
         crba = pin.crba(arm.model, data, q)
         crba = np.triu(crba) + np.triu(crba, 1).T
         np.testing.assert_allclose(M, crba, atol=TOL, rtol=0)
@@ -149,7 +152,9 @@ def test_unknown_backend_is_refused(arm):
 
 
 def test_obstacle_from_dataclass(arm):
-    obstacles = ObstacleSet.of([Obstacle(np.array([0.0, 0.5, 1.0]), 0.1, np.array([0.0, 0.1, 0.0]))])
+    obstacles = ObstacleSet.of(
+        [Obstacle(np.array([0.0, 0.5, 1.0]), 0.1, np.array([0.0, 0.1, 0.0]))]
+    )
     np.testing.assert_allclose(obstacles.at(2.0)[0, 0], [0.0, 0.7, 1.0])
     assert obstacles.max_speed == pytest.approx(0.1)
 

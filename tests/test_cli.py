@@ -18,8 +18,15 @@ def test_plan_paper_example_writes_outputs(tmp_path, capsys):
     code = main(["plan", str(EXAMPLES / "paper.toml"), "--out", str(out), "--csv", str(csv_path)])
     assert code == 0
     printed = capsys.readouterr().out
-    for words in ("status", "goal error", "sum |dP|", "sum K", "min clearance", "planning time",
-                  "evaluations"):
+    for words in (
+        "status",
+        "goal error",
+        "sum |dP|",
+        "sum K",
+        "min clearance",
+        "planning time",
+        "evaluations",
+    ):
         assert words in printed
     assert "deplan: reached" in printed
     doc = json.loads(out.read_text())
@@ -33,7 +40,9 @@ def test_console_script_entry_point(tmp_path):
     assert script.exists(), f"console script missing: {script} (install with pip install -e .)"
     result = subprocess.run(
         [str(script), "plan", str(EXAMPLES / "static.toml"), "--quiet"],
-        capture_output=True, text=True, timeout=300,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip().startswith("deplan: reached")
@@ -41,8 +50,21 @@ def test_console_script_entry_point(tmp_path):
 
 def test_overrides_are_applied(tmp_path, capsys):
     out = tmp_path / "p.json"
-    code = main(["plan", str(EXAMPLES / "paper.toml"), "--backend", "pinocchio", "--seed", "5",
-                 "--max-steps", "2", "--out", str(out), "--quiet"])
+    code = main(
+        [
+            "plan",
+            str(EXAMPLES / "paper.toml"),
+            "--backend",
+            "pinocchio",
+            "--seed",
+            "5",
+            "--max-steps",
+            "2",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert code == 1
     doc = json.loads(out.read_text())
     assert (doc["backend"], doc["seed"], len(doc["q"])) == ("pinocchio", 5, 3)
@@ -68,8 +90,9 @@ def test_missing_scenario_exits_2(tmp_path, capsys):
 
 
 def test_unreachable_goal_exits_2(tmp_path, capsys, write_scenario):
-    path = write_scenario(BASE_SCENARIO.replace("position = [0.70, 0.40, 0.88]",
-                                                "position = [3.0, 0.0, 0.0]"))
+    path = write_scenario(
+        BASE_SCENARIO.replace("position = [0.70, 0.40, 0.88]", "position = [3.0, 0.0, 0.0]")
+    )
     assert main(["plan", str(path), "--quiet"]) == 2
     assert "goal_unreachable" in one_line_error(capsys)
 
@@ -80,8 +103,15 @@ def test_start_in_collision_exits_2(capsys, write_scenario):
     assert "start_in_collision" in one_line_error(capsys)
 
 
-@pytest.mark.parametrize("argv", [["plan"], ["plan", "x.toml", "--backend", "gpu"], ["fly"],
-                                  ["plan", "x.toml", "--seed", "abc"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan"],
+        ["plan", "x.toml", "--backend", "gpu"],
+        ["fly"],
+        ["plan", "x.toml", "--seed", "abc"],
+    ],
+)
 def test_usage_errors_exit_2(argv, capsys):
     with pytest.raises(SystemExit) as info:
         main(argv)

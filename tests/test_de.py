@@ -24,8 +24,13 @@ def rastrigin(X):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_sphere_5d(seed):
     """Budget: 50 members x 200 generations; optimum 0 at the origin, reached to 1e-12."""
-    r = minimize(sphere, np.full(5, -5.0), np.full(5, 5.0), np.random.default_rng(seed),
-                 DEOptions(population=50, generations=200, cr=0.9, f=0.5))
+    r = minimize(
+        sphere,
+        np.full(5, -5.0),
+        np.full(5, 5.0),
+        np.random.default_rng(seed),
+        DEOptions(population=50, generations=200, cr=0.9, f=0.5),
+    )
     assert r.fun < 1e-12
     assert np.abs(r.x).max() < 1e-6
 
@@ -33,8 +38,13 @@ def test_sphere_5d(seed):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_rosenbrock_2d(seed):
     """Budget: 40 members x 300 generations; optimum 0 at (1, 1), reached to 1e-10."""
-    r = minimize(rosenbrock, np.full(2, -2.0), np.full(2, 2.0), np.random.default_rng(seed),
-                 DEOptions(population=40, generations=300, cr=0.9, f=0.5))
+    r = minimize(
+        rosenbrock,
+        np.full(2, -2.0),
+        np.full(2, 2.0),
+        np.random.default_rng(seed),
+        DEOptions(population=40, generations=300, cr=0.9, f=0.5),
+    )
     assert r.fun < 1e-10
     np.testing.assert_allclose(r.x, [1.0, 1.0], atol=1e-5)
 
@@ -42,8 +52,13 @@ def test_rosenbrock_2d(seed):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_rastrigin_3d(seed):
     """Budget: 60 members x 400 generations, CR = 0.1 (separable); global optimum 0 at 0."""
-    r = minimize(rastrigin, np.full(3, -5.12), np.full(3, 5.12), np.random.default_rng(seed),
-                 DEOptions(population=60, generations=400, cr=0.1, f=0.5))
+    r = minimize(
+        rastrigin,
+        np.full(3, -5.12),
+        np.full(3, 5.12),
+        np.random.default_rng(seed),
+        DEOptions(population=60, generations=400, cr=0.1, f=0.5),
+    )
     assert r.fun < 1e-10
     assert np.abs(r.x).max() < 1e-6
 
@@ -134,8 +149,9 @@ def test_kernel_matches_numpy_reference():
     for _ in range(50):
         uniform = rng.random((30, 9))
         expected, _ = reference_trials(pop, uniform, 0.8, 0.7, np.zeros(5), np.ones(5))
-        np.testing.assert_array_equal(make_trials(pop, uniform, 0.8, 0.7, np.zeros(5), np.ones(5)),
-                                      expected)
+        np.testing.assert_array_equal(
+            make_trials(pop, uniform, 0.8, 0.7, np.zeros(5), np.ones(5)), expected
+        )
 
 
 def test_selection_accepts_equal_cost():
@@ -146,8 +162,13 @@ def test_selection_accepts_equal_cost():
         seen.append(X.copy())
         return np.zeros(len(X))
 
-    r = minimize(flat, -np.ones(2), np.ones(2), np.random.default_rng(3),
-                 DEOptions(population=10, generations=1, cr=1.0))
+    r = minimize(
+        flat,
+        -np.ones(2),
+        np.ones(2),
+        np.random.default_rng(3),
+        DEOptions(population=10, generations=1, cr=1.0),
+    )
     np.testing.assert_array_equal(r.population, seen[1])
 
 
@@ -181,15 +202,20 @@ def test_kernel_donors_are_distinct_and_not_self():
 
 
 def test_crossover_takes_at_least_one_mutant_component():
-    """With CR = 0 only j_rand comes from the mutant: each trial differs from its target in 1 place."""
+    """With CR = 0 only j_rand comes from the mutant: each trial differs from its target once."""
     seen = []
 
     def f(X):
         seen.append(X.copy())
         return sphere(X)
 
-    minimize(f, -np.ones(4), np.ones(4), np.random.default_rng(2),
-             DEOptions(population=12, generations=1, cr=0.0))
+    minimize(
+        f,
+        -np.ones(4),
+        np.ones(4),
+        np.random.default_rng(2),
+        DEOptions(population=12, generations=1, cr=0.0),
+    )
     changed = (seen[1] != seen[0]).sum(axis=1)
     assert np.all(changed == 1)
 

@@ -23,7 +23,9 @@ def test_pair_clearance_matches_dense_sampling():
     for n in range(20):
         for c in range(2):
             for j in range(3):
-                expected = brute_force_clearance(A[0, n, c], B[0, n, c], seg_r[c], C[0, j], sph_r[j])
+                expected = brute_force_clearance(
+                    A[0, n, c], B[0, n, c], seg_r[c], C[0, j], sph_r[j]
+                )
                 assert abs(out[0, n, c, j] - expected) < 1e-9 * 1e3  # sampling error ~1e-11 m
     np.testing.assert_array_equal(
         geometry.min_clearance(A, B, seg_r, C, sph_r), out.min(axis=(2, 3))

@@ -13,8 +13,20 @@ from deplan.errors import PlanFileError
 from deplan.plan import FORMAT, read_plan, write_plan_csv, write_plan_json
 
 CONTRACT_KEYS = {
-    "format", "robot", "dt", "t", "q", "goal", "goal_tolerance", "obstacles", "capsules",
-    "status", "goal_error", "planning_time_s", "evaluations", "history",
+    "format",
+    "robot",
+    "dt",
+    "t",
+    "q",
+    "goal",
+    "goal_tolerance",
+    "obstacles",
+    "capsules",
+    "status",
+    "goal_error",
+    "planning_time_s",
+    "evaluations",
+    "history",
 }
 
 
@@ -33,8 +45,12 @@ def test_json_has_the_contract_fields(paper_plan, paper_scenario, tmp_path):
     assert len(doc["obstacles"]) == 3
     first = doc["obstacles"][0]
     assert first == {"center": [0.05, 1.0, 0.95], "radius": 0.1, "velocity": [0.0, -0.3, 0.0]}
-    assert doc["capsules"][1] == {"frame": "link2", "a": [0.0, 0.0, 0.0], "b": [0.0, 0.0, 0.4318],
-                                  "radius": 0.06}
+    assert doc["capsules"][1] == {
+        "frame": "link2",
+        "a": [0.0, 0.0, 0.0],
+        "b": [0.0, 0.0, 0.4318],
+        "radius": 0.06,
+    }
     assert doc["status"] == "reached"
     assert doc["goal_error"] == pytest.approx(paper_plan.goal_error)
     assert doc["evaluations"] == paper_plan.evaluations

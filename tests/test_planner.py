@@ -79,7 +79,7 @@ def test_paper_model_cannot_claim_reached_through_a_collision(paper_scenario):
 
 
 def test_paper_model_otherwise_term_pulls_towards_obstacles():
-    """On the static example the 'otherwise d_i' term outweighs the goal: the arm never gets there."""
+    """On the static example the 'otherwise d_i' term outweighs the goal: the arm never arrives."""
     s = deplan.load_scenario(EXAMPLES / "static.toml")
     assert deplan.plan(with_cost(s, obstacle_model="paper")).status != "reached"
     assert deplan.plan(with_cost(s, obstacle_model="paper-basic")).status == "reached"
@@ -153,7 +153,9 @@ def test_path_check_sees_a_moving_obstacle_cross(arm):
     """A still arm, and a sphere that flies through it between t = 0 and t = 1."""
     backend = make_backend("analytic", arm, np.array([0.05]))
     q = np.array([0.0, 0.0, 0.0])
-    obstacles = ObstacleSet.of([Obstacle(np.array([-1.0, 0.0, 1.0]), 0.05, np.array([2.0, 0.0, 0.0]))])
+    obstacles = ObstacleSet.of(
+        [Obstacle(np.array([-1.0, 0.0, 1.0]), 0.05, np.array([2.0, 0.0, 0.0]))]
+    )
     check = check_path(backend, np.array([q, q]), 1.0, obstacles)
     assert not check.collision_free
     assert check.time_of_min == pytest.approx(0.5, abs=0.01)
@@ -176,8 +178,9 @@ def test_clearance_cost_penalises_what_paper_models_miss(arm, sweep):
     goal = np.array([0.3, 0.5, 0.66])
     costs = {}
     for model in ("clearance", "paper", "paper-basic"):
-        cost = StepCost(backend, obstacles, goal, q0, 0.0, 1.0, CostOptions(obstacle_model=model),
-                        substeps=40)
+        cost = StepCost(
+            backend, obstacles, goal, q0, 0.0, 1.0, CostOptions(obstacle_model=model), substeps=40
+        )
         costs[model] = cost.terms(q1[None])
     assert costs["clearance"].obstacle[0] >= 1e4
     assert costs["clearance"].clearance[0] < 0

@@ -49,7 +49,9 @@ def test_obstacle_velocity_defaults_to_static(write_scenario):
 
 
 def test_planner_tables_are_read(write_scenario):
-    text = BASE_SCENARIO + """
+    text = (
+        BASE_SCENARIO
+        + """
 dt = 0.05
 max_steps = 7
 goal_tolerance = 0.02
@@ -70,6 +72,7 @@ safety_margin = 0.01
 energy_scale = 10.0
 length_scale = 2.0
 """
+    )
     o = deplan.load_scenario(write_scenario(text)).options
     assert (o.dt, o.max_steps, o.goal_tolerance, o.check_resolution) == (0.05, 7, 0.02, 0.001)
     assert (o.de.population, o.de.generations, o.de.cr, o.de.f) == (20, 10, 0.5, 0.7)
@@ -82,20 +85,60 @@ length_scale = 2.0
 BAD_SCENARIOS = [
     # (what, old, new, message fragment)
     ("unknown top-level key", "[robot]", "colour = 1\n[robot]", "unknown key(s) 'colour'"),
-    ("unknown robot key", 'ee_frame = "ee"', 'ee_frame = "ee"\nee = 1', "[robot] has unknown key(s) 'ee'"),
+    (
+        "unknown robot key",
+        'ee_frame = "ee"',
+        'ee_frame = "ee"\nee = 1',
+        "[robot] has unknown key(s) 'ee'",
+    ),
     ("unknown planner key", "seed = 3", "seed = 3\nsed = 4", "[planner] has unknown key(s) 'sed'"),
-    ("unknown obstacle key", "radius = 0.10", "radius = 0.10\nradios = 1", "unknown key(s) 'radios'"),
-    ("start vector length", "q_deg = [-60.0, 30.0, 60.0]", "q_deg = [1.0, 2.0]", "has 2 values; expected 3"),
-    ("goal vector length", "position = [0.70, 0.40, 0.88]", "position = [0.7, 0.4]", "has 2 values; expected 3"),
-    ("center vector length", "center = [0.05, 1.00, 0.95]", "center = [0.05]", "has 1 values; expected 3"),
-    ("non-numeric vector", "position = [0.70, 0.40, 0.88]", 'position = [0.7, "a", 0.8]', "list of 3 numbers"),
+    (
+        "unknown obstacle key",
+        "radius = 0.10",
+        "radius = 0.10\nradios = 1",
+        "unknown key(s) 'radios'",
+    ),
+    (
+        "start vector length",
+        "q_deg = [-60.0, 30.0, 60.0]",
+        "q_deg = [1.0, 2.0]",
+        "has 2 values; expected 3",
+    ),
+    (
+        "goal vector length",
+        "position = [0.70, 0.40, 0.88]",
+        "position = [0.7, 0.4]",
+        "has 2 values; expected 3",
+    ),
+    (
+        "center vector length",
+        "center = [0.05, 1.00, 0.95]",
+        "center = [0.05]",
+        "has 1 values; expected 3",
+    ),
+    (
+        "non-numeric vector",
+        "position = [0.70, 0.40, 0.88]",
+        'position = [0.7, "a", 0.8]',
+        "list of 3 numbers",
+    ),
     ("NaN in goal", "position = [0.70, 0.40, 0.88]", "position = [0.7, nan, 0.8]", "finite"),
     ("inf in velocity", "velocity = [0.0, -0.30, 0.0]", "velocity = [inf, 0.0, 0.0]", "finite"),
     ("NaN dt", "seed = 3", "seed = 3\ndt = nan", "dt = nan"),
     ("negative radius", "radius = 0.10", "radius = -0.1", "radius = -0.1: expected a number > 0"),
     ("zero radius", "radius = 0.10", "radius = 0.0", "expected a number > 0"),
-    ("negative cube edge", "radius = 0.10", "cube_edge = -0.2", "cube_edge = -0.2: expected a number > 0"),
-    ("radius and cube edge", "radius = 0.10", "radius = 0.1\ncube_edge = 0.2", "exactly one of 'radius'"),
+    (
+        "negative cube edge",
+        "radius = 0.10",
+        "cube_edge = -0.2",
+        "cube_edge = -0.2: expected a number > 0",
+    ),
+    (
+        "radius and cube edge",
+        "radius = 0.10",
+        "radius = 0.1\ncube_edge = 0.2",
+        "exactly one of 'radius'",
+    ),
     ("no radius", "radius = 0.10", "", "exactly one of 'radius'"),
     ("zero dt", "seed = 3", "seed = 3\ndt = 0.0", "dt = 0.0: expected a number > 0 (s)"),
     ("negative dt", "seed = 3", "seed = 3\ndt = -0.1", "dt = -0.1"),
@@ -103,24 +146,71 @@ BAD_SCENARIOS = [
     ("negative tolerance", "seed = 3", "seed = 3\ngoal_tolerance = -1.0", "goal_tolerance = -1.0"),
     ("zero population", "seed = 3", "seed = 3\n[planner.de]\npopulation = 0", "population = 0"),
     ("population 3", "seed = 3", "seed = 3\n[planner.de]\npopulation = 3", "population = 3"),
-    ("float population", "seed = 3", "seed = 3\n[planner.de]\npopulation = 15.5", "population = 15.5"),
-    ("unknown de key", "seed = 3", "seed = 3\n[planner.de]\nF = 0.5", "[planner.de] has unknown key(s) 'F'"),
-    ("unknown cost key", "seed = 3", "seed = 3\n[planner.cost]\nweight = 1", "[planner.cost] has unknown"),
-    ("bad obstacle model", "seed = 3", 'seed = 3\n[planner.cost]\nobstacle_model = "bubble"', "obstacle_model = 'bubble'"),
+    (
+        "float population",
+        "seed = 3",
+        "seed = 3\n[planner.de]\npopulation = 15.5",
+        "population = 15.5",
+    ),
+    (
+        "unknown de key",
+        "seed = 3",
+        "seed = 3\n[planner.de]\nF = 0.5",
+        "[planner.de] has unknown key(s) 'F'",
+    ),
+    (
+        "unknown cost key",
+        "seed = 3",
+        "seed = 3\n[planner.cost]\nweight = 1",
+        "[planner.cost] has unknown",
+    ),
+    (
+        "bad obstacle model",
+        "seed = 3",
+        'seed = 3\n[planner.cost]\nobstacle_model = "bubble"',
+        "obstacle_model = 'bubble'",
+    ),
     ("bad backend", 'backend = "analytic"', 'backend = "mujoco"', "backend = 'mujoco'"),
-    ("zero margin", "seed = 3", "seed = 3\n[planner.cost]\nsafety_margin = 0.0", "safety_margin = 0.0"),
-    ("negative weight", "seed = 3", "seed = 3\n[planner.cost]\nw_kinetic = -1.0", "w_kinetic = -1.0"),
+    (
+        "zero margin",
+        "seed = 3",
+        "seed = 3\n[planner.cost]\nsafety_margin = 0.0",
+        "safety_margin = 0.0",
+    ),
+    (
+        "negative weight",
+        "seed = 3",
+        "seed = 3\n[planner.cost]\nw_kinetic = -1.0",
+        "w_kinetic = -1.0",
+    ),
     ("string number", "seed = 3", 'seed = 3\ndt = "0.1"', "dt = '0.1': expected a number"),
-    ("boolean normalize", "seed = 3", "seed = 3\n[planner.cost]\nnormalize = 1", "normalize = 1: expected true or false"),
+    (
+        "boolean normalize",
+        "seed = 3",
+        "seed = 3\n[planner.cost]\nnormalize = 1",
+        "normalize = 1: expected true or false",
+    ),
     ("negative seed", "seed = 3", "seed = -3", "seed = -3"),
-    ("start outside limits", "q_deg = [-60.0, 30.0, 60.0]", "q_deg = [170.0, 30.0, 60.0]", "joint 'joint1' = 170.000 deg is outside its limits"),
-    ("q and q_deg", "q_deg = [-60.0, 30.0, 60.0]", "q_deg = [0.0, 0.0, 0.0]\nq = [0.0, 0.0, 0.0]", "exactly one of 'q'"),
+    (
+        "start outside limits",
+        "q_deg = [-60.0, 30.0, 60.0]",
+        "q_deg = [170.0, 30.0, 60.0]",
+        "joint 'joint1' = 170.000 deg is outside its limits",
+    ),
+    (
+        "q and q_deg",
+        "q_deg = [-60.0, 30.0, 60.0]",
+        "q_deg = [0.0, 0.0, 0.0]\nq = [0.0, 0.0, 0.0]",
+        "exactly one of 'q'",
+    ),
     ("missing goal", "[goal]\nposition = [0.70, 0.40, 0.88]", "", "missing 'goal'"),
     ("unknown ee_frame", 'ee_frame = "ee"', 'ee_frame = "gripper"', "unknown ee_frame 'gripper'"),
 ]
 
 
-@pytest.mark.parametrize("what, old, new, message", BAD_SCENARIOS, ids=[b[0] for b in BAD_SCENARIOS])
+@pytest.mark.parametrize(
+    "what, old, new, message", BAD_SCENARIOS, ids=[b[0] for b in BAD_SCENARIOS]
+)
 def test_bad_scenario_is_refused_with_a_clear_message(write_scenario, what, old, new, message):
     path = write_scenario(replace(BASE_SCENARIO, old, new))
     with pytest.raises((ScenarioError, RobotModelError)) as info:
@@ -163,16 +253,22 @@ def test_non_robot_root(tmp_path):
 
 
 def test_capsule_inside_geometry_is_not_silently_dropped(arm_variant):
-    path = arm_variant((
-        r'<geometry><cylinder radius="0.06" length="0.4318"/></geometry>\s*</collision>',
-        '<geometry><capsule radius="0.06" length="0.4318"/></geometry></collision>',
-    ))
-    with pytest.raises(RobotModelError, match=r"link 'link2' has a <collision> whose <geometry> holds <capsule>"):
+    path = arm_variant(
+        (
+            r'<geometry><cylinder radius="0.06" length="0.4318"/></geometry>\s*</collision>',
+            '<geometry><capsule radius="0.06" length="0.4318"/></geometry></collision>',
+        )
+    )
+    with pytest.raises(
+        RobotModelError, match=r"link 'link2' has a <collision> whose <geometry> holds <capsule>"
+    ):
         load_robot(path, "ee")
 
 
 def test_cylinder_without_collision_checking_is_refused(arm_variant):
-    path = arm_variant((r'<collision_checking><capsule name="link3_capsule"/></collision_checking>', ""))
+    path = arm_variant(
+        (r'<collision_checking><capsule name="link3_capsule"/></collision_checking>', "")
+    )
     with pytest.raises(RobotModelError, match="link 'link3' has Cylinder collision geometry"):
         load_robot(path, "ee")
 
@@ -196,15 +292,23 @@ def test_unphysical_inertia(arm_variant):
 
 
 def test_continuous_joint_is_refused(arm_variant):
-    path = arm_variant(('<joint name="joint1" type="revolute">', '<joint name="joint1" type="continuous">'))
+    path = arm_variant(
+        ('<joint name="joint1" type="revolute">', '<joint name="joint1" type="continuous">')
+    )
     with pytest.raises(RobotModelError, match="joint 'joint1' is continuous"):
         load_robot(path, "ee")
 
 
 def test_robot_without_collision_geometry(arm_variant):
-    path = arm_variant(*[
-        (rf'<collision name="link{k}_capsule">.*?</collision>\s*<collision_checking>.*?</collision_checking>', "")
-        for k in (1, 2, 3)
-    ])
+    path = arm_variant(
+        *[
+            (
+                rf'<collision name="link{k}_capsule">.*?</collision>\s*'
+                r"<collision_checking>.*?</collision_checking>",
+                "",
+            )
+            for k in (1, 2, 3)
+        ]
+    )
     with pytest.raises(RobotModelError, match="has no collision geometry"):
         load_robot(path, "ee")

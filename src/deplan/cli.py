@@ -14,8 +14,8 @@ import argparse
 import logging
 import math
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -62,16 +62,25 @@ def summary_table(plan: Plan) -> Table:
         ("status", plan.status),
         ("backend / obstacle model", f"{plan.backend} / {plan.obstacle_model}"),
         ("steps (motion time)", f"{plan.steps} ({plan.steps * plan.dt:.2f} s)"),
-        ("goal error", f"{plan.goal_error * 1000:.2f} mm (tolerance "
-                       f"{plan.goal_tolerance * 1000:.1f} mm)"),
+        (
+            "goal error",
+            f"{plan.goal_error * 1000:.2f} mm (tolerance {plan.goal_tolerance * 1000:.1f} mm)",
+        ),
         ("sum |dP| potential change", f"{plan.potential_change.sum():.3f} J"),
         ("sum K kinetic energy", f"{plan.kinetic.sum():.3f} J"),
-        ("energy proxy sum |dP| + sum K", f"{plan.potential_change.sum() + plan.kinetic.sum():.3f} J"),
+        (
+            "energy proxy sum |dP| + sum K",
+            f"{plan.potential_change.sum() + plan.kinetic.sum():.3f} J",
+        ),
     ]
     if check is not None:
-        clearance = "no obstacles" if math.isinf(check.min_clearance) else (
-            f"{check.min_clearance * 1000:.1f} mm at t = {check.time_of_min:.2f} s "
-            f"({check.samples} samples, every {check.resolution * 1000:.0f} mm of motion)"
+        clearance = (
+            "no obstacles"
+            if math.isinf(check.min_clearance)
+            else (
+                f"{check.min_clearance * 1000:.1f} mm at t = {check.time_of_min:.2f} s "
+                f"({check.samples} samples, every {check.resolution * 1000:.0f} mm of motion)"
+            )
         )
         rows.append(("min clearance", clearance))
     rows += [
@@ -90,8 +99,11 @@ def _run_plan(args: argparse.Namespace, console: Console) -> int:
     scenario = load_scenario(args.scenario)
     overrides = {
         key: value
-        for key, value in (("backend", args.backend), ("seed", args.seed),
-                           ("max_steps", args.max_steps))
+        for key, value in (
+            ("backend", args.backend),
+            ("seed", args.seed),
+            ("max_steps", args.max_steps),
+        )
         if value is not None
     }
     if overrides:
@@ -101,14 +113,21 @@ def _run_plan(args: argparse.Namespace, console: Console) -> int:
         result = run_planner(scenario)
     else:
         with Progress(
-            TextColumn("planning"), BarColumn(), TextColumn("{task.description}"),
-            TimeElapsedColumn(), console=console, transient=True,
+            TextColumn("planning"),
+            BarColumn(),
+            TextColumn("{task.description}"),
+            TimeElapsedColumn(),
+            console=console,
+            transient=True,
         ) as progress:
             task = progress.add_task("", total=opts.max_steps)
 
             def report(wp) -> None:
-                progress.update(task, completed=wp.index,
-                                description=f"step {wp.index}: {wp.goal_error * 1000:.1f} mm to go")
+                progress.update(
+                    task,
+                    completed=wp.index,
+                    description=f"step {wp.index}: {wp.goal_error * 1000:.1f} mm to go",
+                )
 
             result = run_planner(scenario, on_waypoint=report)
     if args.out:
@@ -130,8 +149,10 @@ def _run_plan(args: argparse.Namespace, console: Console) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
     logging.getLogger("numba").setLevel(logging.WARNING)
     console = Console(stderr=False)
     try:

@@ -115,7 +115,11 @@ class CostOptions:
 
 
 def substep_count(
-    robot: Robot, dt: float, obstacle_speed: float, spacing: float, joint_step: np.ndarray | None = None
+    robot: Robot,
+    dt: float,
+    obstacle_speed: float,
+    spacing: float,
+    joint_step: np.ndarray | None = None,
 ) -> int:
     """Sub-steps per motion step so that nothing moves more than ``spacing`` (m) between samples.
 

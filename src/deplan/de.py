@@ -20,8 +20,8 @@ The paper does not give F; deplan uses F = 0.5, Storn and Price's usual choice.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numba
 import numpy as np

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-#: Relative tolerance of the paper's test ``L1 + L2 == L`` (foot of the perpendicular on the segment).
+#: Relative tolerance of the paper's test ``L1 + L2 == L`` (foot of perpendicular on segment).
 FOOT_TOLERANCE = 1e-9
 
 
@@ -72,9 +72,21 @@ def min_clearance(A, B, seg_radius, centers, sphere_radius):
                 ax, ay, az = A[s, n, c, 0], A[s, n, c, 1], A[s, n, c, 2]
                 bx, by, bz = B[s, n, c, 0], B[s, n, c, 1], B[s, n, c, 2]
                 for j in range(J):
-                    d = _closest_offset(
-                        ax, ay, az, bx, by, bz, centers[s, j, 0], centers[s, j, 1], centers[s, j, 2]
-                    ) - seg_radius[c] - sphere_radius[j]
+                    d = (
+                        _closest_offset(
+                            ax,
+                            ay,
+                            az,
+                            bx,
+                            by,
+                            bz,
+                            centers[s, j, 0],
+                            centers[s, j, 1],
+                            centers[s, j, 2],
+                        )
+                        - seg_radius[c]
+                        - sphere_radius[j]
+                    )
                     if d < best:
                         best = d
             out[s, n] = best

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
@@ -35,7 +35,7 @@ class ObstacleSet:
     radii: np.ndarray
 
     @classmethod
-    def of(cls, obstacles: Sequence[Obstacle]) -> "ObstacleSet":
+    def of(cls, obstacles: Sequence[Obstacle]) -> ObstacleSet:
         if not obstacles:
             return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
         return cls(

@@ -47,7 +47,7 @@ def check_path(
     obstacles: ObstacleSet,
     resolution: float = 0.002,
 ) -> PathCheck:
-    """Check the motion through waypoints ``Q`` (``(M, nq)``, ``t_i = i dt``) against ``obstacles``."""
+    """Check the motion through waypoints ``Q`` ``(M, nq)``, at ``t_i = i dt``, for collisions."""
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
     rho = backend.robot.motion_radius()
     speed = obstacles.max_speed

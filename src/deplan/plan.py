@@ -112,8 +112,9 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
         "goal_tolerance": plan.goal_tolerance,
         "obstacles": [
             {"center": _floats(c), "radius": float(r), "velocity": _floats(v)}
-            for c, r, v in zip(plan.obstacles.centers, plan.obstacles.radii,
-                               plan.obstacles.velocities)
+            for c, r, v in zip(
+                plan.obstacles.centers, plan.obstacles.radii, plan.obstacles.velocities
+            )
         ],
         "capsules": [
             {"frame": c.link, "a": _floats(c.a), "b": _floats(c.b), "radius": c.radius}
@@ -213,7 +214,9 @@ def read_plan(path: str | Path) -> PlanFile:
             out = np.array(value, dtype=float)
         except (TypeError, ValueError):
             raise PlanFileError(f"{path}: '{key}' is not numeric") from None
-        if out.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, out.shape)):
+        if out.ndim != len(shape) or any(
+            s is not None and s != n for s, n in zip(shape, out.shape)
+        ):
             raise PlanFileError(f"{path}: '{key}' has shape {out.shape}, expected {shape}")
         if not np.all(np.isfinite(out)):
             raise PlanFileError(f"{path}: '{key}' holds non-finite values")
@@ -229,8 +232,9 @@ def read_plan(path: str | Path) -> PlanFile:
     t = array("t", field_("t", list), (len(q),))
     obstacles = field_("obstacles", list)
     centers = array("obstacles.center", [o.get("center") for o in obstacles], (len(obstacles), 3))
-    velocities = array("obstacles.velocity", [o.get("velocity") for o in obstacles],
-                       (len(obstacles), 3))
+    velocities = array(
+        "obstacles.velocity", [o.get("velocity") for o in obstacles], (len(obstacles), 3)
+    )
     radii = array("obstacles.radius", [o.get("radius") for o in obstacles], (len(obstacles),))
     if len(obstacles) == 0:
         centers, velocities = np.zeros((0, 3)), np.zeros((0, 3))

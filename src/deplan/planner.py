@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -124,19 +124,20 @@ def plan(
             start_check,
         )
     if start_check.min_clearance < opts.cost.safety_margin:
-        log.warning("start is %.4f m from an obstacle, inside the safety margin",
-                    start_check.min_clearance)
+        log.warning(
+            "start is %.4f m from an obstacle, inside the safety margin", start_check.min_clearance
+        )
 
-    substeps = substep_count(scenario.robot, opts.dt, obstacles.max_speed,
-                             opts.cost.safety_margin)
+    substeps = substep_count(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
     log.debug("clearance model: %d sub-steps per step", substeps)
     error = float(np.linalg.norm(backend.ee_position(q[0][None])[0] - goal))
     for i in range(1, opts.max_steps + 1):
         if error <= opts.goal_tolerance:
             break
         q_prev = q[-1]
-        cost = StepCost(backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost,
-                        substeps)
+        cost = StepCost(
+            backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, substeps
+        )
         lower, upper = step_bounds(backend, q_prev, opts.dt)
         result = de.minimize(cost, lower, upper, rng, opts.de)
         evaluations += result.nfev

@@ -22,7 +22,7 @@ def closest_configuration(
     rng: np.random.Generator,
     iterations: int = 40,
 ) -> tuple[np.ndarray, float]:
-    """Return ``(q, error)``: a configuration within limits nearest ``goal`` and its distance (m)."""
+    """Return ``(q, error)``: the configuration within limits nearest ``goal``, its distance (m)."""
     robot = backend.robot
     goal = np.asarray(goal, dtype=float)
     lower, upper = robot.lower, robot.upper

@@ -7,9 +7,9 @@ The :class:`Robot` is immutable model data.  Mutable Pinocchio/Coal workspaces
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import coal
 import numpy as np
@@ -129,7 +129,7 @@ def _check_joints(model: pin.Model, path: Path) -> None:
         if kind.startswith("JointModelRUB") or "Unbounded" in kind:
             raise RobotModelError(
                 f"URDF {path}: joint '{name}' is continuous (Pinocchio gives it nq = 2); deplan "
-                f"plans for revolute joints with limits: make it type=\"revolute\" with a <limit>"
+                f'plans for revolute joints with limits: make it type="revolute" with a <limit>'
             )
         if kind not in REVOLUTE_JOINTS:
             raise RobotModelError(
@@ -171,7 +171,7 @@ def _capsules(model: pin.Model, geom: pin.GeometryModel, path: Path) -> tuple[Ca
             radius = float(shape.radius)
         else:
             hint = (
-                " (add <collision_checking><capsule name=\"...\"/></collision_checking> to the link "
+                ' (add <collision_checking><capsule name="..."/></collision_checking> to the link '
                 "to make Pinocchio build a capsule from it)"
                 if isinstance(shape, coal.Cylinder)
                 else ""
@@ -196,9 +196,7 @@ def _capsules(model: pin.Model, geom: pin.GeometryModel, path: Path) -> tuple[Ca
     return tuple(capsules)
 
 
-def load_robot(
-    urdf: str | Path, ee_frame: str, package_dirs: Sequence[str | Path] = ()
-) -> Robot:
+def load_robot(urdf: str | Path, ee_frame: str, package_dirs: Sequence[str | Path] = ()) -> Robot:
     """Load a URDF into a :class:`Robot`, refusing what deplan cannot plan for.
 
     Raises RobotModelError for a missing or malformed file, silently dropped

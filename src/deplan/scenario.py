@@ -33,12 +33,26 @@ START_KEYS = {"q", "q_deg"}
 GOAL_KEYS = {"position"}
 OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
 PLANNER_KEYS = {
-    "backend", "dt", "max_steps", "goal_tolerance", "seed", "check_resolution", "de", "cost"
+    "backend",
+    "dt",
+    "max_steps",
+    "goal_tolerance",
+    "seed",
+    "check_resolution",
+    "de",
+    "cost",
 }
 DE_KEYS = {"population", "generations", "cr", "f"}
 COST_KEYS = {
-    "obstacle_model", "w_potential", "w_kinetic", "w_distance", "normalize", "penalty",
-    "safety_margin", "energy_scale", "length_scale",
+    "obstacle_model",
+    "w_potential",
+    "w_kinetic",
+    "w_distance",
+    "normalize",
+    "penalty",
+    "safety_margin",
+    "energy_scale",
+    "length_scale",
 }
 
 
@@ -58,7 +72,7 @@ class Scenario:
     def obstacle_set(self) -> ObstacleSet:
         return ObstacleSet.of(self.obstacles)
 
-    def with_options(self, **changes: Any) -> "Scenario":
+    def with_options(self, **changes: Any) -> Scenario:
         """A copy whose planner options have ``changes`` (validated)."""
         return replace(self, options=replace(self.options, **changes))
 
@@ -92,8 +106,15 @@ class _Reader:
             self.fail(f"[{self.table}] is missing '{key}'")
         return self.data[key]
 
-    def number(self, key: str, default: float | None = None, *, positive: bool = False,
-               nonnegative: bool = False, unit: str = "") -> float:
+    def number(
+        self,
+        key: str,
+        default: float | None = None,
+        *,
+        positive: bool = False,
+        nonnegative: bool = False,
+        unit: str = "",
+    ) -> float:
         if key not in self.data:
             if default is None:
                 self.require(key)
@@ -137,19 +158,20 @@ class _Reader:
             self.fail(f"{self.where(key)} = {value!r}: expected a non-empty string")
         return value
 
-    def vector(self, key: str, length: int, unit: str, default: list[float] | None = None
-               ) -> np.ndarray:
+    def vector(
+        self, key: str, length: int, unit: str, default: list[float] | None = None
+    ) -> np.ndarray:
         if key not in self.data and default is not None:
             return np.array(default, dtype=float)
         value = self.require(key)
         if not isinstance(value, list) or any(
             isinstance(v, bool) or not isinstance(v, (int, float)) for v in value
         ):
-            self.fail(f"{self.where(key)} = {value!r}: expected a list of {length} numbers ({unit})")
-        if len(value) != length:
             self.fail(
-                f"{self.where(key)} has {len(value)} values; expected {length} ({unit})"
+                f"{self.where(key)} = {value!r}: expected a list of {length} numbers ({unit})"
             )
+        if len(value) != length:
+            self.fail(f"{self.where(key)} has {len(value)} values; expected {length} ({unit})")
         array = np.array(value, dtype=float)
         if not np.all(np.isfinite(array)):
             self.fail(f"{self.where(key)} = {value}: expected finite numbers ({unit})")
@@ -181,29 +203,39 @@ def _planner_options(src: str, data: Any) -> PlannerOptions:
             f=de_table.number("f", base_de.f),
         )
         cost_options = CostOptions(
-            obstacle_model=cost_table.choice("obstacle_model", base_cost.obstacle_model,
-                                             OBSTACLE_MODELS),
+            obstacle_model=cost_table.choice(
+                "obstacle_model", base_cost.obstacle_model, OBSTACLE_MODELS
+            ),
             w_potential=cost_table.number("w_potential", base_cost.w_potential, nonnegative=True),
             w_kinetic=cost_table.number("w_kinetic", base_cost.w_kinetic, nonnegative=True),
             w_distance=cost_table.number("w_distance", base_cost.w_distance, nonnegative=True),
             normalize=cost_table.boolean("normalize", base_cost.normalize),
             penalty=cost_table.number("penalty", base_cost.penalty, nonnegative=True),
-            safety_margin=cost_table.number("safety_margin", base_cost.safety_margin,
-                                            positive=True, unit="m"),
-            energy_scale=(cost_table.number("energy_scale", positive=True, unit="J")
-                          if cost_table.has("energy_scale") else None),
-            length_scale=(cost_table.number("length_scale", positive=True, unit="m")
-                          if cost_table.has("length_scale") else None),
+            safety_margin=cost_table.number(
+                "safety_margin", base_cost.safety_margin, positive=True, unit="m"
+            ),
+            energy_scale=(
+                cost_table.number("energy_scale", positive=True, unit="J")
+                if cost_table.has("energy_scale")
+                else None
+            ),
+            length_scale=(
+                cost_table.number("length_scale", positive=True, unit="m")
+                if cost_table.has("length_scale")
+                else None
+            ),
         )
         return PlannerOptions(
             backend=planner.choice("backend", base.backend, BACKEND_NAMES),
             dt=planner.number("dt", base.dt, positive=True, unit="s"),
             max_steps=planner.integer("max_steps", base.max_steps, 1),
-            goal_tolerance=planner.number("goal_tolerance", base.goal_tolerance, positive=True,
-                                          unit="m"),
+            goal_tolerance=planner.number(
+                "goal_tolerance", base.goal_tolerance, positive=True, unit="m"
+            ),
             seed=planner.integer("seed", base.seed, 0),
-            check_resolution=planner.number("check_resolution", base.check_resolution,
-                                            positive=True, unit="m"),
+            check_resolution=planner.number(
+                "check_resolution", base.check_resolution, positive=True, unit="m"
+            ),
             de=de_options,
             cost=cost_options,
         )
@@ -252,7 +284,8 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
         j = int(np.argmax(outside))
         start_table.fail(
             f"[start] joint '{robot.joint_names[j]}' = {math.degrees(start[j]):.3f} deg is outside "
-            f"its limits [{math.degrees(robot.lower[j]):.3f}, {math.degrees(robot.upper[j]):.3f}] deg"
+            f"its limits [{math.degrees(robot.lower[j]):.3f}, "
+            f"{math.degrees(robot.upper[j]):.3f}] deg"
         )
 
     goal = _Reader(source, "goal", top.require("goal"), GOAL_KEYS).vector("position", 3, "m")

@@ -89,8 +89,14 @@ def random_scenario(
             obstacles.append(Obstacle(centre, rng.uniform(*family.radius), velocity))
         horizon = options.max_steps * options.dt
         if _acceptable(robot, rng, q_start, goal, obstacles, duration, horizon, family):
-            return Scenario(robot=robot, start=q_start, goal=goal, obstacles=tuple(obstacles),
-                            options=options, name=family.name)
+            return Scenario(
+                robot=robot,
+                start=q_start,
+                goal=goal,
+                obstacles=tuple(obstacles),
+                options=options,
+                name=family.name,
+            )
     raise RuntimeError(f"no acceptable '{family.name}' scenario in {max_tries} draws")
 
 
@@ -100,8 +106,16 @@ def _shoulder_height(robot: Robot) -> float:
     return float(model.jointPlacements[min(2, model.njoints - 1)].translation[2])
 
 
-def _acceptable(robot: Robot, rng: np.random.Generator, q_start: np.ndarray, goal: np.ndarray,
-                obstacles: list[Obstacle], duration: float, horizon: float, family: Family) -> bool:
+def _acceptable(
+    robot: Robot,
+    rng: np.random.Generator,
+    q_start: np.ndarray,
+    goal: np.ndarray,
+    obstacles: list[Obstacle],
+    duration: float,
+    horizon: float,
+    family: Family,
+) -> bool:
     """Start clear at t = 0; goal point clear during [0, 3T]; every instant avoidable."""
     obstacle_set = ObstacleSet.of(obstacles)
     backend = make_backend("pinocchio", robot, obstacle_set.radii)
@@ -113,8 +127,9 @@ def _acceptable(robot: Robot, rng: np.random.Generator, q_start: np.ndarray, goa
     if gap.min() < family.goal_clearance:
         return False
     times = np.linspace(0.0, horizon, max(2, int(horizon / 0.1) + 1))
-    probes = np.vstack([q_start, rng.uniform(robot.lower, robot.upper,
-                                             (family.avoid_samples, robot.nq))])
+    probes = np.vstack(
+        [q_start, rng.uniform(robot.lower, robot.upper, (family.avoid_samples, robot.nq))]
+    )
     Q = np.broadcast_to(probes, (len(times),) + probes.shape)
     best = backend.min_clearance(Q, obstacle_set.at(times)).max(axis=1)  # per time
     return bool(best.min() >= family.avoid_clearance)

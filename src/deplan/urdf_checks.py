@@ -86,9 +86,7 @@ def check_inertials(root: ET.Element, path: Path) -> None:
             raise RobotModelError(f"URDF {path}: link '{name}' has an <inertial> without <mass>")
         mass = _float_attr(mass_el, "value", f"link '{name}' <mass>", path)
         if mass < 0:
-            raise RobotModelError(
-                f"URDF {path}: link '{name}' has mass {mass} kg; expected >= 0"
-            )
+            raise RobotModelError(f"URDF {path}: link '{name}' has mass {mass} kg; expected >= 0")
         inertia_el = inertial.find("inertia")
         if inertia_el is None or mass == 0:
             continue

@@ -49,7 +49,7 @@ class PaperArm:
     inertia: tuple[tuple[float, float, float], ...]  # (Ixx, Iyy, Izz) of each link about its COM
 
     @classmethod
-    def from_robot(cls, robot: Robot) -> "PaperArm":
+    def from_robot(cls, robot: Robot) -> PaperArm:
         """Read the parameters off ``robot`` and prove it is the paper's arm.
 
         Raises BackendError unless the robot has three joints, links whose
@@ -81,7 +81,7 @@ class PaperArm:
                 raise BackendError(
                     f"the analytic backend models only the paper's 3-DOF arm; robot "
                     f"'{robot.name}' has other joint axes (its kinematics differ from the paper's "
-                    f"closed form at q = {q.round(3).tolist()}): use backend = \"pinocchio\""
+                    f'closed form at q = {q.round(3).tolist()}): use backend = "pinocchio"'
                 )
         return arm
 
@@ -183,10 +183,21 @@ def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius):
             best = np.inf
             for c in range(3):
                 for j in range(J):
-                    d = geometry._closest_offset(
-                        px[c], py[c], pz[c], px[c + 1], py[c + 1], pz[c + 1],
-                        centers[s, j, 0], centers[s, j, 1], centers[s, j, 2],
-                    ) - seg_radius[c] - sphere_radius[j]
+                    d = (
+                        geometry._closest_offset(
+                            px[c],
+                            py[c],
+                            pz[c],
+                            px[c + 1],
+                            py[c + 1],
+                            pz[c + 1],
+                            centers[s, j, 0],
+                            centers[s, j, 1],
+                            centers[s, j, 2],
+                        )
+                        - seg_radius[c]
+                        - sphere_radius[j]
+                    )
                     if d < best:
                         best = d
             out[s, n] = best
@@ -224,9 +235,21 @@ def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, spher
     column = np.full(substeps, np.inf)
     for k in range(substeps):
         for j in range(J):
-            d = geometry._closest_offset(
-                0.0, 0.0, 0.0, 0.0, 0.0, L1, centers[k, j, 0], centers[k, j, 1], centers[k, j, 2]
-            ) - seg_radius[0] - sphere_radius[j]
+            d = (
+                geometry._closest_offset(
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    L1,
+                    centers[k, j, 0],
+                    centers[k, j, 1],
+                    centers[k, j, 2],
+                )
+                - seg_radius[0]
+                - sphere_radius[j]
+            )
             column[k] = min(column[k], d)
     inv2, inv3 = 1.0 / (L2 * L2), 1.0 / (L3 * L3)
     a1, a2, a23 = q_prev[0], q_prev[1], q_prev[1] + q_prev[2]
@@ -237,7 +260,12 @@ def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, spher
         d2 = (Q[n, 1] - q_prev[1]) / substeps
         d23 = d2 + (Q[n, 2] - q_prev[2]) / substeps
         sd1, cd1, sd2, cd2, sd23, cd23 = (
-            np.sin(d1), np.cos(d1), np.sin(d2), np.cos(d2), np.sin(d23), np.cos(d23)
+            np.sin(d1),
+            np.cos(d1),
+            np.sin(d2),
+            np.cos(d2),
+            np.sin(d23),
+            np.cos(d23),
         )
         s1, c1, s2, c2, s23, c23 = s1_0, c1_0, s2_0, c2_0, s23_0, c23_0
         for k in range(substeps):
@@ -251,12 +279,18 @@ def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, spher
             best = column[k]
             for j in range(J):
                 cx, cy, cz = centers[k, j, 0], centers[k, j, 1], centers[k, j, 2]
-                d = _offset_known_length(0.0, 0.0, L1, ux, uy, uz, inv2, cx, cy, cz) \
-                    - seg_radius[1] - sphere_radius[j]
+                d = (
+                    _offset_known_length(0.0, 0.0, L1, ux, uy, uz, inv2, cx, cy, cz)
+                    - seg_radius[1]
+                    - sphere_radius[j]
+                )
                 if d < best:
                     best = d
-                d = _offset_known_length(ux, uy, L1 + uz, fx, fy, fz, inv3, cx, cy, cz) \
-                    - seg_radius[2] - sphere_radius[j]
+                d = (
+                    _offset_known_length(ux, uy, L1 + uz, fx, fy, fz, inv3, cx, cy, cz)
+                    - seg_radius[2]
+                    - sphere_radius[j]
+                )
                 if d < best:
                     best = d
             out[k, n] = best
@@ -299,7 +333,10 @@ def _kinetic_energy(Q, V, p):
     for n in range(N):
         v1, v2, v3 = V[n, 0], V[n, 1], V[n, 2]
         out[n] = 0.5 * (
-            M[n, 0, 0] * v1 * v1 + M[n, 1, 1] * v2 * v2 + 2 * M[n, 1, 2] * v2 * v3 + M[n, 2, 2] * v3 * v3
+            M[n, 0, 0] * v1 * v1
+            + M[n, 1, 1] * v2 * v2
+            + 2 * M[n, 1, 2] * v2 * v3
+            + M[n, 2, 2] * v3 * v3
         )
     return out
 
@@ -353,12 +390,25 @@ class AnalyticBackend:
     def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         arm = self.arm
         return _sweep_clearance(
-            np.asarray(q_prev, dtype=float), np.asarray(Q, dtype=float), centers.shape[0],
-            arm.L1, arm.L2, arm.L3, self.segment_radius, np.asarray(centers, dtype=float),
+            np.asarray(q_prev, dtype=float),
+            np.asarray(Q, dtype=float),
+            centers.shape[0],
+            arm.L1,
+            arm.L2,
+            arm.L3,
+            self.segment_radius,
+            np.asarray(centers, dtype=float),
             self.obstacle_radius,
         )
 
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         arm = self.arm
-        return _min_clearance(as_samples(Q, 3), arm.L1, arm.L2, arm.L3, self.segment_radius,
-                              np.asarray(centers, dtype=float), self.obstacle_radius)
+        return _min_clearance(
+            as_samples(Q, 3),
+            arm.L1,
+            arm.L2,
+            arm.L3,
+            self.segment_radius,
+            np.asarray(centers, dtype=float),
+            self.obstacle_radius,
+        )

@@ -35,15 +35,15 @@ class Backend(Protocol):
         ...
 
     def potential_energy(self, Q: np.ndarray) -> np.ndarray:
-        """Gravitational potential energy ``sum_k m_k g z_k`` from the world origin (J): ``(N,)``."""
+        """Potential energy ``sum_k m_k g z_k`` from the world origin (J): ``(N,)``."""
         ...
 
     def segments(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World ends ``(A, B)`` of every capsule's segment (m): ``(S, N, nq) -> 2 x (S, N, C, 3)``."""
+        """World ends ``(A, B)`` of each capsule axis (m): ``(S, N, nq) -> 2 x (S, N, C, 3)``."""
         ...
 
     def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
-        """Signed capsule-sphere clearance of every pair (m): ``(S, N, nq), (S, J, 3) -> (S, N, C, J)``.
+        """Signed capsule-sphere clearance per pair (m): ``(S, N, nq), (S, J, 3) -> (S, N, C, J)``.
 
         ``centers[s]`` are the obstacle centres at the time of sample s.
         """
@@ -68,5 +68,7 @@ def as_samples(Q: np.ndarray, nq: int) -> np.ndarray:
     if Q.ndim == 2:
         Q = Q[None]
     if Q.ndim != 3 or Q.shape[-1] != nq:
-        raise ValueError(f"expected configurations of shape (S, N, {nq}) or (N, {nq}), got {Q.shape}")
+        raise ValueError(
+            f"expected configurations of shape (S, N, {nq}) or (N, {nq}), got {Q.shape}"
+        )
     return Q

@@ -60,7 +60,9 @@ class PinocchioBackend:
         self.geometry_model = geom
         self.geometry_data = pin.GeometryData(geom)
         # Cached references: mutating these arrays moves the spheres (no new SE3 per call).
-        self._sphere_translation = [geom.geometryObjects[s].placement.translation for s in sphere_ids]
+        self._sphere_translation = [
+            geom.geometryObjects[s].placement.translation for s in sphere_ids
+        ]
         self._results = self.geometry_data.distanceResults
         self._ends = [(c.joint_id, c.a_joint, c.b_joint) for c in robot.capsules]
 
@@ -108,7 +110,11 @@ class PinocchioBackend:
         C, J = len(self._ends), len(self.obstacle_radius)
         out = np.empty((S, N, C, J))
         model, data, gm, gd, res = (
-            self.model, self.data, self.geometry_model, self.geometry_data, self._results
+            self.model,
+            self.data,
+            self.geometry_model,
+            self.geometry_data,
+            self._results,
         )
         for s in range(S):
             self._place_obstacles(centers[s])
@@ -131,7 +137,11 @@ class PinocchioBackend:
         if len(self.obstacle_radius) == 0:
             return out
         model, data, gm, gd, res = (
-            self.model, self.data, self.geometry_model, self.geometry_data, self._results
+            self.model,
+            self.data,
+            self.geometry_model,
+            self.geometry_data,
+            self._results,
         )
         compute = pin.computeDistances
         for s in range(S):
