@@ -27,9 +27,6 @@ def test_pair_clearance_matches_dense_sampling():
                     A[0, n, c], B[0, n, c], seg_r[c], C[0, j], sph_r[j]
                 )
                 assert abs(out[0, n, c, j] - expected) < 1e-9 * 1e3  # sampling error ~1e-11 m
-    np.testing.assert_array_equal(
-        geometry.min_clearance(A, B, seg_r, C, sph_r), out.min(axis=(2, 3))
-    )
 
 
 def test_clearance_is_signed_when_penetrating():

@@ -84,6 +84,7 @@ length_scale = 2.0
 
 BAD_SCENARIOS = [
     # (what, old, new, message fragment)
+    ("non-string name", "[robot]", "name = 3\n[robot]", "name = 3: expected a string"),
     ("unknown top-level key", "[robot]", "colour = 1\n[robot]", "unknown key(s) 'colour'"),
     (
         "unknown robot key",

@@ -16,20 +16,25 @@ FOOT_TOLERANCE = 1e-9
 
 
 @numba.njit(cache=True)
-def _closest_offset(ax, ay, az, bx, by, bz, cx, cy, cz):
-    """Distance from point C to segment AB (m), exact, for a degenerate AB too."""
-    abx, aby, abz = bx - ax, by - ay, bz - az
+def segment_offset(ax, ay, az, abx, aby, abz, inv_ab2, cx, cy, cz):
+    """Distance from point C to segment ``A + u AB``, u in [0, 1], given ``1 / |AB|^2`` (m)."""
     acx, acy, acz = cx - ax, cy - ay, cz - az
-    ab2 = abx * abx + aby * aby + abz * abz
-    u = 0.0
-    if ab2 > 0.0:
-        u = (acx * abx + acy * aby + acz * abz) / ab2
-        if u < 0.0:
-            u = 0.0
-        elif u > 1.0:
-            u = 1.0
+    u = (acx * abx + acy * aby + acz * abz) * inv_ab2
+    if u < 0.0:
+        u = 0.0
+    elif u > 1.0:
+        u = 1.0
     dx, dy, dz = acx - u * abx, acy - u * aby, acz - u * abz
     return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True)
+def closest_offset(ax, ay, az, bx, by, bz, cx, cy, cz):
+    """Distance from point C to segment AB (m), exact, for a degenerate AB (a point) too."""
+    abx, aby, abz = bx - ax, by - ay, bz - az
+    ab2 = abx * abx + aby * aby + abz * abz
+    inv_ab2 = 1.0 / ab2 if ab2 > 0.0 else 0.0
+    return segment_offset(ax, ay, az, abx, aby, abz, inv_ab2, cx, cy, cz)
 
 
 @numba.njit(cache=True)
@@ -49,47 +54,10 @@ def pair_clearance(A, B, seg_radius, centers, sphere_radius):
                 ax, ay, az = A[s, n, c, 0], A[s, n, c, 1], A[s, n, c, 2]
                 bx, by, bz = B[s, n, c, 0], B[s, n, c, 1], B[s, n, c, 2]
                 for j in range(J):
-                    d = _closest_offset(
+                    d = closest_offset(
                         ax, ay, az, bx, by, bz, centers[s, j, 0], centers[s, j, 1], centers[s, j, 2]
                     )
                     out[s, n, c, j] = d - seg_radius[c] - sphere_radius[j]
-    return out
-
-
-@numba.njit(cache=True)
-def min_clearance(A, B, seg_radius, centers, sphere_radius):
-    """Smallest signed clearance over all segment-sphere pairs (m), shape ``(S, N)``.
-
-    ``+inf`` when there are no spheres.
-    """
-    S, N, C = A.shape[0], A.shape[1], A.shape[2]
-    J = centers.shape[1]
-    out = np.full((S, N), np.inf)
-    for s in range(S):
-        for n in range(N):
-            best = np.inf
-            for c in range(C):
-                ax, ay, az = A[s, n, c, 0], A[s, n, c, 1], A[s, n, c, 2]
-                bx, by, bz = B[s, n, c, 0], B[s, n, c, 1], B[s, n, c, 2]
-                for j in range(J):
-                    d = (
-                        _closest_offset(
-                            ax,
-                            ay,
-                            az,
-                            bx,
-                            by,
-                            bz,
-                            centers[s, j, 0],
-                            centers[s, j, 1],
-                            centers[s, j, 2],
-                        )
-                        - seg_radius[c]
-                        - sphere_radius[j]
-                    )
-                    if d < best:
-                        best = d
-            out[s, n] = best
     return out
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +60,6 @@ class Plan:
     cost: np.ndarray
     history: tuple[np.ndarray, ...]
     path_check: PathCheck | None
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def t(self) -> np.ndarray:
@@ -149,7 +148,6 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "collision_free": check.collision_free,
             "step_clearance_m": _floats(check.step_clearance),
         }
-    doc.update(plan.extra)
     return doc
 
 

@@ -294,9 +294,10 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
         top.fail("obstacles are written as [[obstacle]] tables")
     obstacles = tuple(_obstacle(source, i, o) for i, o in enumerate(raw_obstacles))
     options = _planner_options(source, data.get("planner", {}))
+    for key in ("name", "description"):
+        if not isinstance(top.data.get(key, ""), str):
+            top.fail(f"{key} = {top.data[key]!r}: expected a string")
     name = top.data.get("name", "")
-    if not isinstance(name, str):
-        top.fail(f"name = {name!r}: expected a string")
     return Scenario(robot, start, goal, obstacles, options, name=name)
 
 

@@ -184,7 +184,7 @@ def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius):
             for c in range(3):
                 for j in range(J):
                     d = (
-                        geometry._closest_offset(
+                        geometry.closest_offset(
                             px[c],
                             py[c],
                             pz[c],
@@ -202,19 +202,6 @@ def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius):
                         best = d
             out[s, n] = best
     return out
-
-
-@numba.njit(cache=True)
-def _offset_known_length(ax, ay, az, abx, aby, abz, inv_ab2, cx, cy, cz):
-    """Distance from C to segment A + u AB, u in [0, 1], given 1 / |AB|^2."""
-    acx, acy, acz = cx - ax, cy - ay, cz - az
-    u = (acx * abx + acy * aby + acz * abz) * inv_ab2
-    if u < 0.0:
-        u = 0.0
-    elif u > 1.0:
-        u = 1.0
-    dx, dy, dz = acx - u * abx, acy - u * aby, acz - u * abz
-    return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 @numba.njit(cache=True)
@@ -236,7 +223,7 @@ def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, spher
     for k in range(substeps):
         for j in range(J):
             d = (
-                geometry._closest_offset(
+                geometry.closest_offset(
                     0.0,
                     0.0,
                     0.0,
@@ -280,14 +267,14 @@ def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, spher
             for j in range(J):
                 cx, cy, cz = centers[k, j, 0], centers[k, j, 1], centers[k, j, 2]
                 d = (
-                    _offset_known_length(0.0, 0.0, L1, ux, uy, uz, inv2, cx, cy, cz)
+                    geometry.segment_offset(0.0, 0.0, L1, ux, uy, uz, inv2, cx, cy, cz)
                     - seg_radius[1]
                     - sphere_radius[j]
                 )
                 if d < best:
                     best = d
                 d = (
-                    _offset_known_length(ux, uy, L1 + uz, fx, fy, fz, inv3, cx, cy, cz)
+                    geometry.segment_offset(ux, uy, L1 + uz, fx, fy, fz, inv3, cx, cy, cz)
                     - seg_radius[2]
                     - sphere_radius[j]
                 )
