@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import random_configurations
+from conftest import ARM_URDF, random_configurations
 from deplan import geometry
 from deplan.backends import AnalyticBackend, PinocchioBackend, make_backend
 from deplan.cost import CostOptions, StepCost
@@ -130,10 +130,12 @@ def test_potential_energy_is_sum_m_g_z(arm, backends, batch):
         assert abs(P - 9.81 * sum(z)) < TOL
 
 
-def test_no_obstacles_gives_infinite_clearance(arm):
+def test_nothing_to_check_gives_infinite_clearance():
+    robot = load_robot(ARM_URDF, "ee", self_collision=False)
+    assert robot.self_pairs == ()
     for name in ("analytic", "pinocchio"):
-        backend = make_backend(name, arm, np.zeros(0))
-        out = backend.min_clearance(random_configurations(arm, 4, 0)[None], np.zeros((1, 0, 3)))
+        backend = make_backend(name, robot, np.zeros(0))
+        out = backend.min_clearance(random_configurations(robot, 4, 0)[None], np.zeros((1, 0, 3)))
         assert np.all(np.isinf(out))
 
 
@@ -171,3 +173,23 @@ def test_sweep_clearance_agrees_with_interpolated_samples(backends, batch, obsta
     assert (expected < 0).any() and (expected > 0).any()
     np.testing.assert_allclose(analytic.sweep_clearance(q_prev, Q[0], centers), expected, atol=TOL)
     np.testing.assert_allclose(pinocchio.sweep_clearance(q_prev, Q[0], centers), expected, atol=TOL)
+
+
+def test_self_collision_agrees_and_counts(backends, arm):
+    """The column-forearm pair: analytic kernel and Coal agree, and min_clearance includes it."""
+    analytic, pinocchio = backends
+    assert arm.self_pairs == ((0, 2),)
+    Q = random_configurations(arm, 400, seed=21)[None]
+    sa, sp = analytic.self_clearances(Q), pinocchio.self_clearances(Q)
+    np.testing.assert_allclose(sa, sp, atol=TOL, rtol=0)
+    folded = np.array([[[0.0, np.radians(110), np.radians(135)]]])  # forearm tip at the column
+    assert analytic.self_clearances(folded)[0, 0, 0] < 0
+    no_centres = np.zeros((1, 0, 3))
+    for name in ("analytic", "pinocchio"):
+        backend = make_backend(name, arm, np.zeros(0))
+        np.testing.assert_allclose(backend.min_clearance(Q, no_centres), sp[..., 0], atol=TOL)
+        q_prev = Q[0, 0]
+        sweep = backend.sweep_clearance(q_prev, Q[0], np.zeros((4, 0, 3)))
+        tau = np.arange(1, 5) / 4
+        explicit = q_prev + tau[:, None, None] * (Q[0] - q_prev)[None]
+        np.testing.assert_allclose(sweep, pinocchio.self_clearances(explicit)[..., 0], atol=TOL)

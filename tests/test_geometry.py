@@ -61,3 +61,37 @@ def test_obstacle_centers_move_linearly():
     v = np.array([[0.1, -0.2, 0.0]])
     out = geometry.obstacle_centers(c0, v, np.array([0.0, 2.0]))
     np.testing.assert_allclose(out, [[[1.0, 2.0, 3.0]], [[1.2, 1.6, 3.0]]])
+
+
+def brute_force_segments(p, q, r, s, samples=401):
+    u = np.linspace(0.0, 1.0, samples)
+    a = p + u[:, None] * (q - p)
+    b = r + u[:, None] * (s - r)
+    return np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1)).min()
+
+
+def test_segment_distance_matches_dense_sampling():
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        p, q, r, s = rng.normal(size=(4, 3))
+        d = geometry.segment_distance(*p, *q, *r, *s)
+        sampled = brute_force_segments(p, q, r, s)
+        step = (np.linalg.norm(q - p) + np.linalg.norm(s - r)) / 400
+        assert sampled - step <= d <= sampled + 1e-12
+
+
+def test_segment_distance_special_cases():
+    z = np.zeros(3)
+    ex, ey = np.array([1.0, 0, 0]), np.array([0, 1.0, 0])
+    # parallel, overlapping
+    assert np.isclose(geometry.segment_distance(*z, *ex, *(ey * 0.5), *(ex + ey * 0.5)), 0.5)
+    # crossing
+    assert np.isclose(
+        geometry.segment_distance(*(-ex), *ex, *(-ey + [0, 0, 0.3]), *(ey + [0, 0, 0.3])), 0.3
+    )
+    # both degenerate, one degenerate
+    assert np.isclose(geometry.segment_distance(*z, *z, *ey, *ey), 1.0)
+    assert np.isclose(geometry.segment_distance(*(ey * 2), *(ey * 2), *z, *ex), 2.0)
+    assert np.isclose(geometry.segment_distance(*z, *ex, *(ey * 3), *(ey * 3)), 3.0)
+    # collinear, disjoint
+    assert np.isclose(geometry.segment_distance(*z, *ex, *(ex * 3), *(ex * 4)), 2.0)

@@ -9,6 +9,7 @@ import pytest
 
 import deplan
 from conftest import ARM_URDF, BASE_SCENARIO
+from deplan.capsule_fit import capsule_excess
 from deplan.errors import RobotModelError, ScenarioError
 from deplan.robot import load_robot
 
@@ -266,12 +267,23 @@ def test_capsule_inside_geometry_is_not_silently_dropped(arm_variant):
         load_robot(path, "ee")
 
 
-def test_cylinder_without_collision_checking_is_refused(arm_variant):
+def test_plain_cylinder_gets_a_fitted_capsule(arm_variant):
+    """Without the capsule tag Pinocchio loads a cylinder: deplan fits a capsule around it."""
     path = arm_variant(
         (r'<collision_checking><capsule name="link3_capsule"/></collision_checking>', "")
     )
-    with pytest.raises(RobotModelError, match="link 'link3' has Cylinder collision geometry"):
-        load_robot(path, "ee")
+    robot = load_robot(path, "ee", use_cache=False)
+    cap = robot.capsules[2]
+    assert (cap.link, cap.source) == ("link3", "fitted-collision")
+    # the cylinder (r = 0.045, 0 <= z <= 0.4331) lies inside, and the capsule is barely larger
+    angle = np.linspace(0, 2 * np.pi, 721)
+    rim = np.stack([0.045 * np.cos(angle), 0.045 * np.sin(angle)], axis=1)
+    for z in (0.0, 0.4331):
+        points = np.hstack([rim, np.full((len(rim), 1), z)])
+        excess = capsule_excess(cap.a, cap.b, cap.radius, points, np.zeros(len(points)))
+        assert excess.max() <= 1e-12
+    assert 0.045 <= cap.radius <= 0.046
+    assert -1e-9 <= min(cap.a[2], cap.b[2]) and max(cap.a[2], cap.b[2]) <= 0.4331 + 1e-9
 
 
 def test_negative_mass(arm_variant):
@@ -300,9 +312,9 @@ def test_continuous_joint_is_refused(arm_variant):
         load_robot(path, "ee")
 
 
-def test_robot_without_collision_geometry(arm_variant):
-    path = arm_variant(
-        *[
+def _strip(kind: str) -> list[tuple[str, str]]:
+    if kind == "collision":
+        return [
             (
                 rf'<collision name="link{k}_capsule">.*?</collision>\s*'
                 r"<collision_checking>.*?</collision_checking>",
@@ -310,6 +322,16 @@ def test_robot_without_collision_geometry(arm_variant):
             )
             for k in (1, 2, 3)
         ]
-    )
-    with pytest.raises(RobotModelError, match="has no collision geometry"):
-        load_robot(path, "ee")
+    return [(r"<visual>.*?</visual>", "") for _ in (1, 2, 3)]
+
+
+def test_visual_geometry_is_used_without_collision_geometry(arm_variant):
+    robot = load_robot(arm_variant(*_strip("collision")), "ee", use_cache=False)
+    assert [c.source for c in robot.capsules] == ["fitted-visual"] * 3
+    assert [c.link for c in robot.capsules] == ["link1", "link2", "link3"]
+
+
+def test_robot_without_any_geometry(arm_variant):
+    path = arm_variant(*_strip("collision"), *_strip("visual"))
+    with pytest.raises(RobotModelError, match="has no collision or visual geometry"):
+        load_robot(path, "ee", use_cache=False)

@@ -36,8 +36,8 @@ Obstacle models (``obstacle_model``):
     only at the waypoint, so an obstacle can pass through the arm between two
     waypoints unseen.
 ``clearance`` (default)
-    Sound: with ``c`` the smallest signed capsule-sphere clearance over every
-    pair and every sub-step between ``q_prev`` (at ``t_{i-1}``) and ``q`` (at
+    Sound: with ``c`` the smallest signed clearance over every capsule-sphere
+    pair and every self-collision capsule pair (``Robot.self_pairs``), at every sub-step between ``q_prev`` (at ``t_{i-1}``) and ``q`` (at
     ``t_i``), joints moving linearly and obstacles at the matching times,
     ``A = n_f (1 + (m - c) / L)`` when ``c < m`` (the safety margin), else 0.
     The slope lets DE climb out of a violation.  Sub-steps are spaced so that
@@ -138,7 +138,8 @@ def substep_count(
 class StepTerms:
     """The cost's terms for each candidate, SI: ``potential_change`` and ``kinetic`` (J),
     ``distance`` (m), ``obstacle`` (the model's A, dimensionless), ``cost`` (F), and
-    ``clearance`` (m): the sub-stepped minimum for the clearance model, else NaN."""
+    ``clearance`` (m): the sub-stepped minimum over obstacle and self-collision pairs for
+    the clearance model, else NaN (the paper's models know no self-collision)."""
 
     potential_change: np.ndarray
     kinetic: np.ndarray
@@ -174,6 +175,7 @@ class StepCost:
         self.p_prev = float(backend.potential_energy(self.q_prev[None])[0])
         self.tau = np.arange(1, substeps + 1) / substeps
         self.has_obstacles = len(obstacles) > 0
+        self.has_self_pairs = len(backend.robot.self_pairs) > 0
         self.centers_sub = obstacles.at(t_prev + self.tau * dt)  # (S, J, 3)
         self.centers_end = self.centers_sub[-1:]  # at t_i
         margin = options.safety_margin
@@ -201,15 +203,16 @@ class StepCost:
 
     def _obstacle_term(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = Q.shape[0]
-        nan = np.full(n, np.nan)
-        if not self.has_obstacles:
-            return np.zeros(n), np.full(n, np.inf)
         opt, scale = self.options, self.length_scale
         if opt.obstacle_model == "clearance":
+            if not (self.has_obstacles or self.has_self_pairs):
+                return np.zeros(n), np.full(n, np.inf)
             clearance = self.backend.sweep_clearance(self.q_prev, Q, self.centers_sub).min(axis=0)
             violation = opt.safety_margin - clearance
             term = np.where(violation > 0, opt.penalty * (1.0 + violation / scale), 0.0)
             return term, clearance
+        if not self.has_obstacles:
+            return np.zeros(n), np.full(n, np.nan)
         A, B = self.backend.segments(Q[None])
         d, on_segment = geometry.perpendicular_distance(A, B, self.centers_end)
         d, on_segment = d[0], on_segment[0]  # (N, C, J)
@@ -218,4 +221,4 @@ class StepCost:
             per_pair = np.where(threat, opt.penalty + d / scale, 0.0)
         else:  # "paper"
             per_pair = np.where(threat & on_segment, opt.penalty + d / scale, d / scale)
-        return per_pair.sum(axis=(1, 2)), nan
+        return per_pair.sum(axis=(1, 2)), np.full(n, np.nan)

@@ -38,6 +38,80 @@ def closest_offset(ax, ay, az, bx, by, bz, cx, cy, cz):
 
 
 @numba.njit(cache=True)
+def _clamp01(x):
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+@numba.njit(cache=True)
+def segment_distance(px, py, pz, qx, qy, qz, rx, ry, rz, sx, sy, sz):
+    """Distance between segments PQ and RS (m), exact, degenerate segments included.
+
+    Minimises ``|P + u (Q - P) - R - v (S - R)|`` over u, v in [0, 1]: the
+    unconstrained minimiser of the quadratic, clamped to the square edge by
+    edge (the minimum of a convex quadratic over a square lies where clamping
+    ``u`` then re-solving ``v`` and clamping again lands).
+    """
+    d1x, d1y, d1z = qx - px, qy - py, qz - pz
+    d2x, d2y, d2z = sx - rx, sy - ry, sz - rz
+    wx, wy, wz = px - rx, py - ry, pz - rz
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * wx + d2y * wy + d2z * wz
+    u, v = 0.0, 0.0
+    if a <= 1e-300 and e <= 1e-300:
+        pass
+    elif a <= 1e-300:
+        v = _clamp01(f / e)
+    else:
+        c = d1x * wx + d1y * wy + d1z * wz
+        if e <= 1e-300:
+            u = _clamp01(-c / a)
+        else:
+            b = d1x * d2x + d1y * d2y + d1z * d2z
+            denom = a * e - b * b
+            u = _clamp01((b * f - c * e) / denom) if denom > 1e-300 else 0.0
+            v = (b * u + f) / e
+            if v < 0.0:
+                v = 0.0
+                u = _clamp01(-c / a)
+            elif v > 1.0:
+                v = 1.0
+                u = _clamp01((b - c) / a)
+    dx = wx + u * d1x - v * d2x
+    dy = wy + u * d1y - v * d2y
+    dz = wz + u * d1z - v * d2z
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True)
+def self_clearance(A, B, seg_radius, pairs):
+    """Signed clearance of capsule pairs ``pairs`` ``(P, 2)`` of the same arm (m), ``(S, N, P)``."""
+    S, N = A.shape[0], A.shape[1]
+    P = pairs.shape[0]
+    out = np.empty((S, N, P))
+    for s in range(S):
+        for n in range(N):
+            for k in range(P):
+                i, j = pairs[k, 0], pairs[k, 1]
+                d = segment_distance(
+                    A[s, n, i, 0],
+                    A[s, n, i, 1],
+                    A[s, n, i, 2],
+                    B[s, n, i, 0],
+                    B[s, n, i, 1],
+                    B[s, n, i, 2],
+                    A[s, n, j, 0],
+                    A[s, n, j, 1],
+                    A[s, n, j, 2],
+                    B[s, n, j, 0],
+                    B[s, n, j, 1],
+                    B[s, n, j, 2],
+                )
+                out[s, n, k] = d - seg_radius[i] - seg_radius[j]
+    return out
+
+
+@numba.njit(cache=True)
 def pair_clearance(A, B, seg_radius, centers, sphere_radius):
     """Signed clearance of every segment-sphere pair (m), shape ``(S, N, C, J)``.
 

@@ -119,8 +119,8 @@ def plan(
     if start_check.min_clearance < 0:
         return finish(
             "start_in_collision",
-            f"the start configuration overlaps an obstacle at t = 0 by "
-            f"{-start_check.min_clearance:.4f} m",
+            f"the start configuration is in collision at t = 0 (with an obstacle or itself), "
+            f"by {-start_check.min_clearance:.4f} m",
             start_check,
         )
     if start_check.min_clearance < opts.cost.safety_margin:

@@ -2,12 +2,21 @@
 
 The :class:`Robot` is immutable model data.  Mutable Pinocchio/Coal workspaces
 (``pin.Data``, ``pin.GeometryData``) belong to the backends that use them.
+
+Collision geometry is one or more capsules per link: the URDF's own capsules
+and spheres when a link has only those (a ``<cylinder>`` with Pinocchio's
+``<collision_checking><capsule/>`` tag), otherwise one capsule fitted to all
+of the link's collision shapes, or to its visual shapes when it has no
+collision geometry (:mod:`deplan.capsule_fit`).  Fitted capsules are cached
+on disk (:mod:`deplan.capsule_cache`).  A scenario may replace any link's
+capsules.
 """
 
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,8 +24,18 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from deplan import capsule_cache
+from deplan.capsule_fit import fit_capsule, shape_balls
 from deplan.errors import RobotModelError
-from deplan.urdf_checks import check_inertials, collision_counts, parse_urdf_xml
+from deplan.urdf_checks import (
+    check_inertials,
+    collision_counts,
+    disabled_collision_pairs,
+    link_masses,
+    mesh_files,
+    parse_urdf_xml,
+    visual_counts,
+)
 
 log = logging.getLogger(__name__)
 
@@ -32,7 +51,8 @@ class Capsule:
     ``a`` and ``b`` are in the frame of ``link`` (m), as in the plan JSON;
     ``a_joint`` and ``b_joint`` are the same points in the frame of the Pinocchio
     joint ``joint_id`` that moves the link, which is what forward kinematics uses.
-    A sphere is a capsule with ``a == b``.
+    A sphere is a capsule with ``a == b``.  ``source`` says where it came from:
+    ``urdf``, ``fitted-collision``, ``fitted-visual`` or ``scenario``.
     """
 
     name: str
@@ -43,6 +63,27 @@ class Capsule:
     a_joint: np.ndarray
     b_joint: np.ndarray
     radius: float
+    source: str = "urdf"
+
+
+@dataclass(frozen=True, eq=False)
+class CapsuleSpec:
+    """A capsule in a link's frame (m): what the URDF, the fit, the cache or a scenario give."""
+
+    link: str
+    a: np.ndarray
+    b: np.ndarray
+    radius: float
+    source: str = "scenario"
+
+
+@dataclass(frozen=True, eq=False)
+class LimitOverrides:
+    """Joint limits that replace the URDF's (rad, rad/s); None keeps the URDF's."""
+
+    lower: np.ndarray | None = None
+    upper: np.ndarray | None = None
+    velocity: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,6 +91,9 @@ class Robot:
     """A fixed-base arm of revolute joints with capsule collision geometry.
 
     Attributes are SI: joint limits in rad, velocity limits in rad/s.
+    ``self_pairs`` are the capsule index pairs checked for self-collision: links
+    that are not adjacent (not moved by the same joint or by a joint and its
+    parent) and whose pair the SRDF does not disable.
     """
 
     name: str
@@ -63,6 +107,10 @@ class Robot:
     upper: np.ndarray
     velocity_limit: np.ndarray
     package_dirs: tuple[Path, ...] = field(default=())
+    self_pairs: tuple[tuple[int, int], ...] = field(default=())
+    srdf_path: Path | None = None
+    locked_joints: Mapping[str, float] = field(default_factory=dict)
+    bare_links: tuple[str, ...] = field(default=())
 
     @property
     def nq(self) -> int:
@@ -104,7 +152,9 @@ class Robot:
         A joint turning by ``dq`` rad moves no point of a link it carries by more
         than ``motion_radius[j] * |dq|``: the bound adds up the joint-to-joint
         offsets down the chain to each capsule, its far end and its radius.
-        Sub-step counts of the collision checks are derived from it.
+        The distance between any two capsules of the arm changes by no more than
+        ``sum_j |dq_j| motion_radius[j]`` either.  Sub-step counts of the
+        collision checks are derived from it.
         """
         model = self.model
         radius = np.zeros(self.nq)
@@ -122,6 +172,37 @@ class Robot:
         return [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
 
 
+def _lock_joints(model: pin.Model, locked: Mapping[str, float], path: Path) -> pin.Model:
+    """The model with ``locked`` joints held at their values (rad or m)."""
+    if not locked:
+        return model
+    reference = pin.neutral(model)
+    ids = []
+    for name, value in locked.items():
+        if not model.existJointName(name):
+            raise RobotModelError(
+                f"URDF {path}: locked joint '{name}' does not exist; joints: "
+                f"{', '.join(model.names[1:])}"
+            )
+        jid = model.getJointId(name)
+        joint = model.joints[jid]
+        if not math.isfinite(value):
+            raise RobotModelError(f"locked joint '{name}' = {value}: expected a finite number")
+        if joint.nq == 1:
+            lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
+            if np.isfinite(lo) and not lo - 1e-12 <= value <= hi + 1e-12:
+                raise RobotModelError(
+                    f"locked joint '{name}' = {value} is outside its limits [{lo}, {hi}]"
+                )
+            reference[joint.idx_q] = value
+        elif joint.nq == 2 and joint.nv == 1:  # continuous joint: (cos, sin)
+            reference[joint.idx_q : joint.idx_q + 2] = [math.cos(value), math.sin(value)]
+        else:
+            raise RobotModelError(f"locked joint '{name}' is a {joint.shortname()}; cannot lock")
+        ids.append(jid)
+    return pin.buildReducedModel(model, ids, reference)
+
+
 def _check_joints(model: pin.Model, path: Path) -> None:
     for j in range(1, model.njoints):
         kind = model.joints[j].shortname()
@@ -129,11 +210,13 @@ def _check_joints(model: pin.Model, path: Path) -> None:
         if kind.startswith("JointModelRUB") or "Unbounded" in kind:
             raise RobotModelError(
                 f"URDF {path}: joint '{name}' is continuous (Pinocchio gives it nq = 2); deplan "
-                f'plans for revolute joints with limits: make it type="revolute" with a <limit>'
+                f'plans for revolute joints with limits: make it type="revolute" with a <limit>, '
+                f"or lock it ([robot] locked_joints)"
             )
         if kind not in REVOLUTE_JOINTS:
             raise RobotModelError(
-                f"URDF {path}: joint '{name}' is a {kind}; deplan plans for revolute joints only"
+                f"URDF {path}: joint '{name}' is a {kind}; deplan plans for revolute joints only "
+                f"(lock it with [robot] locked_joints = {{ {name} = value }})"
             )
     for j in range(1, model.njoints):
         name = model.names[j]
@@ -143,112 +226,251 @@ def _check_joints(model: pin.Model, path: Path) -> None:
                 f"URDF {path}: joint '{name}' carries a total mass of {mass} kg; expected > 0 "
                 f"(give the link it moves a positive <mass>)"
             )
-    lower, upper, vel = model.lowerPositionLimit, model.upperPositionLimit, model.velocityLimit
+
+
+def _checked_limits(model: pin.Model, overrides: LimitOverrides | None, path: Path):
+    lower = model.lowerPositionLimit.copy()
+    upper = model.upperPositionLimit.copy()
+    velocity = model.velocityLimit.copy()
+    if overrides is not None:
+        for name, given, target in (
+            ("lower", overrides.lower, lower),
+            ("upper", overrides.upper, upper),
+            ("velocity", overrides.velocity, velocity),
+        ):
+            if given is None:
+                continue
+            given = np.asarray(given, dtype=float)
+            if given.shape != target.shape:
+                raise RobotModelError(
+                    f"[robot.limits] {name} has {given.size} values; the arm has {target.size} "
+                    f"joints ({', '.join(model.names[1:])})"
+                )
+            target[:] = given
     for i, name in enumerate(model.names[1:]):
         if not (np.isfinite(lower[i]) and np.isfinite(upper[i]) and lower[i] < upper[i]):
             raise RobotModelError(
                 f"URDF {path}: joint '{name}' limits [{lower[i]}, {upper[i]}] rad; expected "
                 f"finite lower < upper"
             )
-        if not (np.isfinite(vel[i]) and vel[i] > 0):
+        if not (np.isfinite(velocity[i]) and velocity[i] > 0):
             raise RobotModelError(
-                f"URDF {path}: joint '{name}' velocity limit {vel[i]} rad/s; expected finite > 0"
+                f"URDF {path}: joint '{name}' velocity limit {velocity[i]} rad/s; expected "
+                f"finite > 0"
             )
+    return lower, upper, velocity
 
 
-def _capsules(model: pin.Model, geom: pin.GeometryModel, path: Path) -> tuple[Capsule, ...]:
-    capsules = []
+def _geometry_by_link(model: pin.Model, geom: pin.GeometryModel) -> dict[str, list]:
+    out: dict[str, list] = {}
     for obj in geom.geometryObjects:
-        shape = obj.geometry
         frame = model.frames[obj.parentFrame]
-        if isinstance(shape, coal.Capsule):
-            half = np.array([0.0, 0.0, shape.halfLength])
-            a_joint = obj.placement.act(-half)
-            b_joint = obj.placement.act(half)
-            radius = float(shape.radius)
-        elif isinstance(shape, coal.Sphere):
-            a_joint = b_joint = obj.placement.translation.copy()
-            radius = float(shape.radius)
-        else:
-            hint = (
-                ' (add <collision_checking><capsule name="..."/></collision_checking> to the link '
-                "to make Pinocchio build a capsule from it)"
-                if isinstance(shape, coal.Cylinder)
-                else ""
+        to_link = frame.placement.inverse() * obj.placement  # shape frame -> link frame
+        out.setdefault(frame.name, []).append((obj.geometry, to_link))
+    return out
+
+
+def _link_capsules(
+    model: pin.Model,
+    path: Path,
+    dirs: Sequence[Path],
+    xml_collisions: dict[str, int],
+    xml_visuals: dict[str, int],
+) -> tuple[list[CapsuleSpec], list[str]]:
+    """Capsules of every link in link frames (URDF ones or fitted), and links without geometry."""
+    try:
+        collision = pin.buildGeomFromUrdf(
+            model, str(path), pin.GeometryType.COLLISION, package_dirs=[str(d) for d in dirs]
+        )
+        needs_visual = any(xml_visuals.get(link, 0) and not n for link, n in xml_collisions.items())
+        visual = (
+            pin.buildGeomFromUrdf(
+                model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(d) for d in dirs]
             )
+            if needs_visual
+            else None
+        )
+    except (ValueError, RuntimeError) as exc:
+        raise RobotModelError(f"URDF {path}: geometry could not be loaded: {exc}") from None
+    by_link = _geometry_by_link(model, collision)
+    for link, count in xml_collisions.items():
+        loaded = len(by_link.get(link, []))
+        if loaded != count:
             raise RobotModelError(
-                f"URDF {path}: link '{frame.name}' has {type(shape).__name__} collision geometry; "
-                f"deplan needs capsules or spheres{hint}"
+                f"URDF {path}: link '{link}' declares {count} <collision> element(s) but "
+                f"{loaded} were loaded; the parser dropped some geometry"
             )
-        to_link = frame.placement.inverse()
+    visual_by_link = _geometry_by_link(model, visual) if visual is not None else {}
+    specs: list[CapsuleSpec] = []
+    bare: list[str] = []
+    for link in xml_collisions:
+        shapes, source = by_link.get(link), "fitted-collision"
+        if not shapes:
+            shapes, source = visual_by_link.get(link), "fitted-visual"
+        if not shapes:
+            bare.append(link)
+            continue
+        if source == "fitted-collision" and all(
+            isinstance(s, (coal.Capsule, coal.Sphere)) for s, _ in shapes
+        ):
+            for shape, to_link in shapes:
+                half = getattr(shape, "halfLength", 0.0)
+                specs.append(
+                    CapsuleSpec(
+                        link,
+                        to_link.act(np.array([0.0, 0.0, -half])),
+                        to_link.act(np.array([0.0, 0.0, half])),
+                        float(shape.radius),
+                        "urdf",
+                    )
+                )
+            continue
+        centres, radii = [], []
+        for shape, to_link in shapes:
+            c, r = shape_balls(shape)
+            centres.append(c @ to_link.rotation.T + to_link.translation)
+            radii.append(r)
+        a, b, radius = fit_capsule(np.vstack(centres), np.concatenate(radii))
+        specs.append(CapsuleSpec(link, a, b, radius, source))
+    return specs, bare
+
+
+def _place_capsules(
+    model: pin.Model, specs: Sequence[CapsuleSpec], path: Path
+) -> tuple[Capsule, ...]:
+    capsules = []
+    counts: dict[str, int] = {}
+    for spec in specs:
+        if not model.existFrame(spec.link):
+            raise RobotModelError(
+                f"URDF {path}: capsule for unknown link '{spec.link}'; links: "
+                f"{', '.join(f.name for f in model.frames if f.type == pin.FrameType.BODY)}"
+            )
+        frame = model.frames[model.getFrameId(spec.link)]
+        k = counts.get(spec.link, 0)
+        counts[spec.link] = k + 1
         capsules.append(
             Capsule(
-                name=obj.name,
-                link=frame.name,
-                joint_id=int(obj.parentJoint),
-                a=to_link.act(a_joint),
-                b=to_link.act(b_joint),
-                a_joint=np.asarray(a_joint, dtype=float),
-                b_joint=np.asarray(b_joint, dtype=float),
-                radius=radius,
+                name=f"{spec.link}_{k}",
+                link=spec.link,
+                joint_id=int(frame.parentJoint),
+                a=np.asarray(spec.a, dtype=float),
+                b=np.asarray(spec.b, dtype=float),
+                a_joint=frame.placement.act(np.asarray(spec.a, dtype=float)),
+                b_joint=frame.placement.act(np.asarray(spec.b, dtype=float)),
+                radius=float(spec.radius),
+                source=spec.source,
             )
         )
     return tuple(capsules)
 
 
-def load_robot(urdf: str | Path, ee_frame: str, package_dirs: Sequence[str | Path] = ()) -> Robot:
+def _self_pairs(
+    model: pin.Model, capsules: Sequence[Capsule], disabled: set[frozenset[str]]
+) -> tuple[tuple[int, int], ...]:
+    pairs = []
+    for i, ci in enumerate(capsules):
+        for j in range(i + 1, len(capsules)):
+            cj = capsules[j]
+            ji, jj = ci.joint_id, cj.joint_id
+            if ji == jj or model.parents[ji] == jj or model.parents[jj] == ji:
+                continue
+            if frozenset((ci.link, cj.link)) in disabled:
+                continue
+            pairs.append((i, j))
+    return tuple(pairs)
+
+
+def load_robot(
+    urdf: str | Path,
+    ee_frame: str,
+    package_dirs: Sequence[str | Path] = (),
+    *,
+    srdf: str | Path | None = None,
+    locked_joints: Mapping[str, float] | None = None,
+    capsules: Sequence[CapsuleSpec] = (),
+    limits: LimitOverrides | None = None,
+    self_collision: bool = True,
+    name: str | None = None,
+    use_cache: bool = True,
+) -> Robot:
     """Load a URDF into a :class:`Robot`, refusing what deplan cannot plan for.
 
     Raises RobotModelError for a missing or malformed file, silently dropped
     collision geometry, negative masses, unphysical inertias, joints that are
-    not limited revolute joints, non-capsule collision geometry, a robot
-    without collision geometry, and an unknown ``ee_frame``.
+    not limited revolute joints (lock others with ``locked_joints``), a robot
+    without collision or visual geometry, and an unknown ``ee_frame``.
+    ``capsules`` replace the capsules of the links they name.
     """
     path = Path(urdf).expanduser().resolve()
     root = parse_urdf_xml(path)
-    xml_counts = collision_counts(root, path)
+    xml_collisions = collision_counts(root, path)
+    xml_visuals = visual_counts(root)
     check_inertials(root, path)
     dirs = tuple(Path(p).expanduser().resolve() for p in package_dirs)
     try:
-        model = pin.buildModelFromUrdf(str(path))
-        geom = pin.buildGeomFromUrdf(
-            model, str(path), pin.GeometryType.COLLISION, package_dirs=[str(d) for d in dirs]
-        )
+        full_model = pin.buildModelFromUrdf(str(path))
     except (ValueError, RuntimeError) as exc:
         raise RobotModelError(f"URDF {path} could not be loaded by Pinocchio: {exc}") from None
+    locked = dict(locked_joints or {})
+    model = _lock_joints(full_model, locked, path)
     _check_joints(model, path)
+    lower, upper, velocity = _checked_limits(model, limits, path)
 
-    loaded: dict[str, int] = {}
-    for obj in geom.geometryObjects:
-        link = model.frames[obj.parentFrame].name
-        loaded[link] = loaded.get(link, 0) + 1
-    for link, count in xml_counts.items():
-        if loaded.get(link, 0) != count:
-            raise RobotModelError(
-                f"URDF {path}: link '{link}' declares {count} <collision> element(s) but "
-                f"{loaded.get(link, 0)} were loaded; the parser dropped some geometry"
-            )
-    capsules = _capsules(model, geom, path)
-    if not capsules:
-        raise RobotModelError(f"URDF {path} has no collision geometry; deplan needs capsules")
+    key = capsule_cache.key(path, mesh_files(root, path, dirs))
+    cached = capsule_cache.load(key) if use_cache else None
+    if cached is None:
+        specs, bare = _link_capsules(full_model, path, dirs, xml_collisions, xml_visuals)
+        if use_cache:
+            capsule_cache.store(key, specs, bare)
+    else:
+        specs, bare = cached
+    if capsules:
+        replaced = {c.link for c in capsules}
+        specs = [s for s in specs if s.link not in replaced] + list(capsules)
+    if not specs:
+        raise RobotModelError(
+            f"URDF {path} has no collision or visual geometry; deplan needs a shape per link "
+            f"(or [[robot.capsule]] entries in the scenario)"
+        )
+    masses = link_masses(root)
+    unchecked = [link for link in bare if masses.get(link, 0.0) > 0.0]
+    if unchecked:
+        log.warning(
+            "links with mass but no collision or visual geometry (not collision-checked): %s",
+            ", ".join(unchecked),
+        )
+    placed = _place_capsules(model, specs, path)
 
     if not model.existFrame(ee_frame):
         known = ", ".join(f.name for f in model.frames if f.type == pin.FrameType.BODY)
         raise RobotModelError(
             f"URDF {path}: unknown ee_frame '{ee_frame}'; the robot's links are: {known}"
         )
+    srdf_path = Path(srdf).expanduser().resolve() if srdf is not None else None
+    disabled = disabled_collision_pairs(srdf_path) if srdf_path is not None else set()
     robot = Robot(
-        name=model.name,
+        name=name or model.name,
         urdf_path=path,
         model=model,
-        capsules=capsules,
+        capsules=placed,
         ee_frame=ee_frame,
         ee_frame_id=int(model.getFrameId(ee_frame)),
         joint_names=tuple(model.names[1:]),
-        lower=model.lowerPositionLimit.copy(),
-        upper=model.upperPositionLimit.copy(),
-        velocity_limit=model.velocityLimit.copy(),
+        lower=lower,
+        upper=upper,
+        velocity_limit=velocity,
         package_dirs=dirs,
+        self_pairs=_self_pairs(model, placed, disabled) if self_collision else (),
+        srdf_path=srdf_path,
+        locked_joints=locked,
+        bare_links=tuple(bare),
     )
-    log.debug("loaded %s: %d joints, %d capsules", robot.name, robot.nq, len(capsules))
+    log.debug(
+        "loaded %s: %d joints, %d capsules, %d self-collision pairs",
+        robot.name,
+        robot.nq,
+        len(placed),
+        len(robot.self_pairs),
+    )
     return robot

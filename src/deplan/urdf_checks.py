@@ -104,3 +104,59 @@ def check_inertials(root: ET.Element, path: Path) -> None:
                 f"{np.array2string(moments, precision=6)} kg m^2, which no rigid body has "
                 f"(expected >= 0 and I1 + I2 >= I3)"
             )
+
+
+def visual_counts(root: ET.Element) -> dict[str, int]:
+    """The number of ``<visual>`` elements per link."""
+    return {link.get("name", "?"): len(link.findall("visual")) for link in root.iter("link")}
+
+
+def resolve_mesh(filename: str, urdf: Path, package_dirs: tuple[Path, ...]) -> Path | None:
+    """Where a ``<mesh filename>`` points: ``package://`` against each package folder (as
+    ``folder/<package>/<rest>``), ``file://`` and plain paths relative to the URDF's folder."""
+    if filename.startswith("package://"):
+        rest = filename[len("package://") :]
+        for folder in package_dirs:
+            if (folder / rest).is_file():
+                return folder / rest
+        return None
+    if filename.startswith("file://"):
+        filename = filename[len("file://") :]
+    candidate = Path(filename)
+    candidate = candidate if candidate.is_absolute() else urdf.parent / candidate
+    return candidate if candidate.is_file() else None
+
+
+def mesh_files(root: ET.Element, urdf: Path, package_dirs: tuple[Path, ...]) -> list[str | Path]:
+    """Every mesh the URDF names (collision and visual): resolved paths, or the raw name."""
+    out: list[str | Path] = []
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        out.append(resolve_mesh(name, urdf, package_dirs) or name)
+    return out
+
+
+def disabled_collision_pairs(srdf: Path) -> set[frozenset[str]]:
+    """The link pairs an SRDF's ``<disable_collisions>`` elements exclude from self-collision."""
+    if not srdf.is_file():
+        raise RobotModelError(f"SRDF not found: {srdf}")
+    try:
+        root = ET.parse(srdf).getroot()
+    except ET.ParseError as exc:
+        raise RobotModelError(f"SRDF {srdf} is not valid XML: {exc}") from None
+    pairs = set()
+    for element in root.iter("disable_collisions"):
+        a, b = element.get("link1"), element.get("link2")
+        if not a or not b:
+            raise RobotModelError(f"SRDF {srdf}: <disable_collisions> without link1/link2")
+        pairs.add(frozenset((a, b)))
+    return pairs
+
+
+def link_masses(root: ET.Element) -> dict[str, float]:
+    """Each link's ``<inertial><mass>`` (kg), 0 for links without one."""
+    masses = {}
+    for link in root.iter("link"):
+        mass = link.find("inertial/mass")
+        masses[link.get("name", "?")] = float(mass.get("value", 0.0)) if mass is not None else 0.0
+    return masses

@@ -163,8 +163,9 @@ def _joint_positions(Q, L1, L2, L3):
 
 
 @numba.njit(cache=True)
-def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius):
-    """Fused forward kinematics and smallest capsule-sphere clearance, ``(S, N)``."""
+def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius, check_self):
+    """Fused forward kinematics and smallest clearance, ``(S, N)``: every capsule-sphere pair,
+    and the column-forearm pair (the arm's only non-adjacent one) when ``check_self``."""
     S, N = Q.shape[0], Q.shape[1]
     J = centers.shape[1]
     out = np.empty((S, N))
@@ -181,6 +182,14 @@ def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius):
             r3 = r2 + L3 * s23
             px[3], py[3], pz[3] = s1 * r3, c1 * r3, pz[2] + L3 * c23
             best = np.inf
+            if check_self:
+                best = (
+                    geometry.segment_distance(
+                        0.0, 0.0, 0.0, 0.0, 0.0, L1, px[2], py[2], pz[2], px[3], py[3], pz[3]
+                    )
+                    - seg_radius[0]
+                    - seg_radius[2]
+                )
             for c in range(3):
                 for j in range(J):
                     d = (
@@ -205,9 +214,12 @@ def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius):
 
 
 @numba.njit(cache=True)
-def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, sphere_radius):
+def _sweep_clearance(
+    q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, sphere_radius, check_self
+):
     """Smallest clearance at ``q_prev + (k / S) (q - q_prev)``, k = 1..S, ``(S, N)``.
 
+    Includes the column-forearm self-collision pair when ``check_self``.
     Specialised to the paper's arm: the column (base to shoulder) only spins
     about its own axis, so its clearance depends on time alone and is computed
     once per sub-step; the two moving links have fixed lengths L2, L3.  The
@@ -264,6 +276,16 @@ def _sweep_clearance(q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, spher
             # forearm: elbow + u * e3, e3 = L3 (s1 s23, c1 s23, c23)
             fx, fy, fz = L3 * s1 * s23, L3 * c1 * s23, L3 * c23
             best = column[k]
+            if check_self:  # column vs forearm, the only non-adjacent pair
+                d = (
+                    geometry.segment_distance(
+                        0.0, 0.0, 0.0, 0.0, 0.0, L1, ux, uy, L1 + uz, ux + fx, uy + fy, L1 + uz + fz
+                    )
+                    - seg_radius[0]
+                    - seg_radius[2]
+                )
+                if d < best:
+                    best = d
             for j in range(J):
                 cx, cy, cz = centers[k, j, 0], centers[k, j, 1], centers[k, j, 2]
                 d = (
@@ -352,6 +374,9 @@ class AnalyticBackend:
         self._p = self.arm._params()
         self.segment_radius = np.array([c.radius for c in robot.capsules])
         self.obstacle_radius = np.asarray(obstacle_radius, dtype=float).reshape(-1)
+        self._pairs = np.array(robot.self_pairs, dtype=np.int64).reshape(-1, 2)
+        # the only non-adjacent pair of three links in a chain is (link1, link3)
+        self._check_self = len(self._pairs) > 0
 
     def joint_positions(self, Q: np.ndarray) -> np.ndarray:
         return self.arm.joint_positions(Q)
@@ -386,7 +411,12 @@ class AnalyticBackend:
             self.segment_radius,
             np.asarray(centers, dtype=float),
             self.obstacle_radius,
+            self._check_self,
         )
+
+    def self_clearances(self, Q: np.ndarray) -> np.ndarray:
+        A, B = self.segments(Q)
+        return geometry.self_clearance(A, B, self.segment_radius, self._pairs)
 
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         arm = self.arm
@@ -398,4 +428,5 @@ class AnalyticBackend:
             self.segment_radius,
             np.asarray(centers, dtype=float),
             self.obstacle_radius,
+            self._check_self,
         )

@@ -49,8 +49,15 @@ class Backend(Protocol):
         """
         ...
 
+    def self_clearances(self, Q: np.ndarray) -> np.ndarray:
+        """Signed clearance of each self-collision pair ``robot.self_pairs`` (m): ``(S, N, P)``."""
+        ...
+
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
-        """Smallest signed clearance over all pairs (m), ``(S, N)``; ``+inf`` without obstacles."""
+        """Smallest signed clearance over all obstacle and self-collision pairs (m), ``(S, N)``.
+
+        ``+inf`` when there is no pair at all.
+        """
         ...
 
     def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:

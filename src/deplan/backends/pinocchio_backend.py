@@ -54,9 +54,13 @@ class PinocchioBackend:
         for j, radius in enumerate(self.obstacle_radius):
             obj = pin.GeometryObject(f"obstacle_{j}", 0, pin.SE3.Identity(), coal.Sphere(radius))
             sphere_ids.append(geom.addGeometryObject(obj))
+        # Pair order: capsule i x obstacle j at i * J + j, then the self-collision pairs.
         for i in range(n_caps):
             for sid in sphere_ids:
                 geom.addCollisionPair(pin.CollisionPair(i, sid))
+        for i, j in robot.self_pairs:
+            geom.addCollisionPair(pin.CollisionPair(i, j))
+        self.n_obstacle_pairs = n_caps * len(sphere_ids)
         self.geometry_model = geom
         self.geometry_data = pin.GeometryData(geom)
         # Cached references: mutating these arrays moves the spheres (no new SE3 per call).
@@ -104,23 +108,41 @@ class PinocchioBackend:
                     B[s, n, c] = placement.act(b)
         return A, B
 
+    def _for_each(self, Q: np.ndarray, centers: np.ndarray | None, read) -> None:
+        """Run ``computeDistances`` on every sample, obstacles placed, and hand results to ``read``."""
+        model, data, gm, gd = self.model, self.data, self.geometry_model, self.geometry_data
+        compute = pin.computeDistances
+        for s in range(Q.shape[0]):
+            if centers is not None:
+                self._place_obstacles(centers[s])
+            for n, q in enumerate(Q[s]):
+                read(s, n, compute(model, data, gm, gd, q))
+
     def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         Q = as_samples(Q, self.model.nq)
         S, N = Q.shape[:2]
         C, J = len(self._ends), len(self.obstacle_radius)
         out = np.empty((S, N, C, J))
-        model, data, gm, gd, res = (
-            self.model,
-            self.data,
-            self.geometry_model,
-            self.geometry_data,
-            self._results,
-        )
-        for s in range(S):
-            self._place_obstacles(centers[s])
-            for n in range(N):
-                pin.computeDistances(model, data, gm, gd, Q[s, n])
-                out[s, n] = np.array([r.min_distance for r in res]).reshape(C, J)
+        results = self._results
+        pairs = range(self.n_obstacle_pairs)
+
+        def read(s, n, _):
+            out[s, n] = np.array([results[k].min_distance for k in pairs]).reshape(C, J)
+
+        self._for_each(Q, centers, read)
+        return out
+
+    def self_clearances(self, Q: np.ndarray) -> np.ndarray:
+        Q = as_samples(Q, self.model.nq)
+        S, N = Q.shape[:2]
+        out = np.empty((S, N, len(self.robot.self_pairs)))
+        results = self._results
+        pairs = range(self.n_obstacle_pairs, len(results))
+
+        def read(s, n, _):
+            out[s, n] = [results[k].min_distance for k in pairs]
+
+        self._for_each(Q, None, read)
         return out
 
     def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
@@ -134,19 +156,14 @@ class PinocchioBackend:
         Q = as_samples(Q, self.model.nq)
         S, N = Q.shape[:2]
         out = np.full((S, N), np.inf)
-        if len(self.obstacle_radius) == 0:
+        if len(self._results) == 0:
             return out
-        model, data, gm, gd, res = (
-            self.model,
-            self.data,
-            self.geometry_model,
-            self.geometry_data,
-            self._results,
-        )
-        compute = pin.computeDistances
+        # The hot path: the loop of _for_each written out, without a callback per candidate.
+        model, data, gm, gd = self.model, self.data, self.geometry_model, self.geometry_data
+        compute, results = pin.computeDistances, self._results
         for s in range(S):
             self._place_obstacles(centers[s])
             row = out[s]
             for n, q in enumerate(Q[s]):
-                row[n] = res[compute(model, data, gm, gd, q)].min_distance
+                row[n] = results[compute(model, data, gm, gd, q)].min_distance
         return out
