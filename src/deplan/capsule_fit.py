@@ -52,7 +52,7 @@ def shape_balls(shape: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
 
 
 def min_enclosing_circle(points: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, float]:
-    """Smallest circle containing 2-D ``points`` (Welzl's algorithm, iterative); (centre, radius)."""
+    """Smallest circle containing 2-D ``points`` (Welzl's algorithm); ``(centre, radius)``."""
     pts = points[rng.permutation(len(points))]
 
     def circle2(a, b):
@@ -91,7 +91,7 @@ def min_enclosing_circle(points: np.ndarray, rng: np.random.Generator) -> tuple[
 def fit_capsule(
     centres: np.ndarray, radii: np.ndarray, samples: int = 400
 ) -> tuple[np.ndarray, np.ndarray, float]:
-    """The capsule ``(a, b, radius)`` around balls ``centres`` ``(n, 3)`` with ``radii`` ``(n,)``."""
+    """The capsule ``(a, b, radius)`` around balls at ``centres`` ``(n, 3)`` of ``radii``."""
     centres = np.asarray(centres, dtype=float)
     radii = np.asarray(radii, dtype=float)
     mean = centres.mean(axis=0)

@@ -37,8 +37,9 @@ Obstacle models (``obstacle_model``):
     waypoints unseen.
 ``clearance`` (default)
     Sound: with ``c`` the smallest signed clearance over every capsule-sphere
-    pair and every self-collision capsule pair (``Robot.self_pairs``), at every sub-step between ``q_prev`` (at ``t_{i-1}``) and ``q`` (at
-    ``t_i``), joints moving linearly and obstacles at the matching times,
+    pair and every self-collision capsule pair (``Robot.self_pairs``), at
+    every sub-step between ``q_prev`` (at ``t_{i-1}``) and ``q`` (at ``t_i``),
+    joints moving linearly and obstacles at the matching times,
     ``A = n_f (1 + (m - c) / L)`` when ``c < m`` (the safety margin), else 0.
     The slope lets DE climb out of a violation.  Sub-steps are spaced so that
     no point of the arm moves by more than ``m`` relative to any obstacle

@@ -109,7 +109,7 @@ class PinocchioBackend:
         return A, B
 
     def _for_each(self, Q: np.ndarray, centers: np.ndarray | None, read) -> None:
-        """Run ``computeDistances`` on every sample, obstacles placed, and hand results to ``read``."""
+        """``computeDistances`` on each sample (obstacles placed); results go to ``read``."""
         model, data, gm, gd = self.model, self.data, self.geometry_model, self.geometry_data
         compute = pin.computeDistances
         for s in range(Q.shape[0]):
