@@ -24,8 +24,9 @@ import numpy as np
 import deplan
 from deplan import de
 from deplan.backends import make_backend
-from deplan.cost import StepCost, substep_count
+from deplan.cost import StepCost
 from deplan.planner import step_bounds
+from deplan.sweep import grid_size
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,12 +46,18 @@ def first_step(scenario, backend_name: str):
     obstacles = scenario.obstacle_set
     backend = make_backend(backend_name, scenario.robot, obstacles.radii)
     opts = scenario.options
-    substeps = substep_count(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
     cost = StepCost(
-        backend, obstacles, scenario.goal, scenario.start, 0.0, opts.dt, opts.cost, substeps
+        backend,
+        obstacles,
+        scenario.goal,
+        scenario.start,
+        0.0,
+        opts.dt,
+        opts.cost,
+        grid_size(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin),
     )
     lower, upper = step_bounds(backend, scenario.start, opts.dt)
-    return backend, cost, lower, upper, substeps
+    return backend, cost, lower, upper
 
 
 def scipy_solve(cost, lower, upper, options: de.DEOptions, seed: int):
@@ -98,7 +105,7 @@ def main() -> None:
     print("|---|---:|---:|---:|---:|---:|")
     solve_ms = {}
     for name in ("analytic", "pinocchio"):
-        backend, cost, lower, upper, substeps = first_step(scenario, name)
+        backend, cost, lower, upper = first_step(scenario, name)
         pop = lower + np.random.default_rng(0).random((n, len(lower))) * (upper - lower)
         t_cost = best_of(
             lambda: cost(pop), args.repeats * 20 if name == "analytic" else args.repeats
@@ -115,9 +122,8 @@ def main() -> None:
             f"{plan.status} |"
         )
     print(
-        f"\n(clearance model: {substeps} sub-steps per step, so one evaluation is "
-        f"{substeps} configurations x {len(scenario.robot.capsules)} capsules x "
-        f"{len(scenario.obstacles)} obstacles)\n"
+        "\n(clearance model: each evaluation checks the whole motion step by conservative "
+        "advancement, deplan.sweep)\n"
     )
 
     try:
@@ -125,7 +131,7 @@ def main() -> None:
     except ImportError:
         print('scipy not installed: pip install -e ".[bench]" for the comparison')
         return
-    _, cost, lower, upper, _ = first_step(scenario, "analytic")
+    _, cost, lower, upper = first_step(scenario, "analytic")
     ours_once = lambda: de.minimize(cost, lower, upper, np.random.default_rng(1), options)  # noqa: E731
     scipy_once = lambda: scipy_solve(cost, lower, upper, options, 1)  # noqa: E731
     ours_once(), scipy_once()

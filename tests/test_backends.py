@@ -15,6 +15,7 @@ from deplan.cost import CostOptions, StepCost
 from deplan.errors import BackendError
 from deplan.obstacles import Obstacle, ObstacleSet
 from deplan.robot import load_robot
+from deplan.sweep import grid_size
 
 TOL = 1e-9
 
@@ -95,7 +96,7 @@ def test_step_cost_terms_agree(backends, batch, obstacles, arm, model, normalize
         q_prev + np.random.default_rng(1).uniform(-0.3, 0.3, (60, 3)), arm.lower, arm.upper
     )
     terms = [
-        StepCost(b, obstacles, goal, q_prev, 0.4, 0.1, options, substeps=5).terms(candidates)
+        StepCost(b, obstacles, goal, q_prev, 0.4, 0.1, options, 12).terms(candidates)
         for b in (analytic, pinocchio)
     ]
     for field in dataclasses.fields(terms[0]):
@@ -161,18 +162,41 @@ def test_obstacle_from_dataclass(arm):
     assert obstacles.max_speed == pytest.approx(0.1)
 
 
-def test_sweep_clearance_agrees_with_interpolated_samples(backends, batch, obstacles):
+@pytest.mark.parametrize("margin", [0.05, 0.02])
+def test_sweep_clearance_agrees_and_is_sound(backends, batch, obstacles, arm, margin):
+    """Both backends sample the same times; samples >= m prove >= m/2 along the motion."""
     analytic, pinocchio = backends
     Q, _ = batch
-    q_prev = Q[2, 0]
-    S = 9
-    centers = obstacles.at(0.3 + np.arange(1, S + 1) / S * 0.1)
-    tau = np.arange(1, S + 1) / S
-    explicit = q_prev + tau[:, None, None] * (Q[0] - q_prev)[None]
-    expected = pinocchio.min_clearance(explicit, centers)
-    assert (expected < 0).any() and (expected > 0).any()
-    np.testing.assert_allclose(analytic.sweep_clearance(q_prev, Q[0], centers), expected, atol=TOL)
-    np.testing.assert_allclose(pinocchio.sweep_clearance(q_prev, Q[0], centers), expected, atol=TOL)
+    t_prev, dt = 0.3, 0.2
+    clear = analytic.min_clearance(Q[2][None], obstacles.at(t_prev))[0]
+    q_prev = Q[2][np.argmax((clear > 0.08) & (clear < 0.15))]  # clear, with obstacles near
+    start = float(pinocchio.min_clearance(q_prev[None, None], obstacles.at(t_prev))[0, 0])
+    assert 0.08 < start < 0.15
+    targets = np.clip(
+        q_prev + np.random.default_rng(4).uniform(-0.6, 0.6, (80, 3)), arm.lower, arm.upper
+    )
+    grid = grid_size(arm, dt, obstacles.max_speed, margin)
+    args = (q_prev, targets, start, t_prev, dt, obstacles, margin, grid)
+    sa, sp = analytic.sweep_clearance(*args), pinocchio.sweep_clearance(*args)
+    np.testing.assert_allclose(sa, sp, atol=TOL, rtol=0)
+    tau = np.linspace(0.0, 1.0, 801)[1:]
+    dense = analytic.min_clearance(
+        q_prev + tau[:, None, None] * (targets - q_prev)[None], obstacles.at(t_prev + tau * dt)
+    ).min(axis=0)
+    assert (dense < 0).any() and (sa >= margin).any(), "the batch must have both kinds"
+    assert np.all(dense[sa >= margin] >= margin / 2 - 1e-12)
+    assert np.all(sa[dense < 0] < margin)
+    assert np.all(sa >= dense - 1e-12), "samples are points of the motion"
+
+
+def test_next_sample_rule():
+    from deplan.sweep import next_sample
+
+    assert next_sample(0, 10, 0.3, 0.05, 0.0) == 10  # nothing moves: only the waypoint
+    assert next_sample(0, 10, 0.3, 0.05, 1.0) == 3  # 0.3 / 1.0 of the way: grid point 3
+    assert next_sample(4, 10, 0.01, 0.05, 1.0) == 5  # inside the margin: the next point
+    assert next_sample(4, 10, 2.0, 0.05, 1.0) == 10  # far: straight to the waypoint
+    assert next_sample(10, 10, 0.3, 0.05, 1.0) == 11  # done after the waypoint
 
 
 def test_self_collision_agrees_and_counts(backends, arm):
@@ -188,8 +212,21 @@ def test_self_collision_agrees_and_counts(backends, arm):
     for name in ("analytic", "pinocchio"):
         backend = make_backend(name, arm, np.zeros(0))
         np.testing.assert_allclose(backend.min_clearance(Q, no_centres), sp[..., 0], atol=TOL)
-        q_prev = Q[0, 0]
-        sweep = backend.sweep_clearance(q_prev, Q[0], np.zeros((4, 0, 3)))
-        tau = np.arange(1, 5) / 4
-        explicit = q_prev + tau[:, None, None] * (Q[0] - q_prev)[None]
-        np.testing.assert_allclose(sweep, pinocchio.self_clearances(explicit)[..., 0], atol=TOL)
+        # a sweep into the folded pose sees the self-collision, without any obstacle
+        q_prev = np.array([0.0, np.radians(110), np.radians(100)])
+        empty = ObstacleSet.of([])
+        start = float(backend.min_clearance(q_prev[None, None], no_centres)[0, 0])
+        assert start > 0.05
+        sweep = backend.sweep_clearance(q_prev, folded[0], start, 0.0, 0.1, empty, 0.05, 8)
+        assert sweep[0] < 0
+
+
+def test_vectorised_next_sample_matches_scalar():
+    from deplan.sweep import next_sample, next_samples
+
+    rng = np.random.default_rng(9)
+    clearance = np.concatenate([rng.uniform(-0.2, 1.5, 500), [np.inf, 0.05, 0.0]])
+    lipschitz = np.concatenate([rng.uniform(0.0, 2.0, 500), [1.0, 0.0, 0.3]])
+    for k in (0, 3, 11, 12):
+        expected = [next_sample(k, 12, c, 0.05, lip) for c, lip in zip(clearance, lipschitz)]
+        np.testing.assert_array_equal(next_samples(k, 12, clearance, 0.05, lipschitz), expected)

@@ -13,6 +13,7 @@ from deplan.backends import make_backend
 from deplan.cost import CostOptions, StepCost
 from deplan.obstacles import Obstacle, ObstacleSet
 from deplan.path_check import check_path
+from deplan.sweep import grid_size
 
 
 def with_cost(scenario, **changes):
@@ -178,9 +179,9 @@ def test_clearance_cost_penalises_what_paper_models_miss(arm, sweep):
     goal = np.array([0.3, 0.5, 0.66])
     costs = {}
     for model in ("clearance", "paper", "paper-basic"):
-        cost = StepCost(
-            backend, obstacles, goal, q0, 0.0, 1.0, CostOptions(obstacle_model=model), substeps=40
-        )
+        options = CostOptions(obstacle_model=model)
+        grid = grid_size(arm, 1.0, obstacles.max_speed, options.safety_margin)
+        cost = StepCost(backend, obstacles, goal, q0, 0.0, 1.0, options, grid)
         costs[model] = cost.terms(q1[None])
     assert costs["clearance"].obstacle[0] >= 1e4
     assert costs["clearance"].clearance[0] < 0

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import coal
+import numba
 import numpy as np
 
 #: Sides of the polygon circumscribing a cylinder's rim.
@@ -49,6 +50,53 @@ def shape_balls(shape: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
         vertices = np.asarray(shape.vertices(), dtype=float)
         return vertices, np.zeros(len(vertices))
     raise ValueError(f"cannot fit a capsule to {type(shape).__name__} geometry")
+
+
+@numba.njit(cache=True)
+def _monotone_chain(pts):
+    """Hull vertices of lexicographically sorted 2-D points, counter-clockwise."""
+    n = pts.shape[0]
+    hull = np.empty((2 * n, 2))
+    k = 0
+    for sweep in range(2):
+        start = k
+        for idx in range(n):
+            i = idx if sweep == 0 else n - 1 - idx
+            px, py = pts[i, 0], pts[i, 1]
+            while k >= start + 2:
+                ax, ay = hull[k - 2, 0], hull[k - 2, 1]
+                bx, by = hull[k - 1, 0], hull[k - 1, 1]
+                if (bx - ax) * (py - ay) - (by - ay) * (px - ax) > 0:
+                    break
+                k -= 1
+            hull[k, 0], hull[k, 1] = px, py
+            k += 1
+        k -= 1  # the last point of each half starts the other
+    return hull[:k].copy()
+
+
+def convex_hull_2d(points: np.ndarray) -> np.ndarray:
+    """Vertices of the convex hull of 2-D ``points`` (Andrew's monotone chain), ``(h, 2)``.
+
+    The smallest enclosing circle of a point set is that of its hull, which
+    is usually a few dozen of a mesh's thousands of vertices.
+    """
+    pts = np.unique(points, axis=0)  # sorted by x, then y
+    if len(pts) <= 2:
+        return pts
+    return _monotone_chain(pts)
+
+
+@numba.njit(cache=True)
+def _segment_bounds(t, rho, radii, radius):
+    """``(s0, s1)``: the tightest segment along the axis for a capsule of ``radius``."""
+    s0, s1 = np.inf, -np.inf
+    for i in range(t.shape[0]):
+        reach = radius - radii[i]
+        h = np.sqrt(max(reach * reach - rho[i] * rho[i], 0.0))
+        s0 = min(s0, t[i] + h)
+        s1 = max(s1, t[i] - h)
+    return s0, s1
 
 
 def min_enclosing_circle(points: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, float]:
@@ -89,7 +137,7 @@ def min_enclosing_circle(points: np.ndarray, rng: np.random.Generator) -> tuple[
 
 
 def fit_capsule(
-    centres: np.ndarray, radii: np.ndarray, samples: int = 400
+    centres: np.ndarray, radii: np.ndarray, samples: int = 64
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """The capsule ``(a, b, radius)`` around balls at ``centres`` ``(n, 3)`` of ``radii``."""
     centres = np.asarray(centres, dtype=float)
@@ -105,28 +153,32 @@ def fit_capsule(
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(axis, e1)
     planar = np.stack([offsets @ e1, offsets @ e2], axis=1)
-    centre2, _ = min_enclosing_circle(np.unique(planar, axis=0), np.random.default_rng(0))
+    centre2, _ = min_enclosing_circle(convex_hull_2d(planar), np.random.default_rng(0))
     origin = mean + centre2[0] * e1 + centre2[1] * e2
     rel = centres - origin
     t = rel @ axis
     rho = np.linalg.norm(rel - t[:, None] * axis, axis=1)
     r_min = float((rho + radii).max())
     span = float((t + radii).max() - (t - radii).min())
-    candidates = np.linspace(r_min, max(r_min, r_min + span / 2), samples)
-
-    def segment(radius: float) -> tuple[float, float]:
-        h = np.sqrt(np.maximum((radius - radii) ** 2 - rho**2, 0.0))
-        return float((t + h).min()), float((t - h).max())
 
     def volume(radius: float) -> float:
-        s0, s1 = segment(radius)
+        s0, s1 = _segment_bounds(t, rho, radii, radius)
         return math.pi * radius**2 * max(s1 - s0, 0.0) + 4.0 / 3.0 * math.pi * radius**3
 
-    best = min(candidates, key=volume)
-    step = candidates[1] - candidates[0] if len(candidates) > 1 else 0.0
-    fine = np.linspace(max(r_min, best - step), best + step, samples)
-    best = float(min(fine, key=volume))
-    s0, s1 = segment(best)
+    # A coarse scan of R in [r_min, r_min + span / 2] (at the top the capsule is a sphere),
+    # then golden-section refinement around the best sample.
+    grid = np.linspace(r_min, r_min + span / 2, samples)
+    k = int(np.argmin([volume(r) for r in grid]))
+    lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, samples - 1)]
+    golden = (math.sqrt(5) - 1) / 2
+    for _ in range(60):
+        x1, x2 = hi - golden * (hi - lo), lo + golden * (hi - lo)
+        if volume(x1) <= volume(x2):
+            hi = x2
+        else:
+            lo = x1
+    best = min((lo, hi, grid[k]), key=volume)
+    s0, s1 = _segment_bounds(t, rho, radii, best)
     if s1 < s0:  # a sphere: any point of [s1, s0] is within reach of every ball
         s0 = s1 = (s0 + s1) / 2
     return origin + s0 * axis, origin + s1 * axis, best

@@ -41,10 +41,11 @@ Obstacle models (``obstacle_model``):
     every sub-step between ``q_prev`` (at ``t_{i-1}``) and ``q`` (at ``t_i``),
     joints moving linearly and obstacles at the matching times,
     ``A = n_f (1 + (m - c) / L)`` when ``c < m`` (the safety margin), else 0.
-    The slope lets DE climb out of a violation.  Sub-steps are spaced so that
-    no point of the arm moves by more than ``m`` relative to any obstacle
-    between two of them, so all sampled clearances ``>= m`` prove a true
-    clearance ``>= m / 2`` over the whole step.
+    The slope lets DE climb out of a violation.  Samples lie on a time grid
+    fine enough that nothing moves more than ``m`` between grid points, and
+    points certified safe by an earlier sample are skipped (:mod:`deplan.sweep`),
+    so all sampled clearances ``>= m`` prove ``>= m / 2`` over the whole step.
+    ``grid`` is :func:`deplan.sweep.grid_size` of the step.
 
 Thresholds of the paper models: ``Th_ij = r_i + R_j + m`` (capsule radius,
 obstacle radius, safety margin); the paper leaves them to the user.
@@ -115,26 +116,6 @@ class CostOptions:
         return energy, length
 
 
-def substep_count(
-    robot: Robot,
-    dt: float,
-    obstacle_speed: float,
-    spacing: float,
-    joint_step: np.ndarray | None = None,
-) -> int:
-    """Sub-steps per motion step so that nothing moves more than ``spacing`` (m) between samples.
-
-    Over one step of ``dt`` with joint changes at most ``joint_step`` (rad; by
-    default the velocity limits times dt) no arm point moves more than
-    ``sum_j |dq_j| rho_j`` (``Robot.motion_radius``) and no obstacle more than
-    ``speed * dt``.
-    """
-    if joint_step is None:
-        joint_step = robot.velocity_limit * dt
-    travel = float(np.dot(np.abs(joint_step), robot.motion_radius())) + obstacle_speed * dt
-    return max(1, math.ceil(travel / spacing))
-
-
 @dataclass(frozen=True, eq=False)
 class StepTerms:
     """The cost's terms for each candidate, SI: ``potential_change`` and ``kinetic`` (J),
@@ -162,7 +143,7 @@ class StepCost:
         t_prev: float,
         dt: float,
         options: CostOptions,
-        substeps: int,
+        grid: int,
     ) -> None:
         self.backend = backend
         self.options = options
@@ -174,11 +155,15 @@ class StepCost:
         self._w_kinetic = options.w_kinetic / self.energy_scale
         self._w_distance = options.w_distance / self.length_scale
         self.p_prev = float(backend.potential_energy(self.q_prev[None])[0])
-        self.tau = np.arange(1, substeps + 1) / substeps
+        self.obstacles = obstacles
+        self.grid = grid
+        self.t_prev = t_prev
         self.has_obstacles = len(obstacles) > 0
         self.has_self_pairs = len(backend.robot.self_pairs) > 0
-        self.centers_sub = obstacles.at(t_prev + self.tau * dt)  # (S, J, 3)
-        self.centers_end = self.centers_sub[-1:]  # at t_i
+        self.centers_end = obstacles.at(t_prev + dt)  # (1, J, 3), at t_i
+        self.start_clearance = float(
+            backend.min_clearance(self.q_prev[None, None], obstacles.at(t_prev))[0, 0]
+        )
         margin = options.safety_margin
         self.threshold = (
             backend.segment_radius[:, None] + obstacles.radii[None, :] + margin
@@ -208,7 +193,16 @@ class StepCost:
         if opt.obstacle_model == "clearance":
             if not (self.has_obstacles or self.has_self_pairs):
                 return np.zeros(n), np.full(n, np.inf)
-            clearance = self.backend.sweep_clearance(self.q_prev, Q, self.centers_sub).min(axis=0)
+            clearance = self.backend.sweep_clearance(
+                self.q_prev,
+                Q,
+                self.start_clearance,
+                self.t_prev,
+                self.dt,
+                self.obstacles,
+                opt.safety_margin,
+                self.grid,
+            )
             violation = opt.safety_margin - clearance
             term = np.where(violation > 0, opt.penalty * (1.0 + violation / scale), 0.0)
             return term, clearance

@@ -30,8 +30,9 @@ import numpy as np
 
 from deplan import de, reach
 from deplan.backends import Backend, make_backend
-from deplan.cost import StepCost, substep_count
+from deplan.cost import StepCost
 from deplan.path_check import check_path
+from deplan.sweep import grid_size
 from deplan.plan import Plan
 from deplan.scenario import Scenario
 
@@ -125,18 +126,18 @@ def plan(
         )
     if start_check.min_clearance < opts.cost.safety_margin:
         log.warning(
-            "start is %.4f m from an obstacle, inside the safety margin", start_check.min_clearance
+            "start is %.4f m from a collision, inside the safety margin", start_check.min_clearance
         )
 
-    substeps = substep_count(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
-    log.debug("clearance model: %d sub-steps per step", substeps)
+    grid = grid_size(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
+    log.debug("collision sweep: %d grid intervals per step", grid)
     error = float(np.linalg.norm(backend.ee_position(q[0][None])[0] - goal))
     for i in range(1, opts.max_steps + 1):
         if error <= opts.goal_tolerance:
             break
         q_prev = q[-1]
         cost = StepCost(
-            backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, substeps
+            backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid
         )
         lower, upper = step_bounds(backend, q_prev, opts.dt)
         result = de.minimize(cost, lower, upper, rng, opts.de)

@@ -24,7 +24,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from deplan import capsule_cache
+from deplan import capsule_cache, geometry
 from deplan.capsule_fit import fit_capsule, shape_balls
 from deplan.errors import RobotModelError
 from deplan.urdf_checks import (
@@ -200,7 +200,34 @@ def _lock_joints(model: pin.Model, locked: Mapping[str, float], path: Path) -> p
         else:
             raise RobotModelError(f"locked joint '{name}' is a {joint.shortname()}; cannot lock")
         ids.append(jid)
-    return pin.buildReducedModel(model, ids, reference)
+    # buildReducedModel looks frames up by the locked joint's name and fails when a link shares
+    # it (the SO-100's "gripper" link and joint): hide such frames while reducing.
+    model = model.copy()
+    hidden = []
+    for k, frame in enumerate(model.frames):
+        if frame.name in locked and frame.type != pin.FrameType.JOINT:
+            hidden.append((k, frame.name))
+            model.frames[k].name = f"{frame.name}\0deplan-hidden"
+    reduced = pin.buildReducedModel(model, ids, reference)
+    for _, name in hidden:
+        for k, frame in enumerate(reduced.frames):
+            if frame.name == f"{name}\0deplan-hidden":
+                reduced.frames[k].name = name
+    return reduced
+
+
+def frame_id(model: pin.Model, name: str) -> int | None:
+    """The id of the frame called ``name`` (a link's frame first), or None."""
+    for kind in (
+        pin.FrameType.BODY,
+        pin.FrameType.OP_FRAME,
+        pin.FrameType.FIXED_JOINT,
+        pin.FrameType.JOINT,
+    ):
+        for k, frame in enumerate(model.frames):
+            if frame.name == name and frame.type == kind:
+                return k
+    return None
 
 
 def _check_joints(model: pin.Model, path: Path) -> None:
@@ -341,12 +368,13 @@ def _place_capsules(
     capsules = []
     counts: dict[str, int] = {}
     for spec in specs:
-        if not model.existFrame(spec.link):
+        fid = frame_id(model, spec.link)
+        if fid is None:
             raise RobotModelError(
                 f"URDF {path}: capsule for unknown link '{spec.link}'; links: "
                 f"{', '.join(f.name for f in model.frames if f.type == pin.FrameType.BODY)}"
             )
-        frame = model.frames[model.getFrameId(spec.link)]
+        frame = model.frames[fid]
         k = counts.get(spec.link, 0)
         counts[spec.link] = k + 1
         capsules.append(
@@ -368,6 +396,19 @@ def _place_capsules(
 def _self_pairs(
     model: pin.Model, capsules: Sequence[Capsule], disabled: set[frozenset[str]]
 ) -> tuple[tuple[int, int], ...]:
+    """Capsule pairs on links that are not adjacent and not disabled by the SRDF.
+
+    Links joined by fixed joints form one rigid body (one Pinocchio joint): an
+    SRDF pair disables every pair of capsules on the two bodies it names, so
+    a flange link the SRDF does not mention (the UR5's ``ee_link``) inherits the
+    disables of the link it is bolted to.
+    """
+    link_joint = {f.name: f.parentJoint for f in model.frames if f.type == pin.FrameType.BODY}
+    disabled_bodies = {
+        frozenset((link_joint[a], link_joint[b]))
+        for a, b in (tuple(pair) for pair in disabled if len(pair) == 2)
+        if a in link_joint and b in link_joint
+    }
     pairs = []
     for i, ci in enumerate(capsules):
         for j in range(i + 1, len(capsules)):
@@ -375,10 +416,42 @@ def _self_pairs(
             ji, jj = ci.joint_id, cj.joint_id
             if ji == jj or model.parents[ji] == jj or model.parents[jj] == ji:
                 continue
-            if frozenset((ci.link, cj.link)) in disabled:
+            if frozenset((ji, jj)) in disabled_bodies:
                 continue
             pairs.append((i, j))
     return tuple(pairs)
+
+
+#: A self-collision pair overlapping in at least this share of random configurations is taken
+#: to be touching by construction (fat capsules on short links), like MoveIt's "always in
+#: collision" pairs, and is not checked.
+ALWAYS_TOUCHING = 0.95
+TOUCH_SAMPLES = 256
+
+
+def _always_touching(
+    model: pin.Model,
+    capsules: Sequence[Capsule],
+    pairs: Sequence[tuple[int, int]],
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> set[tuple[int, int]]:
+    if not pairs:
+        return set()
+    rng = np.random.default_rng(0)
+    data = model.createData()
+    Q = rng.uniform(lower, upper, (TOUCH_SAMPLES, model.nq))
+    A = np.empty((1, TOUCH_SAMPLES, len(capsules), 3))
+    B = np.empty_like(A)
+    for n, q in enumerate(Q):
+        pin.forwardKinematics(model, data, q)
+        for c, cap in enumerate(capsules):
+            A[0, n, c] = data.oMi[cap.joint_id].act(cap.a_joint)
+            B[0, n, c] = data.oMi[cap.joint_id].act(cap.b_joint)
+    radii = np.array([c.radius for c in capsules])
+    clearance = geometry.self_clearance(A, B, radii, np.array(pairs, dtype=np.int64))[0]
+    share = (clearance < 0).mean(axis=0)
+    return {pair for pair, f in zip(pairs, share) if f >= ALWAYS_TOUCHING}
 
 
 def load_robot(
@@ -442,26 +515,38 @@ def load_robot(
         )
     placed = _place_capsules(model, specs, path)
 
-    if not model.existFrame(ee_frame):
+    ee_id = frame_id(model, ee_frame)
+    if ee_id is None:
         known = ", ".join(f.name for f in model.frames if f.type == pin.FrameType.BODY)
         raise RobotModelError(
             f"URDF {path}: unknown ee_frame '{ee_frame}'; the robot's links are: {known}"
         )
     srdf_path = Path(srdf).expanduser().resolve() if srdf is not None else None
     disabled = disabled_collision_pairs(srdf_path) if srdf_path is not None else set()
+    self_pairs: tuple[tuple[int, int], ...] = ()
+    if self_collision:
+        candidates = _self_pairs(model, placed, disabled)
+        touching = _always_touching(model, placed, candidates, lower, upper)
+        if touching:
+            log.info(
+                "not checked, touching in >= %d %% of configurations: %s",
+                round(100 * ALWAYS_TOUCHING),
+                ", ".join(f"{placed[i].link}-{placed[j].link}" for i, j in sorted(touching)),
+            )
+        self_pairs = tuple(p for p in candidates if p not in touching)
     robot = Robot(
         name=name or model.name,
         urdf_path=path,
         model=model,
         capsules=placed,
         ee_frame=ee_frame,
-        ee_frame_id=int(model.getFrameId(ee_frame)),
+        ee_frame_id=ee_id,
         joint_names=tuple(model.names[1:]),
         lower=lower,
         upper=upper,
         velocity_limit=velocity,
         package_dirs=dirs,
-        self_pairs=_self_pairs(model, placed, disabled) if self_collision else (),
+        self_pairs=self_pairs,
         srdf_path=srdf_path,
         locked_joints=locked,
         bare_links=tuple(bare),

@@ -20,7 +20,8 @@ from deplan.de import DEOptions
 from deplan.errors import DeplanError, ScenarioError
 from deplan.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
 from deplan.options import BACKEND_NAMES, PlannerOptions
-from deplan.robot import Robot, load_robot
+from deplan import robots
+from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -28,7 +29,19 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 TOP_KEYS = {"name", "description", "robot", "start", "goal", "obstacle", "planner"}
-ROBOT_KEYS = {"urdf", "ee_frame", "package_dirs"}
+ROBOT_KEYS = {
+    "name",
+    "urdf",
+    "ee_frame",
+    "package_dirs",
+    "srdf",
+    "locked_joints",
+    "self_collision",
+    "limits",
+    "capsule",
+}
+LIMIT_KEYS = {"lower", "upper", "velocity", "lower_deg", "upper_deg", "velocity_deg"}
+CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
 GOAL_KEYS = {"position"}
 OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
@@ -178,6 +191,102 @@ class _Reader:
         return array
 
 
+def _numbers(reader: _Reader, key: str, unit: str) -> np.ndarray:
+    """A list of finite numbers of any length (checked against the robot later)."""
+    value = reader.require(key)
+    if not isinstance(value, list) or any(
+        isinstance(v, bool) or not isinstance(v, (int, float)) for v in value
+    ):
+        reader.fail(f"{reader.where(key)} = {value!r}: expected a list of numbers ({unit})")
+    array = np.array(value, dtype=float)
+    if not np.all(np.isfinite(array)):
+        reader.fail(f"{reader.where(key)} = {value}: expected finite numbers ({unit})")
+    return array
+
+
+def _limits(source: str, data: Any) -> LimitOverrides | None:
+    if data is None:
+        return None
+    table = _Reader(source, "robot.limits", data, LIMIT_KEYS)
+    values: dict[str, np.ndarray | None] = {}
+    for key, unit in (("lower", "rad"), ("upper", "rad"), ("velocity", "rad/s")):
+        if table.has(key) and table.has(f"{key}_deg"):
+            table.fail(f"[robot.limits] give '{key}' ({unit}) or '{key}_deg', not both")
+        if table.has(key):
+            values[key] = _numbers(table, key, unit)
+        elif table.has(f"{key}_deg"):
+            values[key] = np.radians(_numbers(table, f"{key}_deg", "degrees"))
+        else:
+            values[key] = None
+    if values["velocity"] is not None and np.any(values["velocity"] <= 0):
+        table.fail(f"[robot.limits] velocity = {values['velocity'].tolist()}: expected > 0")
+    return LimitOverrides(**values)
+
+
+def _capsules(source: str, data: Any) -> list[CapsuleSpec]:
+    if not isinstance(data, list):
+        raise ScenarioError(f"{source}: capsules are written as [[robot.capsule]] tables")
+    specs = []
+    for k, entry in enumerate(data):
+        table = _Reader(source, f"robot.capsule {k + 1}", entry, CAPSULE_KEYS)
+        specs.append(
+            CapsuleSpec(
+                link=table.string("link"),
+                a=table.vector("a", 3, "m, in the link's frame"),
+                b=table.vector("b", 3, "m, in the link's frame"),
+                radius=table.number("radius", positive=True, unit="m"),
+            )
+        )
+    return specs
+
+
+def _robot(source: str, data: Any, base_dir: Path) -> Robot:
+    table = _Reader(source, "robot", data, ROBOT_KEYS)
+    if table.has("name") == table.has("urdf"):
+        table.fail(
+            "[robot] needs exactly one of 'name' (a known arm, see `deplan robots`) or "
+            "'urdf' (a file)"
+        )
+    dirs = table.data.get("package_dirs", [])
+    if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
+        table.fail(f"[robot] package_dirs = {dirs!r}: expected a list of folder paths")
+    package_dirs = [base_dir / d for d in dirs]
+    locked = table.data.get("locked_joints", None)
+    if locked is not None and (
+        not isinstance(locked, dict)
+        or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in locked.values())
+    ):
+        table.fail(f"[robot] locked_joints = {locked!r}: expected a table of joint = value (rad)")
+    srdf = base_dir / table.string("srdf") if table.has("srdf") else None
+    try:
+        if table.has("name"):
+            arm, urdf, default_srdf = robots.resolve(table.string("name"))
+            ee_frame = table.string("ee_frame", arm.ee_frame)
+            package_dirs.append(robots.package_dir())
+            srdf = srdf or default_srdf
+            locked = {**arm.locked_joints, **(locked or {})}
+            name = arm.name
+        else:
+            urdf = base_dir / table.string("urdf")
+            ee_frame = table.string("ee_frame")
+            name = None
+        return load_robot(
+            urdf,
+            ee_frame,
+            package_dirs,
+            srdf=srdf,
+            locked_joints={k: float(v) for k, v in (locked or {}).items()},
+            capsules=_capsules(source, table.data.get("capsule", [])),
+            limits=_limits(source, table.data.get("limits")),
+            self_collision=table.boolean("self_collision", True),
+            name=name,
+        )
+    except DeplanError as exc:
+        if str(exc).startswith(source):
+            raise
+        raise type(exc)(f"{source}: [robot] {exc}") from None
+
+
 def _read_toml(path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise ScenarioError(f"scenario file not found: {path}")
@@ -261,16 +370,7 @@ def _obstacle(src: str, index: int, data: Any) -> Obstacle:
 def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenario:
     """Build a :class:`Scenario` from parsed TOML ``data``; relative paths are from ``base_dir``."""
     top = _Reader(source, "scenario", data, TOP_KEYS)
-    robot_table = _Reader(source, "robot", top.require("robot"), ROBOT_KEYS)
-    urdf = base_dir / robot_table.string("urdf")
-    ee_frame = robot_table.string("ee_frame")
-    dirs = robot_table.data.get("package_dirs", [])
-    if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
-        robot_table.fail(f"[robot] package_dirs = {dirs!r}: expected a list of folder paths")
-    try:
-        robot = load_robot(urdf, ee_frame, [base_dir / d for d in dirs])
-    except DeplanError as exc:
-        raise type(exc)(f"{source}: [robot] {exc}") from None
+    robot = _robot(source, top.require("robot"), base_dir)
 
     start_table = _Reader(source, "start", top.require("start"), START_KEYS)
     if start_table.has("q") == start_table.has("q_deg"):

@@ -31,7 +31,9 @@ import pinocchio as pin
 from deplan import geometry
 from deplan.backends.base import as_samples
 from deplan.errors import BackendError
+from deplan.obstacles import ObstacleSet
 from deplan.robot import GRAVITY, Robot
+from deplan.sweep import next_sample
 
 #: Agreement required between the closed forms and Pinocchio before the oracle is used.
 MODEL_TOLERANCE = 1e-12
@@ -163,146 +165,114 @@ def _joint_positions(Q, L1, L2, L3):
 
 
 @numba.njit(cache=True)
-def _min_clearance(Q, L1, L2, L3, seg_radius, centers, sphere_radius, check_self):
-    """Fused forward kinematics and smallest clearance, ``(S, N)``: every capsule-sphere pair,
-    and the column-forearm pair (the arm's only non-adjacent one) when ``check_self``."""
+def _config_clearance(t1, t2, t3, cx, cy, cz, L1, L2, L3, seg_radius, sphere_radius, check_self):
+    """Smallest clearance of one configuration: every capsule-sphere pair (sphere centres
+    ``cx, cy, cz``), and the column-forearm pair, the arm's only non-adjacent one, when
+    ``check_self``; ``+inf`` when there is nothing to check."""
+    s1, c1 = np.sin(t1), np.cos(t1)
+    s2, c2 = np.sin(t2), np.cos(t2)
+    s23, c23 = np.sin(t2 + t3), np.cos(t2 + t3)
+    ex, ey, ez = L2 * s1 * s2, L2 * c1 * s2, L1 + L2 * c2  # elbow
+    fx, fy, fz = L3 * s1 * s23, L3 * c1 * s23, L3 * c23  # elbow -> end effector
+    best = np.inf
+    if check_self:
+        best = (
+            geometry.segment_distance(
+                0.0, 0.0, 0.0, 0.0, 0.0, L1, ex, ey, ez, ex + fx, ey + fy, ez + fz
+            )
+            - seg_radius[0]
+            - seg_radius[2]
+        )
+    inv1, inv2, inv3 = 1.0 / (L1 * L1), 1.0 / (L2 * L2), 1.0 / (L3 * L3)
+    for j in range(cx.shape[0]):
+        x, y, z = cx[j], cy[j], cz[j]
+        d = geometry.segment_offset(0.0, 0.0, 0.0, 0.0, 0.0, L1, inv1, x, y, z)
+        best = min(best, d - seg_radius[0] - sphere_radius[j])
+        d = geometry.segment_offset(0.0, 0.0, L1, ex, ey, ez - L1, inv2, x, y, z)
+        best = min(best, d - seg_radius[1] - sphere_radius[j])
+        d = geometry.segment_offset(ex, ey, ez, fx, fy, fz, inv3, x, y, z)
+        best = min(best, d - seg_radius[2] - sphere_radius[j])
+    return best
+
+
+@numba.njit(cache=True)
+def _min_clearance(Q, centers, L1, L2, L3, seg_radius, sphere_radius, check_self):
+    """:func:`_config_clearance` of every sample, obstacles at ``centers[s]``: ``(S, N)``."""
     S, N = Q.shape[0], Q.shape[1]
-    J = centers.shape[1]
     out = np.empty((S, N))
-    px, py, pz = np.zeros(4), np.zeros(4), np.zeros(4)
-    pz[1] = L1
     for s in range(S):
+        cx, cy, cz = centers[s, :, 0].copy(), centers[s, :, 1].copy(), centers[s, :, 2].copy()
         for n in range(N):
-            t1, t2, t3 = Q[s, n, 0], Q[s, n, 1], Q[s, n, 2]
-            s1, c1 = np.sin(t1), np.cos(t1)
-            s2, c2 = np.sin(t2), np.cos(t2)
-            s23, c23 = np.sin(t2 + t3), np.cos(t2 + t3)
-            r2 = L2 * s2
-            px[2], py[2], pz[2] = s1 * r2, c1 * r2, L1 + L2 * c2
-            r3 = r2 + L3 * s23
-            px[3], py[3], pz[3] = s1 * r3, c1 * r3, pz[2] + L3 * c23
-            best = np.inf
-            if check_self:
-                best = (
-                    geometry.segment_distance(
-                        0.0, 0.0, 0.0, 0.0, 0.0, L1, px[2], py[2], pz[2], px[3], py[3], pz[3]
-                    )
-                    - seg_radius[0]
-                    - seg_radius[2]
-                )
-            for c in range(3):
-                for j in range(J):
-                    d = (
-                        geometry.closest_offset(
-                            px[c],
-                            py[c],
-                            pz[c],
-                            px[c + 1],
-                            py[c + 1],
-                            pz[c + 1],
-                            centers[s, j, 0],
-                            centers[s, j, 1],
-                            centers[s, j, 2],
-                        )
-                        - seg_radius[c]
-                        - sphere_radius[j]
-                    )
-                    if d < best:
-                        best = d
-            out[s, n] = best
+            out[s, n] = _config_clearance(
+                Q[s, n, 0],
+                Q[s, n, 1],
+                Q[s, n, 2],
+                cx,
+                cy,
+                cz,
+                L1,
+                L2,
+                L3,
+                seg_radius,
+                sphere_radius,
+                check_self,
+            )
     return out
 
 
 @numba.njit(cache=True)
 def _sweep_clearance(
-    q_prev, Q, substeps, L1, L2, L3, seg_radius, centers, sphere_radius, check_self
+    q_prev,
+    Q,
+    start,
+    t_prev,
+    dt,
+    centers0,
+    velocities,
+    speed,
+    margin,
+    grid,
+    rho,
+    L1,
+    L2,
+    L3,
+    seg_radius,
+    sphere_radius,
+    check_self,
 ):
-    """Smallest clearance at ``q_prev + (k / S) (q - q_prev)``, k = 1..S, ``(S, N)``.
-
-    Includes the column-forearm self-collision pair when ``check_self``.
-    Specialised to the paper's arm: the column (base to shoulder) only spins
-    about its own axis, so its clearance depends on time alone and is computed
-    once per sub-step; the two moving links have fixed lengths L2, L3.  The
-    angles advance by a fixed increment per sub-step, so their sines and
-    cosines follow the rotation recurrence ``sin(x + d) = sin x cos d + cos x sin d``
-    (and likewise for cos): 12 trigonometric calls per candidate instead of 6 per
-    sub-step.  Rounding grows like k * 1e-16, far below the 1e-9 cross-check.
-    """
-    N = Q.shape[0]
-    J = centers.shape[1]
-    out = np.empty((substeps, N))
-    column = np.full(substeps, np.inf)
-    for k in range(substeps):
-        for j in range(J):
-            d = (
-                geometry.closest_offset(
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    L1,
-                    centers[k, j, 0],
-                    centers[k, j, 1],
-                    centers[k, j, 2],
-                )
-                - seg_radius[0]
-                - sphere_radius[j]
-            )
-            column[k] = min(column[k], d)
-    inv2, inv3 = 1.0 / (L2 * L2), 1.0 / (L3 * L3)
-    a1, a2, a23 = q_prev[0], q_prev[1], q_prev[1] + q_prev[2]
-    s1_0, c1_0, s2_0, c2_0 = np.sin(a1), np.cos(a1), np.sin(a2), np.cos(a2)
-    s23_0, c23_0 = np.sin(a23), np.cos(a23)
+    """Smallest sampled clearance of each straight motion, sampled as :mod:`deplan.sweep` says."""
+    N, J = Q.shape[0], centers0.shape[0]
+    out = np.empty(N)
+    cx, cy, cz = np.empty(J), np.empty(J), np.empty(J)
     for n in range(N):
-        d1 = (Q[n, 0] - q_prev[0]) / substeps
-        d2 = (Q[n, 1] - q_prev[1]) / substeps
-        d23 = d2 + (Q[n, 2] - q_prev[2]) / substeps
-        sd1, cd1, sd2, cd2, sd23, cd23 = (
-            np.sin(d1),
-            np.cos(d1),
-            np.sin(d2),
-            np.cos(d2),
-            np.sin(d23),
-            np.cos(d23),
-        )
-        s1, c1, s2, c2, s23, c23 = s1_0, c1_0, s2_0, c2_0, s23_0, c23_0
-        for k in range(substeps):
-            s1, c1 = s1 * cd1 + c1 * sd1, c1 * cd1 - s1 * sd1
-            s2, c2 = s2 * cd2 + c2 * sd2, c2 * cd2 - s2 * sd2
-            s23, c23 = s23 * cd23 + c23 * sd23, c23 * cd23 - s23 * sd23
-            # upper arm: shoulder (0, 0, L1) + u * e2, e2 = L2 (s1 s2, c1 s2, c2)
-            ux, uy, uz = L2 * s1 * s2, L2 * c1 * s2, L2 * c2
-            # forearm: elbow + u * e3, e3 = L3 (s1 s23, c1 s23, c23)
-            fx, fy, fz = L3 * s1 * s23, L3 * c1 * s23, L3 * c23
-            best = column[k]
-            if check_self:  # column vs forearm, the only non-adjacent pair
-                d = (
-                    geometry.segment_distance(
-                        0.0, 0.0, 0.0, 0.0, 0.0, L1, ux, uy, L1 + uz, ux + fx, uy + fy, L1 + uz + fz
-                    )
-                    - seg_radius[0]
-                    - seg_radius[2]
-                )
-                if d < best:
-                    best = d
+        d1, d2, d3 = Q[n, 0] - q_prev[0], Q[n, 1] - q_prev[1], Q[n, 2] - q_prev[2]
+        lipschitz = abs(d1) * rho[0] + abs(d2) * rho[1] + abs(d3) * rho[2] + speed * dt
+        k = next_sample(0, grid, start, margin, lipschitz)
+        best = np.inf
+        while k <= grid:
+            tau = k / grid
+            t = t_prev + tau * dt
             for j in range(J):
-                cx, cy, cz = centers[k, j, 0], centers[k, j, 1], centers[k, j, 2]
-                d = (
-                    geometry.segment_offset(0.0, 0.0, L1, ux, uy, uz, inv2, cx, cy, cz)
-                    - seg_radius[1]
-                    - sphere_radius[j]
-                )
-                if d < best:
-                    best = d
-                d = (
-                    geometry.segment_offset(ux, uy, L1 + uz, fx, fy, fz, inv3, cx, cy, cz)
-                    - seg_radius[2]
-                    - sphere_radius[j]
-                )
-                if d < best:
-                    best = d
-            out[k, n] = best
+                cx[j] = centers0[j, 0] + t * velocities[j, 0]
+                cy[j] = centers0[j, 1] + t * velocities[j, 1]
+                cz[j] = centers0[j, 2] + t * velocities[j, 2]
+            c = _config_clearance(
+                q_prev[0] + tau * d1,
+                q_prev[1] + tau * d2,
+                q_prev[2] + tau * d3,
+                cx,
+                cy,
+                cz,
+                L1,
+                L2,
+                L3,
+                seg_radius,
+                sphere_radius,
+                check_self,
+            )
+            best = min(best, c)
+            k = next_sample(k, grid, c, margin, lipschitz)
+        out[n] = best
     return out
 
 
@@ -377,6 +347,7 @@ class AnalyticBackend:
         self._pairs = np.array(robot.self_pairs, dtype=np.int64).reshape(-1, 2)
         # the only non-adjacent pair of three links in a chain is (link1, link3)
         self._check_self = len(self._pairs) > 0
+        self._rho = robot.motion_radius()
 
     def joint_positions(self, Q: np.ndarray) -> np.ndarray:
         return self.arm.joint_positions(Q)
@@ -399,17 +370,34 @@ class AnalyticBackend:
         A, B = self.segments(Q)
         return geometry.pair_clearance(A, B, self.segment_radius, centers, self.obstacle_radius)
 
-    def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    def sweep_clearance(
+        self,
+        q_prev: np.ndarray,
+        Q: np.ndarray,
+        start: float,
+        t_prev: float,
+        dt: float,
+        obstacles: ObstacleSet,
+        margin: float,
+        grid: int,
+    ) -> np.ndarray:
         arm = self.arm
         return _sweep_clearance(
             np.asarray(q_prev, dtype=float),
             np.asarray(Q, dtype=float),
-            centers.shape[0],
+            float(start),
+            float(t_prev),
+            float(dt),
+            obstacles.centers,
+            obstacles.velocities,
+            obstacles.max_speed,
+            float(margin),
+            int(grid),
+            self._rho,
             arm.L1,
             arm.L2,
             arm.L3,
             self.segment_radius,
-            np.asarray(centers, dtype=float),
             self.obstacle_radius,
             self._check_self,
         )
@@ -422,11 +410,11 @@ class AnalyticBackend:
         arm = self.arm
         return _min_clearance(
             as_samples(Q, 3),
+            np.asarray(centers, dtype=float),
             arm.L1,
             arm.L2,
             arm.L3,
             self.segment_radius,
-            np.asarray(centers, dtype=float),
             self.obstacle_radius,
             self._check_self,
         )

@@ -12,6 +12,7 @@ from typing import Protocol
 
 import numpy as np
 
+from deplan.obstacles import ObstacleSet
 from deplan.robot import Robot
 
 
@@ -60,11 +61,23 @@ class Backend(Protocol):
         """
         ...
 
-    def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
-        """:meth:`min_clearance` along the straight joint motions from ``q_prev`` to each ``Q[n]``.
+    def sweep_clearance(
+        self,
+        q_prev: np.ndarray,
+        Q: np.ndarray,
+        start: float,
+        t_prev: float,
+        dt: float,
+        obstacles: ObstacleSet,
+        margin: float,
+        grid: int,
+    ) -> np.ndarray:
+        """Smallest sampled clearance along the straight motion from ``q_prev`` to each ``Q[n]``.
 
-        With ``S = len(centers)``, sample k = 1..S is ``q_prev + (k / S) (Q[n] - q_prev)``
-        against the obstacles at ``centers[k - 1]``; returns ``(S, N)``.
+        Samples on a ``grid``-interval time grid, skipping what is certified safe
+        (:mod:`deplan.sweep`), from ``start``, the clearance of ``q_prev`` at ``t_prev``;
+        the motion lasts ``dt`` while ``obstacles`` move.  Every sample >= ``margin``
+        proves >= ``margin / 2`` along the whole motion.  Returns ``(N,)``.
         """
         ...
 

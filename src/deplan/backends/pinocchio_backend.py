@@ -19,7 +19,9 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.base import as_samples
+from deplan.obstacles import ObstacleSet
 from deplan.robot import Capsule, Robot
+from deplan.sweep import next_samples
 
 
 def capsule_geometry(cap: Capsule) -> tuple[coal.CollisionGeometry, pin.SE3]:
@@ -69,6 +71,7 @@ class PinocchioBackend:
         ]
         self._results = self.geometry_data.distanceResults
         self._ends = [(c.joint_id, c.a_joint, c.b_joint) for c in robot.capsules]
+        self._rho = robot.motion_radius()
 
     def _place_obstacles(self, centers: np.ndarray) -> None:
         for translation, centre in zip(self._sphere_translation, centers):
@@ -145,12 +148,39 @@ class PinocchioBackend:
         self._for_each(Q, None, read)
         return out
 
-    def sweep_clearance(self, q_prev: np.ndarray, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
-        S = centers.shape[0]
-        tau = np.arange(1, S + 1) / S
-        Q_sub = tau[:, None, None] * (np.asarray(Q, dtype=float) - q_prev)[None]
-        Q_sub += q_prev
-        return self.min_clearance(Q_sub, centers)
+    def sweep_clearance(
+        self,
+        q_prev: np.ndarray,
+        Q: np.ndarray,
+        start: float,
+        t_prev: float,
+        dt: float,
+        obstacles: ObstacleSet,
+        margin: float,
+        grid: int,
+    ) -> np.ndarray:
+        Q = np.asarray(Q, dtype=float)
+        out = np.full(len(Q), np.inf)
+        if len(self._results) == 0:
+            return out
+        model, data, gm, gd = self.model, self.data, self.geometry_model, self.geometry_data
+        compute, results = pin.computeDistances, self._results
+        dQ = Q - q_prev
+        lipschitz = np.abs(dQ) @ self._rho + obstacles.max_speed * dt
+        due = next_samples(0, grid, np.full(len(Q), start), margin, lipschitz)
+        for k in range(1, grid + 1):  # one obstacle placement per grid time, for everyone due
+            active = np.flatnonzero(due == k)
+            if len(active) == 0:
+                continue
+            tau = k / grid
+            self._place_obstacles(obstacles.at(t_prev + tau * dt)[0])
+            samples = q_prev + tau * dQ[active]
+            found = np.array(
+                [results[compute(model, data, gm, gd, q)].min_distance for q in samples]
+            )
+            np.minimum.at(out, active, found)
+            due[active] = next_samples(k, grid, found, margin, lipschitz[active])
+        return out
 
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         Q = as_samples(Q, self.model.nq)
