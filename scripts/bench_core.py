@@ -86,6 +86,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--scenario", type=Path, default=ROOT / "examples" / "paper.toml")
+    parser.add_argument(
+        "--arms",
+        type=Path,
+        nargs="*",
+        default=[ROOT / "examples" / "ur5.toml", ROOT / "examples" / "panda.toml"],
+        help="scenarios of other arms to time on the Pinocchio backend",
+    )
     args = parser.parse_args()
     logging.getLogger("numba").setLevel(logging.WARNING)
 
@@ -121,10 +128,34 @@ def main() -> None:
             f"| {name} | {n / t_cost:,.0f} | {t_solve * 1e3:.1f} | {t_plan:.2f} | {plan.steps} | "
             f"{plan.status} |"
         )
+    print("\n(clearance model: each evaluation checks the whole motion step, deplan.sweep)\n")
+
+    print("## Other arms (Pinocchio backend)\n")
     print(
-        "\n(clearance model: each evaluation checks the whole motion step by conservative "
-        "advancement, deplan.sweep)\n"
+        "| scenario | joints | capsules | self pairs | cost evals/s | ms / waypoint solve | "
+        "whole plan (s) | s / waypoint | steps | status |"
     )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for path in args.arms:
+        arm_scenario = deplan.load_scenario(path)
+        backend, cost, lower, upper = first_step(arm_scenario, "pinocchio")
+        size = arm_scenario.options.de.population
+        pop = lower + np.random.default_rng(0).random((size, len(lower))) * (upper - lower)
+        t_cost = best_of(lambda: cost(pop), args.repeats)
+        t_solve = best_of(
+            lambda: de.minimize(
+                cost, lower, upper, np.random.default_rng(1), arm_scenario.options.de
+            ),
+            max(1, args.repeats // 2),
+        )
+        plan = deplan.plan(arm_scenario)
+        robot = arm_scenario.robot
+        print(
+            f"| {path.name} | {robot.nq} | {len(robot.capsules)} | {len(robot.self_pairs)} | "
+            f"{size / t_cost:,.0f} | {t_solve * 1e3:.0f} | {plan.planning_time_s:.2f} | "
+            f"{plan.planning_time_s / max(plan.steps, 1):.2f} | {plan.steps} | {plan.status} |"
+        )
+    print()
 
     try:
         import scipy

@@ -90,3 +90,22 @@ def test_motion_radius_bounds_point_speeds(arm):
         A1, B1 = backend.segments((q + dq)[None])
         moved = max(np.linalg.norm(A1 - A0, axis=-1).max(), np.linalg.norm(B1 - B0, axis=-1).max())
         assert moved <= np.abs(dq) @ rho * (1 + 1e-6)
+
+
+def test_reach_near_a_configuration_bounds_point_speeds(arm):
+    """Within a step of q, no capsule point moves faster than capsule_reach_near allows."""
+    from deplan.backends import PinocchioBackend
+
+    backend = PinocchioBackend(arm, np.zeros(0))
+    step = arm.velocity_limit * 0.1
+    rng = np.random.default_rng(8)
+    for q in random_configurations(arm, 30, seed=9):
+        reach = arm.capsule_reach_near(q, step)
+        assert np.all(reach <= arm.capsule_reach() + 1e-12)
+        for _ in range(5):
+            q1 = np.clip(q + rng.uniform(-step, step), arm.lower, arm.upper)
+            dq = rng.normal(size=3) * 1e-7
+            A0, B0 = backend.segments(q1[None])
+            A1, B1 = backend.segments((q1 + dq)[None])
+            moved = np.maximum(np.linalg.norm(A1 - A0, axis=-1), np.linalg.norm(B1 - B0, axis=-1))
+            assert np.all(moved[0, 0] <= reach @ np.abs(dq) * (1 + 1e-5) + 1e-15)

@@ -167,7 +167,7 @@ def test_sweep_clearance_agrees_and_is_sound(backends, batch, obstacles, arm, ma
     """Both backends sample the same times; samples >= m prove >= m/2 along the motion."""
     analytic, pinocchio = backends
     Q, _ = batch
-    t_prev, dt = 0.3, 0.2
+    t_prev, dt = 0.3, 0.6  # velocity limits 1 rad/s: candidates within +-0.6 rad
     clear = analytic.min_clearance(Q[2][None], obstacles.at(t_prev))[0]
     q_prev = Q[2][np.argmax((clear > 0.08) & (clear < 0.15))]  # clear, with obstacles near
     start = float(pinocchio.min_clearance(q_prev[None, None], obstacles.at(t_prev))[0, 0])

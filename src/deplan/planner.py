@@ -32,9 +32,9 @@ from deplan import de, reach
 from deplan.backends import Backend, make_backend
 from deplan.cost import StepCost
 from deplan.path_check import check_path
-from deplan.sweep import grid_size
 from deplan.plan import Plan
 from deplan.scenario import Scenario
+from deplan.sweep import grid_size
 
 log = logging.getLogger(__name__)
 

@@ -146,27 +146,87 @@ class Robot:
             )
         return total
 
+    def capsule_reach(self) -> np.ndarray:
+        """``R[c, j]``: a bound on the distance from joint j to any point of capsule c (m).
+
+        Adds up the joint-to-joint offsets down the chain from joint j to the
+        capsule, its far end and its radius; 0 where joint j does not move
+        capsule c.  A joint turning by ``dq`` moves no point of capsule c by
+        more than ``R[c, j] |dq|``.
+        """
+        model = self.model
+        reach = np.zeros((len(self.capsules), self.nq))
+        for c, cap in enumerate(self.capsules):
+            distance = max(np.linalg.norm(cap.a_joint), np.linalg.norm(cap.b_joint)) + cap.radius
+            joint = cap.joint_id
+            while joint > 0:
+                reach[c, model.joints[joint].idx_q] = distance
+                distance += float(np.linalg.norm(model.jointPlacements[joint].translation))
+                joint = model.parents[joint]
+        return reach
+
     def motion_radius(self) -> np.ndarray:
         """Upper bound, per joint, on the distance from that joint to any collision point (m).
 
         A joint turning by ``dq`` rad moves no point of a link it carries by more
-        than ``motion_radius[j] * |dq|``: the bound adds up the joint-to-joint
-        offsets down the chain to each capsule, its far end and its radius.
-        The distance between any two capsules of the arm changes by no more than
-        ``sum_j |dq_j| motion_radius[j]`` either.  Sub-step counts of the
-        collision checks are derived from it.
+        than ``motion_radius[j] * |dq|``, and the distance between any two
+        capsules of the arm changes by no more than ``sum_j |dq_j| motion_radius[j]``.
+        Collision checks derive their sampling from it.
+        """
+        return self.capsule_reach().max(axis=0, initial=0.0)
+
+    def capsule_reach_near(self, q: np.ndarray, joint_step: np.ndarray) -> np.ndarray:
+        """:meth:`capsule_reach` for configurations within ``joint_step`` (rad) of ``q``.
+
+        For a revolute joint what matters is a point's distance from the joint's
+        *axis*, which no joint upstream changes.  At ``q`` it is measured exactly
+        (the farther capsule end, plus the radius: distance to a line is convex
+        along the segment); joints downstream of j can move the capsule by at most
+        ``sum_k joint_step_k R[c, k]`` more within the step.  The smaller of this
+        and the configuration-free bound is returned.
         """
         model = self.model
-        radius = np.zeros(self.nq)
-        for cap in self.capsules:
-            reach = max(np.linalg.norm(cap.a_joint), np.linalg.norm(cap.b_joint)) + cap.radius
+        chain = self.capsule_reach()
+        step = np.abs(np.asarray(joint_step, dtype=float))
+        data = model.createData()
+        pin.computeJointJacobians(model, data, np.asarray(q, dtype=float))
+        axes = {}
+        for j in range(1, model.njoints):
+            jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)
+            axes[j] = (data.oMi[j].translation, jac[3:, model.joints[j].idx_v])
+        reach = chain.copy()
+        for c, cap in enumerate(self.capsules):
+            placement = data.oMi[cap.joint_id]
+            ends = np.array([placement.act(cap.a_joint), placement.act(cap.b_joint)])
+            downstream = 0.0  # how far joints below j can move the capsule in one step
             joint = cap.joint_id
             while joint > 0:
                 idx = model.joints[joint].idx_q
-                radius[idx] = max(radius[idx], reach)
-                reach += float(np.linalg.norm(model.jointPlacements[joint].translation))
+                origin, axis = axes[joint]
+                offset = np.cross(ends - origin, axis / np.linalg.norm(axis))
+                measured = float(np.linalg.norm(offset, axis=1).max()) + cap.radius + downstream
+                reach[c, idx] = min(chain[c, idx], measured)
+                downstream += step[idx] * chain[c, idx]
                 joint = model.parents[joint]
-        return radius
+        return reach
+
+    def self_pair_reach(self, capsule_reach: np.ndarray | None = None) -> np.ndarray:
+        """``(P, nq)``: per self-collision pair, how much each joint moves the two capsules
+        relative to each other (m per rad), from ``capsule_reach`` (default
+        :meth:`capsule_reach`).
+
+        Two capsules move relative to each other only through the joints that move
+        one but not the other; the distance between them changes by at most
+        ``sum_j |dq_j| row[j]``.
+        """
+        reach = self.capsule_reach() if capsule_reach is None else capsule_reach
+        moving = self.capsule_reach() > 0
+        rows = [
+            np.where(moving[i] & ~moving[j], reach[i], 0.0)
+            + np.where(moving[j] & ~moving[i], reach[j], 0.0)
+            for i, j in self.self_pairs
+        ]
+        return np.array(rows).reshape(len(rows), self.nq)
 
     def frame_names(self) -> list[str]:
         return [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]

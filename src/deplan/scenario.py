@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 
+from deplan import robots
 from deplan.cost import OBSTACLE_MODELS, CostOptions
 from deplan.de import DEOptions
 from deplan.errors import DeplanError, ScenarioError
 from deplan.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
 from deplan.options import BACKEND_NAMES, PlannerOptions
-from deplan import robots
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 
 if sys.version_info >= (3, 11):

@@ -2,36 +2,38 @@
 
 A candidate moves straight in joint space from ``q_prev`` (at ``t_prev``) to
 ``q`` (at ``t_prev + dt``), ``q(tau) = q_prev + tau (q - q_prev)``, while each
-obstacle moves on its line.  The signed clearance ``c(tau)`` between any arm
-capsule and any obstacle, or any two arm capsules, is Lipschitz in tau with
+obstacle moves on its line.  The signed clearance ``c_p(tau)`` of a pair p (an
+arm capsule and an obstacle, or two arm capsules) is Lipschitz in tau with
 
-    L = sum_j |q_j - q_prev_j| rho_j + v_max dt
+    L_p = sum_j |q_j - q_prev_j| R_p[j]  (+ v_max dt for a pair with an obstacle)
 
-(``rho`` = ``Robot.motion_radius``; the relative motion of two arm points is
-bounded by the same sum).  Between two samples ``tau_a < tau_b`` the clearance
-is at least ``(c_a + c_b - L (tau_b - tau_a)) / 2``.  So with a safety margin
-``m``, if both samples are ``>= m`` and ``L (tau_b - tau_a) <= max(c_a, m)``,
-the clearance stays ``>= m / 2`` in between: a sample far from everything
-lets the next one be far along.
+where ``R_p[j]`` bounds how far joint j moves the pair's capsule(s) per radian
+(``Robot.capsule_reach``, ``Robot.self_pair_reach``), so the smallest
+clearance over a set of pairs is ``L = max_p L_p``-Lipschitz.  Between two
+samples ``tau_a < tau_b`` it is at least ``(c_a + c_b - L (tau_b - tau_a)) / 2``.
+So with a safety margin ``m``, if both samples are ``>= m`` and
+``L (tau_b - tau_a) <= max(c_a, m)``, it stays ``>= m / 2`` in between: a
+sample far from everything lets the next one be far along.
 
 Samples lie on a grid ``tau = k / G`` shared by all candidates (so obstacles
 are placed once per grid time), with ``G = ceil(L_max / m)`` for the largest
-motion the step's box allows; from a sample each candidate jumps to the last
-grid point within ``max(c, m) / L`` (at least the next one), and the last
-sample is always the waypoint (``k = G``).  Below the margin the jumps are one
-grid step, which finds the deepest violation to within ``m / 2``.  Uniform
-sub-steps would evaluate every grid point; a candidate far from everything
-here needs a few.
+motion the step's box allows (:func:`grid_size`); from a sample each candidate
+jumps to the last grid point within ``max(c, m) / L`` (at least the next one),
+and the last sample is always the waypoint (``k = G``).  Below the margin the
+jumps are one grid step, which finds the deepest violation to within ``m / 2``.
 
-Pairs that cannot come within the margin during the step are not checked at
-all (:func:`prefilter`): their lower bound stands in for them.
-
-Both backends implement these rules, so they sample the same times.
+Pairs that cannot come within the margin during the step, whatever the
+candidate, are not checked at all (:func:`prefilter`); their lower bound
+stands in for them, and ``L`` is the maximum over the pairs that are checked.
+Candidates must lie within the step's box (``|q - q_prev| <= w_max dt``), as
+the planner's do.  Both backends implement these rules, so they sample the
+same times.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -77,17 +79,92 @@ def next_samples(
     return jump
 
 
-def prefilter(pair_clearance: np.ndarray, margin: float, grid: int) -> tuple[np.ndarray, float]:
+def prefilter(
+    pair_clearance: np.ndarray, margin: float, pair_travel: np.ndarray
+) -> tuple[np.ndarray, float]:
     """Which pairs a step must check, and a floor for the others.
 
-    Over one step no pair's clearance changes by more than ``L_max <= grid *
-    margin`` (:func:`grid_size`), so a pair with clearance ``c0`` at the step's
-    start stays above ``c0 - grid * margin``; when that is at least the margin
-    the pair can neither cause nor deepen a penalty and is skipped.  Returns
-    ``(active, floor)``: a mask over the pairs, and the smallest such lower
-    bound of the skipped ones (``+inf`` if none), which stands in for them.
+    A pair whose clearance is ``c0`` at the step's start and can change by at
+    most ``travel`` over the step stays above ``c0 - travel``; when that is at
+    least the margin the pair can neither cause nor deepen a penalty and is
+    skipped.  Returns ``(active, floor)``: a mask over the pairs, and the
+    smallest such lower bound of the skipped ones (``+inf`` if none), which
+    stands in for them.
     """
-    bound = pair_clearance - grid * margin
+    bound = pair_clearance - pair_travel
     active = bound < margin
     floor = float(bound[~active].min()) if (~active).any() else np.inf
     return active, floor
+
+
+def pair_reach(
+    robot: Robot, obstacles_count: int, capsule_reach: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per pair, in the backends' pair order (capsule c with obstacle j at ``c * J + j``,
+    then the self-collision pairs): joint reach ``(P, nq)`` (m/rad) from ``capsule_reach``,
+    and whether the pair has an obstacle in it ``(P,)``, whose motion adds ``speed * dt``."""
+    capsule = np.repeat(capsule_reach, obstacles_count, axis=0)
+    reach = np.vstack([capsule, robot.self_pair_reach(capsule_reach)])
+    with_obstacle = np.arange(len(reach)) < len(capsule)
+    return reach, with_obstacle
+
+
+@dataclass(frozen=True, eq=False)
+class StepPairs:
+    """The pairs one step checks: mask, floor of the rest, and their Lipschitz data."""
+
+    active: np.ndarray
+    floor: float
+    reach: np.ndarray  # (nq, A): joint reach of the active pairs (m/rad)
+    drift: np.ndarray  # (A,): obstacle travel over the step of the active pairs (m)
+
+    def lipschitz(self, dQ: np.ndarray) -> np.ndarray:
+        """Per candidate, the clearance's Lipschitz constant in tau over the active pairs:
+        ``max_p (sum_j |dq_j| reach[j, p] + drift[p])``."""
+        return (np.abs(dQ) @ self.reach + self.drift).max(axis=1, initial=0.0)
+
+
+class StepFilter:
+    """:class:`StepPairs` of the current step for one backend, computed once per step.
+
+    A DE solve calls the sweep once per generation with the same ``q_prev``:
+    the pair clearances and the reach bounds at ``q_prev``
+    (``Robot.capsule_reach_near``) are worked out on the first call and reused
+    while the step stays the same.
+    """
+
+    def __init__(self, robot: Robot, obstacles_count: int) -> None:
+        self.robot = robot
+        self.obstacles_count = obstacles_count
+        self._key: tuple | None = None
+        self._value: StepPairs | None = None
+
+    def __call__(
+        self, backend, q_prev: np.ndarray, t_prev: float, dt: float, obstacles, margin: float
+    ) -> StepPairs:
+        q_prev = np.asarray(q_prev, dtype=float)
+        key = (
+            q_prev.tobytes(),
+            t_prev,
+            dt,
+            margin,
+            obstacles.centers.tobytes(),
+            obstacles.velocities.tobytes(),
+        )
+        if key != self._key or self._value is None:
+            joint_step = self.robot.velocity_limit * dt
+            capsule = self.robot.capsule_reach_near(q_prev, joint_step)
+            reach, with_obstacle = pair_reach(self.robot, self.obstacles_count, capsule)
+            drift = np.where(with_obstacle, obstacles.max_speed * dt, 0.0)
+            travel = reach @ joint_step + drift
+            q = q_prev[None, None]
+            pairs = np.concatenate(
+                [
+                    backend.clearances(q, obstacles.at(t_prev))[0, 0].ravel(),
+                    backend.self_clearances(q)[0, 0],
+                ]
+            )
+            active, floor = prefilter(pairs, margin, travel)
+            self._key = key
+            self._value = StepPairs(active, floor, reach[active].T.copy(), drift[active])
+        return self._value

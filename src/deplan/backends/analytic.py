@@ -33,7 +33,7 @@ from deplan.backends.base import as_samples
 from deplan.errors import BackendError
 from deplan.obstacles import ObstacleSet
 from deplan.robot import GRAVITY, Robot
-from deplan.sweep import next_sample
+from deplan.sweep import StepFilter, next_sample
 
 #: Agreement required between the closed forms and Pinocchio before the oracle is used.
 MODEL_TOLERANCE = 1e-12
@@ -165,41 +165,60 @@ def _joint_positions(Q, L1, L2, L3):
 
 
 @numba.njit(cache=True)
-def _config_clearance(t1, t2, t3, cx, cy, cz, L1, L2, L3, seg_radius, sphere_radius, check_self):
-    """Smallest clearance of one configuration: every capsule-sphere pair (sphere centres
-    ``cx, cy, cz``), and the column-forearm pair, the arm's only non-adjacent one, when
-    ``check_self``; ``+inf`` when there is nothing to check."""
+def _config_clearance(
+    t1,
+    t2,
+    t3,
+    cx,
+    cy,
+    cz,
+    L1,
+    L2,
+    L3,
+    seg_radius,
+    sphere_radius,
+    obstacle_active,
+    self_active,
+    floor,
+):
+    """Smallest clearance of one configuration over the active pairs, and ``floor``.
+
+    Pairs: capsule c with sphere j (centre ``cx[j], cy[j], cz[j]``) where
+    ``obstacle_active[c, j]``, and the column-forearm pair, the arm's only
+    non-adjacent one, when ``self_active``.
+    """
     s1, c1 = np.sin(t1), np.cos(t1)
     s2, c2 = np.sin(t2), np.cos(t2)
     s23, c23 = np.sin(t2 + t3), np.cos(t2 + t3)
     ex, ey, ez = L2 * s1 * s2, L2 * c1 * s2, L1 + L2 * c2  # elbow
     fx, fy, fz = L3 * s1 * s23, L3 * c1 * s23, L3 * c23  # elbow -> end effector
-    best = np.inf
-    if check_self:
-        best = (
-            geometry.segment_distance(
-                0.0, 0.0, 0.0, 0.0, 0.0, L1, ex, ey, ez, ex + fx, ey + fy, ez + fz
-            )
-            - seg_radius[0]
-            - seg_radius[2]
+    best = floor
+    if self_active:
+        d = geometry.segment_distance(
+            0.0, 0.0, 0.0, 0.0, 0.0, L1, ex, ey, ez, ex + fx, ey + fy, ez + fz
         )
+        best = min(best, d - seg_radius[0] - seg_radius[2])
     inv1, inv2, inv3 = 1.0 / (L1 * L1), 1.0 / (L2 * L2), 1.0 / (L3 * L3)
     for j in range(cx.shape[0]):
         x, y, z = cx[j], cy[j], cz[j]
-        d = geometry.segment_offset(0.0, 0.0, 0.0, 0.0, 0.0, L1, inv1, x, y, z)
-        best = min(best, d - seg_radius[0] - sphere_radius[j])
-        d = geometry.segment_offset(0.0, 0.0, L1, ex, ey, ez - L1, inv2, x, y, z)
-        best = min(best, d - seg_radius[1] - sphere_radius[j])
-        d = geometry.segment_offset(ex, ey, ez, fx, fy, fz, inv3, x, y, z)
-        best = min(best, d - seg_radius[2] - sphere_radius[j])
+        if obstacle_active[0, j]:
+            d = geometry.segment_offset(0.0, 0.0, 0.0, 0.0, 0.0, L1, inv1, x, y, z)
+            best = min(best, d - seg_radius[0] - sphere_radius[j])
+        if obstacle_active[1, j]:
+            d = geometry.segment_offset(0.0, 0.0, L1, ex, ey, ez - L1, inv2, x, y, z)
+            best = min(best, d - seg_radius[1] - sphere_radius[j])
+        if obstacle_active[2, j]:
+            d = geometry.segment_offset(ex, ey, ez, fx, fy, fz, inv3, x, y, z)
+            best = min(best, d - seg_radius[2] - sphere_radius[j])
     return best
 
 
 @numba.njit(cache=True)
 def _min_clearance(Q, centers, L1, L2, L3, seg_radius, sphere_radius, check_self):
-    """:func:`_config_clearance` of every sample, obstacles at ``centers[s]``: ``(S, N)``."""
-    S, N = Q.shape[0], Q.shape[1]
+    """:func:`_config_clearance` of every sample over all pairs, obstacles at ``centers[s]``."""
+    S, N, J = Q.shape[0], Q.shape[1], centers.shape[1]
     out = np.empty((S, N))
+    everything = np.ones((3, J), dtype=np.bool_)
     for s in range(S):
         cx, cy, cz = centers[s, :, 0].copy(), centers[s, :, 1].copy(), centers[s, :, 2].copy()
         for n in range(N):
@@ -215,7 +234,9 @@ def _min_clearance(Q, centers, L1, L2, L3, seg_radius, sphere_radius, check_self
                 L3,
                 seg_radius,
                 sphere_radius,
+                everything,
                 check_self,
+                np.inf,
             )
     return out
 
@@ -229,16 +250,17 @@ def _sweep_clearance(
     dt,
     centers0,
     velocities,
-    speed,
+    lipschitz_of,
     margin,
     grid,
-    rho,
     L1,
     L2,
     L3,
     seg_radius,
     sphere_radius,
-    check_self,
+    obstacle_active,
+    self_active,
+    floor,
 ):
     """Smallest sampled clearance of each straight motion, sampled as :mod:`deplan.sweep` says."""
     N, J = Q.shape[0], centers0.shape[0]
@@ -246,7 +268,7 @@ def _sweep_clearance(
     cx, cy, cz = np.empty(J), np.empty(J), np.empty(J)
     for n in range(N):
         d1, d2, d3 = Q[n, 0] - q_prev[0], Q[n, 1] - q_prev[1], Q[n, 2] - q_prev[2]
-        lipschitz = abs(d1) * rho[0] + abs(d2) * rho[1] + abs(d3) * rho[2] + speed * dt
+        lipschitz = lipschitz_of[n]
         k = next_sample(0, grid, start, margin, lipschitz)
         best = np.inf
         while k <= grid:
@@ -268,7 +290,9 @@ def _sweep_clearance(
                 L3,
                 seg_radius,
                 sphere_radius,
-                check_self,
+                obstacle_active,
+                self_active,
+                floor,
             )
             best = min(best, c)
             k = next_sample(k, grid, c, margin, lipschitz)
@@ -347,7 +371,7 @@ class AnalyticBackend:
         self._pairs = np.array(robot.self_pairs, dtype=np.int64).reshape(-1, 2)
         # the only non-adjacent pair of three links in a chain is (link1, link3)
         self._check_self = len(self._pairs) > 0
-        self._rho = robot.motion_radius()
+        self._step_filter = StepFilter(robot, len(self.obstacle_radius))
 
     def joint_positions(self, Q: np.ndarray) -> np.ndarray:
         return self.arm.joint_positions(Q)
@@ -381,25 +405,35 @@ class AnalyticBackend:
         margin: float,
         grid: int,
     ) -> np.ndarray:
+        q_prev = np.asarray(q_prev, dtype=float)
+        Q = np.asarray(Q, dtype=float)
+        C, J = 3, len(self.obstacle_radius)
+        step = self._step_filter(self, q_prev, t_prev, dt, obstacles, margin)
+        active, floor = step.active, step.floor
+        if not active.any():
+            return np.full(len(Q), floor)
+        obstacle_active = active[: C * J].reshape(C, J)
+        self_active = bool(self._check_self and active[C * J :].any())
         arm = self.arm
         return _sweep_clearance(
-            np.asarray(q_prev, dtype=float),
-            np.asarray(Q, dtype=float),
+            q_prev,
+            Q,
             float(start),
             float(t_prev),
             float(dt),
             obstacles.centers,
             obstacles.velocities,
-            obstacles.max_speed,
+            step.lipschitz(Q - q_prev),
             float(margin),
             int(grid),
-            self._rho,
             arm.L1,
             arm.L2,
             arm.L3,
             self.segment_radius,
             self.obstacle_radius,
-            self._check_self,
+            obstacle_active,
+            self_active,
+            floor,
         )
 
     def self_clearances(self, Q: np.ndarray) -> np.ndarray:

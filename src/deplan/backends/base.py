@@ -77,7 +77,9 @@ class Backend(Protocol):
         Samples on a ``grid``-interval time grid, skipping what is certified safe
         (:mod:`deplan.sweep`), from ``start``, the clearance of ``q_prev`` at ``t_prev``;
         the motion lasts ``dt`` while ``obstacles`` move.  Every sample >= ``margin``
-        proves >= ``margin / 2`` along the whole motion.  Returns ``(N,)``.
+        proves >= ``margin / 2`` along the whole motion, for candidates within the
+        step's box (``|Q - q_prev| <= velocity_limit * dt``), which the grid and the
+        pair prefilter are sized for.  Returns ``(N,)``.
         """
         ...
 

@@ -21,7 +21,7 @@ import pinocchio as pin
 from deplan.backends.base import as_samples
 from deplan.obstacles import ObstacleSet
 from deplan.robot import Capsule, Robot
-from deplan.sweep import next_samples
+from deplan.sweep import StepFilter, next_samples
 
 
 def capsule_geometry(cap: Capsule) -> tuple[coal.CollisionGeometry, pin.SE3]:
@@ -71,7 +71,7 @@ class PinocchioBackend:
         ]
         self._results = self.geometry_data.distanceResults
         self._ends = [(c.joint_id, c.a_joint, c.b_joint) for c in robot.capsules]
-        self._rho = robot.motion_radius()
+        self._step_filter = StepFilter(robot, len(self.obstacle_radius))
 
     def _place_obstacles(self, centers: np.ndarray) -> None:
         for translation, centre in zip(self._sphere_translation, centers):
@@ -160,26 +160,37 @@ class PinocchioBackend:
         grid: int,
     ) -> np.ndarray:
         Q = np.asarray(Q, dtype=float)
-        out = np.full(len(Q), np.inf)
         if len(self._results) == 0:
+            return np.full(len(Q), np.inf)
+        step = self._step_filter(self, q_prev, t_prev, dt, obstacles, margin)
+        active, floor = step.active, step.floor
+        out = np.full(len(Q), floor)
+        if not active.any():
             return out
         model, data, gm, gd = self.model, self.data, self.geometry_model, self.geometry_data
         compute, results = pin.computeDistances, self._results
         dQ = Q - q_prev
-        lipschitz = np.abs(dQ) @ self._rho + obstacles.max_speed * dt
+        lipschitz = step.lipschitz(dQ)
         due = next_samples(0, grid, np.full(len(Q), start), margin, lipschitz)
-        for k in range(1, grid + 1):  # one obstacle placement per grid time, for everyone due
-            active = np.flatnonzero(due == k)
-            if len(active) == 0:
-                continue
-            tau = k / grid
-            self._place_obstacles(obstacles.at(t_prev + tau * dt)[0])
-            samples = q_prev + tau * dQ[active]
-            found = np.array(
-                [results[compute(model, data, gm, gd, q)].min_distance for q in samples]
-            )
-            np.minimum.at(out, active, found)
-            due[active] = next_samples(k, grid, found, margin, lipschitz[active])
+        for k in np.flatnonzero(~active):
+            gd.deactivateCollisionPair(int(k))
+        try:
+            for k in range(1, grid + 1):  # one obstacle placement per grid time, for all due
+                hit = np.flatnonzero(due == k)
+                if len(hit) == 0:
+                    continue
+                tau = k / grid
+                self._place_obstacles(obstacles.at(t_prev + tau * dt)[0])
+                samples = q_prev + tau * dQ[hit]
+                found = np.array(
+                    [results[compute(model, data, gm, gd, q)].min_distance for q in samples]
+                )
+                found = np.minimum(found, floor)
+                np.minimum.at(out, hit, found)
+                due[hit] = next_samples(k, grid, found, margin, lipschitz[hit])
+        finally:
+            for k in np.flatnonzero(~active):
+                gd.activateCollisionPair(int(k))
         return out
 
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
