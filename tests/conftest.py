@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import textwrap
 from pathlib import Path
@@ -15,6 +16,19 @@ from deplan.robot import load_robot
 ROOT = Path(__file__).resolve().parents[1]
 ARM_URDF = ROOT / "urdf" / "arm3dof.urdf"
 EXAMPLES = ROOT / "examples"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def capsule_cache_dir(tmp_path_factory):
+    """Keep the tests' fitted-capsule cache out of the user's home."""
+    folder = tmp_path_factory.mktemp("deplan-cache")
+    previous = os.environ.get("DEPLAN_CACHE_DIR")
+    os.environ["DEPLAN_CACHE_DIR"] = str(folder)
+    yield folder
+    if previous is None:
+        os.environ.pop("DEPLAN_CACHE_DIR", None)
+    else:
+        os.environ["DEPLAN_CACHE_DIR"] = previous
 
 
 @pytest.fixture(scope="session")
@@ -86,3 +100,18 @@ def arm_variant(tmp_path):
 
 def random_configurations(robot, n: int, seed: int) -> np.ndarray:
     return np.random.default_rng(seed).uniform(robot.lower, robot.upper, (n, robot.nq))
+
+
+@pytest.fixture(scope="session")
+def known_arms():
+    """Known arms loaded once per session: {name: Robot}."""
+    from deplan.cli import load_known_arm
+
+    cache: dict = {}
+
+    def get(name: str):
+        if name not in cache:
+            cache[name] = load_known_arm(name)[1]
+        return cache[name]
+
+    return get

@@ -117,3 +117,22 @@ def test_usage_errors_exit_2(argv, capsys):
         main(argv)
     assert info.value.code == 2
     assert one_line_error(capsys).startswith("deplan: error:")
+
+
+def test_robots_lists_the_known_arms(capsys):
+    assert main(["robots"]) == 0
+    out = capsys.readouterr().out
+    for name, joints in (("ur5", "6"), ("panda", "7"), ("so100", "5")):
+        line = next(row for row in out.splitlines() if f" {name} " in row)
+        assert f" {joints} " in line
+
+
+def test_robots_shows_capsules(capsys):
+    assert main(["robots", "ur5", "--capsules"]) == 0
+    out = capsys.readouterr().out
+    assert "upper_arm_link" in out and "fitted-collision" in out and "14 self-collision" in out
+
+
+def test_robots_unknown_name_exits_2(capsys):
+    assert main(["robots", "kinova"]) == 2
+    assert "known names: ur3" in one_line_error(capsys)

@@ -1,6 +1,7 @@
 """The ``deplan`` command line.
 
 ``deplan plan SCENARIO [--backend B] [--out F] [--csv F] [--seed N] [--max-steps N] [--quiet]``
+``deplan robots [NAME] [--capsules]``
 
 Exit status: 0 when the goal was reached collision-free, 1 when planning ran
 but did not reach it (``not_reached``, ``collision``), 2 on bad input
@@ -13,6 +14,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import shutil
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -49,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="override [planner] seed")
     p.add_argument("--max-steps", type=int, help="override [planner] max_steps")
     p.add_argument("--quiet", action="store_true", help="print only the one-line result")
+    r = sub.add_parser("robots", help="list the arms known by name, or show one")
+    r.add_argument("name", nargs="?", help="a known arm, e.g. ur5")
+    r.add_argument("--capsules", action="store_true", help="print the arm's collision capsules")
     return parser
 
 
@@ -146,6 +151,69 @@ def _run_plan(args: argparse.Namespace, console: Console) -> int:
     return EXIT_REACHED if result.reached else EXIT_NOT_REACHED
 
 
+def load_known_arm(name: str):
+    """Load a known arm as a scenario would (registry defaults)."""
+    from deplan import robots
+    from deplan.robot import load_robot
+
+    arm, urdf, srdf = robots.resolve(name)
+    return arm, load_robot(
+        urdf,
+        arm.ee_frame,
+        [robots.package_dir()],
+        srdf=srdf,
+        locked_joints=arm.locked_joints,
+        name=arm.name,
+    )
+
+
+def _run_robots(args: argparse.Namespace, console: Console) -> int:
+    from deplan import robots
+
+    if args.name is None:
+        if args.capsules:
+            raise DeplanError("--capsules needs a robot name, e.g. deplan robots ur5 --capsules")
+        table = Table(title="arms known by name (\\[robot] name = ...)", title_justify="left")
+        for column in ("name", "joints", "ee_frame", "locked joints", "description"):
+            table.add_column(column)
+        for name, arm in robots.KNOWN_ARMS.items():
+            _, robot = load_known_arm(name)
+            locked = ", ".join(f"{k} = {v:g}" for k, v in arm.locked_joints.items()) or "-"
+            table.add_row(name, str(robot.nq), arm.ee_frame, locked, arm.description)
+        console.print(table)
+        console.print(f"URDFs from {robots.robots_dir()}", soft_wrap=True)
+        return 0
+    arm, robot = load_known_arm(args.name)
+    console.print(
+        f"[bold]{arm.name}[/bold]: {arm.description}; {robot.nq} joints, end effector "
+        f"'{robot.ee_frame}', {len(robot.capsules)} capsules, "
+        f"{len(robot.self_pairs)} self-collision pairs"
+    )
+    console.print(
+        f"URDF {robot.urdf_path}" + (f"\nSRDF {robot.srdf_path}" if robot.srdf_path else "")
+    )
+    joints = Table(title="joints", title_justify="left")
+    for column in ("joint", "lower (deg)", "upper (deg)", "velocity (deg/s)"):
+        joints.add_column(column)
+    for name, lo, hi, vel in zip(robot.joint_names, robot.lower, robot.upper, robot.velocity_limit):
+        joints.add_row(
+            name, f"{math.degrees(lo):.1f}", f"{math.degrees(hi):.1f}", f"{math.degrees(vel):.1f}"
+        )
+    console.print(joints)
+    if args.capsules:
+        caps = Table(title="capsules: segment ends a, b in the link's frame", title_justify="left")
+        for column in ("link", "a (m)", "b (m)", "radius (m)", "source"):
+            caps.add_column(column)
+        for cap in robot.capsules:
+            caps.add_row(cap.link, _vec(cap.a), _vec(cap.b), f"{cap.radius:.4f}", cap.source)
+        console.print(caps)
+    return 0
+
+
+def _vec(v) -> str:
+    return " ".join(f"{x:+.3f}" for x in v)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -154,10 +222,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         format="%(levelname)s %(name)s: %(message)s",
     )
     logging.getLogger("numba").setLevel(logging.WARNING)
-    console = Console(stderr=False)
+    # At least 110 columns, so tables stay readable when the output is piped.
+    console = Console(width=max(110, shutil.get_terminal_size((110, 24)).columns))
     try:
         if args.command == "plan":
             return _run_plan(args, console)
+        if args.command == "robots":
+            return _run_robots(args, console)
     except DeplanError as exc:
         print(f"deplan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
