@@ -117,3 +117,17 @@ def test_unreached_plan_is_still_written(paper_scenario, tmp_path):
     p = deplan.plan(paper_scenario.with_options(max_steps=2))
     doc = json.loads(write_plan_json(p, tmp_path / "p.json").read_text())
     assert doc["status"] == "not_reached" and len(doc["q"]) == 3
+
+
+def test_plan_file_rebuilds_the_planned_robot(tmp_path):
+    from conftest import EXAMPLES
+
+    scenario = deplan.load_scenario(EXAMPLES / "panda.toml")
+    plan = deplan.plan(scenario.with_options(max_steps=1))
+    back = read_plan(write_plan_json(plan, tmp_path / "p.json"))
+    robot = back.load_robot()
+    assert robot.joint_names == scenario.robot.joint_names  # fingers locked again
+    assert robot.self_pairs == scenario.robot.self_pairs
+    for a, b in zip(robot.capsules, scenario.robot.capsules):
+        np.testing.assert_allclose(a.a_joint, b.a_joint, atol=1e-12)
+        assert a.radius == b.radius and a.joint_id == b.joint_id

@@ -19,7 +19,7 @@ import numpy as np
 from deplan.errors import PlanFileError
 from deplan.obstacles import ObstacleSet
 from deplan.path_check import PathCheck
-from deplan.robot import Capsule
+from deplan.robot import Capsule, CapsuleSpec, Robot, load_robot
 
 FORMAT = "deplan.plan/1"
 STATUSES = ("reached", "not_reached", "collision", "start_in_collision", "goal_unreachable")
@@ -37,10 +37,7 @@ class Plan:
 
     status: str
     message: str
-    urdf: Path
-    ee_frame: str
-    joint_names: tuple[str, ...]
-    capsules: tuple[Capsule, ...]
+    robot: Robot
     dt: float
     q: np.ndarray
     ee: np.ndarray
@@ -64,6 +61,22 @@ class Plan:
     @property
     def t(self) -> np.ndarray:
         return np.arange(len(self.q)) * self.dt
+
+    @property
+    def urdf(self) -> Path:
+        return self.robot.urdf_path
+
+    @property
+    def ee_frame(self) -> str:
+        return self.robot.ee_frame
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.robot.joint_names
+
+    @property
+    def capsules(self) -> tuple[Capsule, ...]:
+        return self.robot.capsules
 
     @property
     def steps(self) -> int:
@@ -103,6 +116,11 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "urdf": str(plan.urdf),
             "ee_frame": plan.ee_frame,
             "joint_names": list(plan.joint_names),
+            "name": plan.robot.name,
+            "package_dirs": [str(d) for d in plan.robot.package_dirs],
+            "srdf": None if plan.robot.srdf_path is None else str(plan.robot.srdf_path),
+            "locked_joints": dict(plan.robot.locked_joints),
+            "self_pairs": [list(pair) for pair in plan.robot.self_pairs],
         },
         "dt": plan.dt,
         "t": _floats(plan.t),
@@ -186,6 +204,42 @@ class PlanFile:
     status: str
     goal_error: float | None
     document: dict[str, Any]
+    package_dirs: tuple[Path, ...] = ()
+    srdf: Path | None = None
+    locked_joints: dict[str, float] | None = None
+    self_pairs: tuple[tuple[int, int], ...] | None = None
+
+    def load_robot(self) -> Robot:
+        """The plan's robot from its URDF, with exactly the plan's capsules.
+
+        Raises RobotModelError when the URDF is gone or no longer matches the
+        plan (different joints, capsules on unknown links).
+        """
+        specs = [
+            CapsuleSpec(
+                c["frame"],
+                np.asarray(c["a"], dtype=float),
+                np.asarray(c["b"], dtype=float),
+                float(c["radius"]),
+                "plan",
+            )
+            for c in self.capsules
+        ]
+        robot = load_robot(
+            self.urdf,
+            self.ee_frame,
+            self.package_dirs,
+            srdf=self.srdf,
+            locked_joints=self.locked_joints or {},
+            capsules=specs,
+            self_collision=self.self_pairs is None or bool(self.self_pairs),
+        )
+        if robot.joint_names != self.joint_names:
+            raise PlanFileError(
+                f"{self.path}: the URDF's joints {list(robot.joint_names)} are not the plan's "
+                f"{list(self.joint_names)}"
+            )
+        return robot
 
 
 def read_plan(path: str | Path) -> PlanFile:
@@ -237,6 +291,18 @@ def read_plan(path: str | Path) -> PlanFile:
     if len(obstacles) == 0:
         centers, velocities = np.zeros((0, 3)), np.zeros((0, 3))
     goal_error = doc.get("goal_error")
+
+    def optional_path(value: Any) -> Path | None:
+        if value is None:
+            return None
+        candidate = Path(value)
+        return candidate if candidate.is_absolute() else (path.parent / candidate).resolve()
+
+    dirs = robot.get("package_dirs", [])
+    locked = robot.get("locked_joints", {})
+    pairs = robot.get("self_pairs")
+    if not isinstance(dirs, list) or not isinstance(locked, dict):
+        raise PlanFileError(f"{path}: 'robot.package_dirs' or 'robot.locked_joints' is malformed")
     return PlanFile(
         path=path,
         urdf=urdf,
@@ -252,4 +318,8 @@ def read_plan(path: str | Path) -> PlanFile:
         status=field_("status", str),
         goal_error=None if goal_error is None else float(goal_error),
         document=doc,
+        package_dirs=tuple(optional_path(d) for d in dirs),
+        srdf=optional_path(robot.get("srdf")),
+        locked_joints={str(k): float(v) for k, v in locked.items()},
+        self_pairs=None if pairs is None else tuple(tuple(int(i) for i in p) for p in pairs),
     )

@@ -83,10 +83,7 @@ def plan(
         return Plan(
             status=status,
             message=message,
-            urdf=scenario.robot.urdf_path,
-            ee_frame=scenario.robot.ee_frame,
-            joint_names=scenario.robot.joint_names,
-            capsules=scenario.robot.capsules,
+            robot=scenario.robot,
             dt=opts.dt,
             q=Q,
             ee=ee,
