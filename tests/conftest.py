@@ -105,13 +105,13 @@ def random_configurations(robot, n: int, seed: int) -> np.ndarray:
 @pytest.fixture(scope="session")
 def known_arms():
     """Known arms loaded once per session: {name: Robot}."""
-    from deplan.cli import load_known_arm
+    from deplan.robots import load_known
 
     cache: dict = {}
 
     def get(name: str):
         if name not in cache:
-            cache[name] = load_known_arm(name)[1]
+            cache[name] = load_known(name)[1]
         return cache[name]
 
     return get

@@ -136,3 +136,19 @@ def resolve(name: str) -> tuple[KnownArm, Path, Path | None]:
     arm = known_arm(name)
     root = robots_dir()
     return arm, root / arm.urdf, (root / arm.srdf) if arm.srdf else None
+
+
+def load_known(name: str):
+    """``(KnownArm, Robot)``: a known arm loaded with its registry defaults."""
+    from deplan.robot import load_robot
+
+    arm, urdf, srdf = resolve(name)
+    robot = load_robot(
+        urdf,
+        arm.ee_frame,
+        [package_dir()],
+        srdf=srdf,
+        locked_joints=arm.locked_joints,
+        name=arm.name,
+    )
+    return arm, robot

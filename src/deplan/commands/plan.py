@@ -1,0 +1,129 @@
+"""``deplan plan SCENARIO``: plan a scenario, print a summary, write the plan's files.
+
+Exit status 0 when the goal was reached collision-free, 1 when planning ran but
+did not reach it (``not_reached``, ``collision``), 2 when the scenario cannot be
+planned (``start_in_collision``, ``goal_unreachable``) or is bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from deplan.commands import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK
+from deplan.options import BACKEND_NAMES
+from deplan.plan import Plan, write_plan_csv, write_plan_json
+
+NAME = "plan"
+HELP = "plan a scenario file"
+BAD_INPUT_STATUSES = ("start_in_collision", "goal_unreachable")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", type=Path, help="scenario TOML file")
+    p.add_argument("--backend", choices=BACKEND_NAMES, help="override [planner] backend")
+    p.add_argument("--out", type=Path, help="write the plan JSON here")
+    p.add_argument("--csv", type=Path, help="write the joint trajectory CSV here")
+    p.add_argument("--seed", type=int, help="override [planner] seed")
+    p.add_argument("--max-steps", type=int, help="override [planner] max_steps")
+    p.add_argument("--quiet", action="store_true", help="print only the one-line result")
+
+
+def summary_table(plan: Plan) -> Table:
+    """The human summary of a plan (SI units, labelled)."""
+    table = Table(title=f"deplan: {plan.status}", show_header=False, title_justify="left")
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    check = plan.path_check
+    rows = [
+        ("status", plan.status),
+        ("backend / obstacle model", f"{plan.backend} / {plan.obstacle_model}"),
+        ("steps (motion time)", f"{plan.steps} ({plan.steps * plan.dt:.2f} s)"),
+        (
+            "goal error",
+            f"{plan.goal_error * 1000:.2f} mm (tolerance {plan.goal_tolerance * 1000:.1f} mm)",
+        ),
+        ("sum |dP| potential change", f"{plan.potential_change.sum():.3f} J"),
+        ("sum K kinetic energy", f"{plan.kinetic.sum():.3f} J"),
+        (
+            "energy proxy sum |dP| + sum K",
+            f"{plan.potential_change.sum() + plan.kinetic.sum():.3f} J",
+        ),
+    ]
+    if check is not None:
+        clearance = (
+            "no obstacles"
+            if math.isinf(check.min_clearance)
+            else (
+                f"{check.min_clearance * 1000:.1f} mm at t = {check.time_of_min:.2f} s "
+                f"({check.samples} samples, every {check.resolution * 1000:.0f} mm of motion)"
+            )
+        )
+        rows.append(("min clearance", clearance))
+    rows += [
+        ("planning time", f"{plan.planning_time_s:.3f} s"),
+        ("evaluations", f"{plan.evaluations:,} ({plan.evaluations_per_second:,.0f} /s)"),
+    ]
+    for key, value in rows:
+        table.add_row(key, value)
+    return table
+
+
+def run(args: argparse.Namespace, console: Console) -> int:
+    from deplan.planner import plan as run_planner
+    from deplan.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    overrides = {
+        key: value
+        for key, value in (
+            ("backend", args.backend),
+            ("seed", args.seed),
+            ("max_steps", args.max_steps),
+        )
+        if value is not None
+    }
+    if overrides:
+        scenario = scenario.with_options(**overrides)
+    opts = scenario.options
+    if args.quiet:
+        result = run_planner(scenario)
+    else:
+        with Progress(
+            TextColumn("planning"),
+            BarColumn(),
+            TextColumn("{task.description}"),
+            TimeElapsedColumn(),
+            console=console,
+            transient=True,
+        ) as progress:
+            task = progress.add_task("", total=opts.max_steps)
+
+            def report(wp) -> None:
+                progress.update(
+                    task,
+                    completed=wp.index,
+                    description=f"step {wp.index}: {wp.goal_error * 1000:.1f} mm to go",
+                )
+
+            result = run_planner(scenario, on_waypoint=report)
+    if args.out:
+        write_plan_json(result, args.out)
+    if args.csv:
+        write_plan_csv(result, args.csv)
+    if not args.quiet:
+        console.print(summary_table(result))
+        for label, path in (("plan", args.out), ("csv", args.csv)):
+            if path:
+                console.print(f"wrote {label}: {path}")
+    if result.status in BAD_INPUT_STATUSES:
+        print(f"deplan: {result.status}: {result.message}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(f"deplan: {result.status}: {result.message}")
+    return EXIT_OK if result.reached else EXIT_NOT_REACHED

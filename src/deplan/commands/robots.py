@@ -1,0 +1,65 @@
+"""``deplan robots [NAME] [--capsules]``: the arms known by name, or one of them."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from rich.console import Console
+from rich.table import Table
+
+from deplan import robots
+from deplan.errors import DeplanError
+
+NAME = "robots"
+HELP = "list the arms known by name, or show one"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("name", nargs="?", help="a known arm, e.g. ur5")
+    p.add_argument("--capsules", action="store_true", help="print the arm's collision capsules")
+
+
+def run(args: argparse.Namespace, console: Console) -> int:
+    if args.name is None:
+        if args.capsules:
+            raise DeplanError("--capsules needs a robot name, e.g. deplan robots ur5 --capsules")
+        table = Table(title="arms known by name (\\[robot] name = ...)", title_justify="left")
+        for column in ("name", "joints", "ee_frame", "locked joints", "description"):
+            table.add_column(column)
+        for name, arm in robots.KNOWN_ARMS.items():
+            _, robot = robots.load_known(name)
+            locked = ", ".join(f"{k} = {v:g}" for k, v in arm.locked_joints.items()) or "-"
+            table.add_row(name, str(robot.nq), arm.ee_frame, locked, arm.description)
+        console.print(table)
+        console.print(f"URDFs from {robots.robots_dir()}", soft_wrap=True)
+        return 0
+    arm, robot = robots.load_known(args.name)
+    console.print(
+        f"[bold]{arm.name}[/bold]: {arm.description}; {robot.nq} joints, end effector "
+        f"'{robot.ee_frame}', {len(robot.capsules)} capsules, "
+        f"{len(robot.self_pairs)} self-collision pairs"
+    )
+    console.print(
+        f"URDF {robot.urdf_path}" + (f"\nSRDF {robot.srdf_path}" if robot.srdf_path else "")
+    )
+    joints = Table(title="joints", title_justify="left")
+    for column in ("joint", "lower (deg)", "upper (deg)", "velocity (deg/s)"):
+        joints.add_column(column)
+    for name, lo, hi, vel in zip(robot.joint_names, robot.lower, robot.upper, robot.velocity_limit):
+        joints.add_row(
+            name, f"{math.degrees(lo):.1f}", f"{math.degrees(hi):.1f}", f"{math.degrees(vel):.1f}"
+        )
+    console.print(joints)
+    if args.capsules:
+        caps = Table(title="capsules: segment ends a, b in the link's frame", title_justify="left")
+        for column in ("link", "a (m)", "b (m)", "radius (m)", "source"):
+            caps.add_column(column)
+        for cap in robot.capsules:
+            caps.add_row(cap.link, _vec(cap.a), _vec(cap.b), f"{cap.radius:.4f}", cap.source)
+        console.print(caps)
+    return 0
+
+
+def _vec(v) -> str:
+    return " ".join(f"{x:+.3f}" for x in v)
