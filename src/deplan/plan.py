@@ -18,6 +18,7 @@ import numpy as np
 
 from deplan.errors import PlanFileError
 from deplan.obstacles import ObstacleSet
+from deplan.metrics import MotionMetrics
 from deplan.path_check import PathCheck
 from deplan.robot import Capsule, CapsuleSpec, Robot, load_robot
 
@@ -57,6 +58,9 @@ class Plan:
     cost: np.ndarray
     history: tuple[np.ndarray, ...]
     path_check: PathCheck | None
+    start: np.ndarray | None = None
+    safety_margin: float | None = None
+    metrics: MotionMetrics | None = None
 
     @property
     def t(self) -> np.ndarray:
@@ -155,7 +159,18 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "cost": _floats(plan.cost),
         },
         "energy_proxy_J": float(plan.potential_change.sum() + plan.kinetic.sum()),
+        "limits": {
+            "lower": _floats(plan.robot.lower),
+            "upper": _floats(plan.robot.upper),
+            "velocity": _floats(plan.robot.velocity_limit),
+        },
     }
+    if plan.start is not None:
+        doc["start"] = _floats(plan.start)
+    if plan.safety_margin is not None:
+        doc["safety_margin_m"] = plan.safety_margin
+    if plan.metrics is not None:
+        doc["metrics"] = plan.metrics.as_dict()
     if check is not None:
         doc["collision_check"] = {
             "min_clearance_m": _number(check.min_clearance),
@@ -283,13 +298,15 @@ def read_plan(path: str | Path) -> PlanFile:
     q = array("q", field_("q", list), (None, len(names)))
     t = array("t", field_("t", list), (len(q),))
     obstacles = field_("obstacles", list)
-    centers = array("obstacles.center", [o.get("center") for o in obstacles], (len(obstacles), 3))
-    velocities = array(
-        "obstacles.velocity", [o.get("velocity") for o in obstacles], (len(obstacles), 3)
-    )
-    radii = array("obstacles.radius", [o.get("radius") for o in obstacles], (len(obstacles),))
-    if len(obstacles) == 0:
-        centers, velocities = np.zeros((0, 3)), np.zeros((0, 3))
+    if not all(isinstance(o, dict) for o in obstacles):
+        raise PlanFileError(f"{path}: 'obstacles' must be a list of objects")
+    count = len(obstacles)
+    if count:
+        centers = array("obstacles.center", [o.get("center") for o in obstacles], (count, 3))
+        velocities = array("obstacles.velocity", [o.get("velocity") for o in obstacles], (count, 3))
+        radii = array("obstacles.radius", [o.get("radius") for o in obstacles], (count,))
+    else:
+        centers, velocities, radii = np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
     goal_error = doc.get("goal_error")
 
     def optional_path(value: Any) -> Path | None:

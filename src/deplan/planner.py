@@ -31,6 +31,7 @@ import numpy as np
 from deplan import de, reach
 from deplan.backends import Backend, make_backend
 from deplan.cost import StepCost
+from deplan.metrics import motion_metrics
 from deplan.path_check import check_path
 from deplan.plan import Plan
 from deplan.scenario import Scenario
@@ -76,6 +77,8 @@ def plan(
     records: dict[str, list] = {k: [] for k in ("dP", "K", "A", "F", "history")}
     evaluations = 0
 
+    robot = scenario.robot
+
     def finish(status: str, message: str, path_check=None) -> Plan:
         Q = np.array(q)
         ee = backend.ee_position(Q)
@@ -103,6 +106,9 @@ def plan(
             cost=np.array(records["F"]),
             history=tuple(records["history"]),
             path_check=path_check,
+            start=scenario.start.copy(),
+            safety_margin=opts.cost.safety_margin,
+            metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal),
         )
 
     _, closest = reach.closest_configuration(backend, goal, rng)

@@ -56,6 +56,8 @@ def summary_table(plan: Plan) -> Table:
             f"{plan.potential_change.sum() + plan.kinetic.sum():.3f} J",
         ),
     ]
+    if plan.metrics is not None:
+        rows.append(("mechanical energy (spline time law)", f"{plan.metrics.energy.energy:.3f} J"))
     if check is not None:
         clearance = (
             "no obstacles"

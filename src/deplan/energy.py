@@ -1,0 +1,104 @@
+"""Mechanical energy of a planned motion, in joules.
+
+The waypoints say where the arm is at ``t_i = i dt``, not how it moves in
+between.  To measure energy the motion needs a smooth time law: deplan fits a
+*clamped cubic spline* per joint through the waypoints at their times, with
+zero velocity at both ends (the arm starts and stops at rest).  The spline
+is C2 (continuous accelerations), so torques are continuous; with two
+waypoints it is the rest-to-rest cubic ``q0 + (q1 - q0)(3 s^2 - 2 s^3)``,
+``s = t / T``, whose peak speed is ``1.5 |q1 - q0| / T``.
+
+Torques come from RNEA, ``tau = M(q) qdd + C(q, qd) qd + g(q)`` (Pinocchio),
+on a fine time grid, and the energy is the work the motors do, counting
+braking as spent (no regeneration):
+
+    E = integral of sum_j |tau_j(t) qd_j(t)| dt     (trapezoidal rule)
+
+For a rest-to-rest motion E >= |Delta P| (the potential energy gained), and
+for a joint that only speeds up and slows down against its inertia I,
+E = 2 * 1/2 I v_max^2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+#: Time samples per waypoint interval for the energy integral.
+SAMPLES_PER_STEP = 40
+
+
+class ClampedSpline:
+    """Per-joint cubic spline through ``q`` (``(M, nq)``) at times ``t`` (``(M,)``, s),
+    with zero velocity at ``t[0]`` and ``t[-1]``.
+
+    Second derivatives ``m_i`` at the knots solve the tridiagonal system
+    ``h_{i-1} m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_i m_{i+1} = 6 (d_i - d_{i-1})``
+    (``d_i`` the slope of interval i), closed by ``2 h_0 m_0 + h_0 m_1 = 6 d_0``
+    and ``h_{n-1} m_{n-1} + 2 h_{n-1} m_n = -6 d_{n-1}`` (zero end slopes).
+    """
+
+    def __init__(self, t: np.ndarray, q: np.ndarray) -> None:
+        self.t = np.asarray(t, dtype=float)
+        self.q = np.atleast_2d(np.asarray(q, dtype=float))
+        n = len(self.t) - 1
+        if n < 1:
+            self.m = np.zeros_like(self.q)
+            return
+        h = np.diff(self.t)
+        slope = np.diff(self.q, axis=0) / h[:, None]
+        A = np.zeros((n + 1, n + 1))
+        rhs = np.zeros_like(self.q)
+        A[0, 0], A[0, 1], rhs[0] = 2 * h[0], h[0], 6 * slope[0]
+        A[n, n - 1], A[n, n], rhs[n] = h[n - 1], 2 * h[n - 1], -6 * slope[n - 1]
+        for i in range(1, n):
+            A[i, i - 1], A[i, i], A[i, i + 1] = h[i - 1], 2 * (h[i - 1] + h[i]), h[i]
+            rhs[i] = 6 * (slope[i] - slope[i - 1])
+        self.m = np.linalg.solve(A, rhs)
+
+    def __call__(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions, velocities and accelerations at ``times``, each ``(len(times), nq)``."""
+        times = np.asarray(times, dtype=float)
+        if len(self.t) == 1:
+            zeros = np.zeros((len(times), self.q.shape[1]))
+            return np.repeat(self.q, len(times), axis=0), zeros, zeros.copy()
+        i = np.clip(np.searchsorted(self.t, times, side="right") - 1, 0, len(self.t) - 2)
+        h = (self.t[i + 1] - self.t[i])[:, None]
+        a = (self.t[i + 1][:, None] - times[:, None]) / h
+        b = 1.0 - a
+        q0, q1, m0, m1 = self.q[i], self.q[i + 1], self.m[i], self.m[i + 1]
+        pos = a * q0 + b * q1 + ((a**3 - a) * m0 + (b**3 - b) * m1) * h**2 / 6
+        vel = (q1 - q0) / h - (3 * a**2 - 1) / 6 * h * m0 + (3 * b**2 - 1) / 6 * h * m1
+        acc = a * m0 + b * m1
+        return pos, vel, acc
+
+
+@dataclass(frozen=True, eq=False)
+class EnergyReport:
+    """Energy (J), peak |torque| per joint (N m), peak speed per joint (rad/s) of the time law."""
+
+    energy: float
+    peak_torque: np.ndarray
+    peak_speed: np.ndarray
+    times: np.ndarray
+    power: np.ndarray  # sum_j |tau_j qd_j| at each time (W)
+
+
+def mechanical_energy(
+    model: pin.Model, t: np.ndarray, q: np.ndarray, samples_per_step: int = SAMPLES_PER_STEP
+) -> EnergyReport:
+    """Work done by the motors along the clamped-spline time law through ``q`` at ``t``."""
+    t = np.asarray(t, dtype=float)
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if len(t) < 2:
+        zeros = np.zeros(model.nv)
+        return EnergyReport(0.0, zeros, zeros.copy(), t.copy(), np.zeros(len(t)))
+    grid = np.linspace(t[0], t[-1], (len(t) - 1) * samples_per_step + 1)
+    pos, vel, acc = ClampedSpline(t, q)(grid)
+    data = model.createData()
+    tau = np.array([pin.rnea(model, data, p, v, a) for p, v, a in zip(pos, vel, acc)])
+    power = np.abs(tau * vel).sum(axis=1)
+    energy = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(grid)))
+    return EnergyReport(energy, np.abs(tau).max(axis=0), np.abs(vel).max(axis=0), grid, power)

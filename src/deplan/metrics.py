@@ -1,0 +1,65 @@
+"""Figures of merit of a planned motion (SI units), shared by the planner, validator and bench."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from deplan.energy import EnergyReport, mechanical_energy
+
+
+@dataclass(frozen=True, eq=False)
+class MotionMetrics:
+    """``steps`` waypoint intervals over ``duration_s``; path lengths in joint space
+    (sum of ``||dq||``, rad) and of the end effector (sum of ``||dx||``, m, waypoint to
+    waypoint); final goal error (m); energy of the clamped-spline time law
+    (:mod:`deplan.energy`)."""
+
+    steps: int
+    duration_s: float
+    goal_error_m: float
+    joint_path_length_rad: float
+    ee_path_length_m: float
+    energy: EnergyReport
+
+    def as_dict(self) -> dict:
+        return {
+            "steps": self.steps,
+            "duration_s": self.duration_s,
+            "goal_error_m": self.goal_error_m,
+            "joint_path_length_rad": self.joint_path_length_rad,
+            "ee_path_length_m": self.ee_path_length_m,
+            "energy_J": self.energy.energy,
+            "peak_torque_Nm": self.energy.peak_torque.tolist(),
+            "peak_speed_rad_s": self.energy.peak_speed.tolist(),
+            "time_law": "clamped cubic spline through the waypoints, zero end velocities",
+        }
+
+
+def end_effector_path(model: pin.Model, frame_id: int, Q: np.ndarray) -> np.ndarray:
+    """World positions of frame ``frame_id`` at each configuration, ``(M, 3)`` (m)."""
+    data = model.createData()
+    out = np.empty((len(Q), 3))
+    for i, q in enumerate(Q):
+        pin.framesForwardKinematics(model, data, q)
+        out[i] = data.oMf[frame_id].translation
+    return out
+
+
+def motion_metrics(
+    model: pin.Model, frame_id: int, Q: np.ndarray, dt: float, goal: np.ndarray
+) -> MotionMetrics:
+    """:class:`MotionMetrics` of waypoints ``Q`` at ``t_i = i dt``."""
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    t = np.arange(len(Q)) * dt
+    ee = end_effector_path(model, frame_id, Q)
+    return MotionMetrics(
+        steps=len(Q) - 1,
+        duration_s=float(t[-1]),
+        goal_error_m=float(np.linalg.norm(ee[-1] - np.asarray(goal, dtype=float))),
+        joint_path_length_rad=float(np.linalg.norm(np.diff(Q, axis=0), axis=1).sum()),
+        ee_path_length_m=float(np.linalg.norm(np.diff(ee, axis=0), axis=1).sum()),
+        energy=mechanical_energy(model, t, Q),
+    )

@@ -1,0 +1,223 @@
+"""An independent check of a plan file: limits, continuous collisions, goal.
+
+It uses only the plan's data, the URDF (through Pinocchio) and Coal -- not the
+planner's cost, backends or collision sweep:
+
+* the first waypoint equals the recorded start;
+* every waypoint within the joint position limits, every step within the
+  velocity limits (``|dq| <= w_max dt``);
+* collisions **continuously in time**: between waypoints the joints move
+  linearly and the obstacles move on their lines.  Each step is sampled so
+  that no point of any link moves more than ``spacing`` (default 5 mm) between
+  samples (bound: ``sum_j |dq_j| R_j``, ``Robot.motion_radius``) and no obstacle
+  either; every capsule-obstacle and self-collision pair is measured with
+  Coal at every sample.  Reported: the smallest signed clearance, where and
+  when, and every interval of samples in collision.  Between two samples the
+  clearance can dip at most ``spacing`` below the smaller of them;
+* the final goal error against the tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from deplan.errors import PlanFileError
+from deplan.metrics import MotionMetrics, motion_metrics
+from deplan.plan import PlanFile
+from deplan.robot import Robot
+
+DEFAULT_SPACING = 0.005  # m
+LIMIT_TOLERANCE = 1e-9  # rad, rad/s
+
+
+@dataclass(frozen=True)
+class CollisionInterval:
+    """Samples in collision from ``start_s`` to ``end_s``; the deepest clearance and its pairs."""
+
+    start_s: float
+    end_s: float
+    depth_m: float
+    pairs: tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class ValidationReport:
+    valid: bool
+    problems: tuple[str, ...]
+    goal_error_m: float
+    goal_tolerance_m: float
+    min_clearance_m: float
+    min_clearance_time_s: float
+    min_clearance_pair: str
+    collisions: tuple[CollisionInterval, ...]
+    samples: int
+    spacing_m: float
+    metrics: MotionMetrics
+    checks: dict[str, bool] = field(default_factory=dict)
+
+
+def _geometry(robot: Robot, radii: np.ndarray) -> tuple[pin.GeometryModel, list[str], list]:
+    """A Coal scene of the plan's capsules, obstacle spheres and self pairs, with pair labels."""
+    geom = pin.GeometryModel()
+    for cap in robot.capsules:
+        axis = cap.b_joint - cap.a_joint
+        length = float(np.linalg.norm(axis))
+        centre = 0.5 * (cap.a_joint + cap.b_joint)
+        if length == 0.0:
+            shape, placement = coal.Sphere(cap.radius), pin.SE3(np.eye(3), centre)
+        else:
+            rot = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), axis / length)
+            shape, placement = coal.Capsule(cap.radius, length), pin.SE3(rot.matrix(), centre)
+        geom.addGeometryObject(pin.GeometryObject(cap.name, cap.joint_id, placement, shape))
+    ids = [
+        geom.addGeometryObject(
+            pin.GeometryObject(f"obstacle {j}", 0, pin.SE3.Identity(), coal.Sphere(radius))
+        )
+        for j, radius in enumerate(radii)
+    ]
+    # references taken once every object is in (adding objects may move the storage)
+    spheres = [geom.geometryObjects[sid].placement.translation for sid in ids]
+    labels = []
+    for i, cap in enumerate(robot.capsules):
+        for j in range(len(radii)):
+            geom.addCollisionPair(pin.CollisionPair(i, len(robot.capsules) + j))
+            labels.append(f"{cap.link} / obstacle {j}")
+    for i, j in robot.self_pairs:
+        geom.addCollisionPair(pin.CollisionPair(i, j))
+        labels.append(f"{robot.capsules[i].link} / {robot.capsules[j].link} (self)")
+    return geom, labels, spheres
+
+
+def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> ValidationReport:
+    """Check ``plan`` (see the module docstring); raises PlanFileError on unusable files."""
+    if not (math.isfinite(spacing) and spacing > 0):
+        raise PlanFileError(f"spacing = {spacing}: expected a number > 0 (m)")
+    robot = plan.load_robot()
+    doc = plan.document
+    Q, dt = plan.q, plan.dt
+    problems: list[str] = []
+    checks: dict[str, bool] = {}
+
+    start = doc.get("start")
+    if start is not None:
+        start = np.asarray(start, dtype=float)
+        checks["start"] = start.shape == Q[0].shape and bool(
+            np.allclose(Q[0], start, atol=LIMIT_TOLERANCE, rtol=0)
+        )
+        if not checks["start"]:
+            problems.append(
+                f"the first waypoint {Q[0].round(6).tolist()} is not the start "
+                f"{start.round(6).tolist()}"
+            )
+
+    limits = doc.get("limits", {})
+    lower = np.asarray(limits.get("lower", robot.lower), dtype=float)
+    upper = np.asarray(limits.get("upper", robot.upper), dtype=float)
+    velocity = np.asarray(limits.get("velocity", robot.velocity_limit), dtype=float)
+    for name, used, urdf, wider in (
+        ("lower", lower, robot.lower, lower < robot.lower - LIMIT_TOLERANCE),
+        ("upper", upper, robot.upper, upper > robot.upper + LIMIT_TOLERANCE),
+        ("velocity", velocity, robot.velocity_limit, velocity > robot.velocity_limit + 1e-9),
+    ):
+        if np.any(wider):
+            j = int(np.argmax(wider))
+            problems.append(
+                f"the plan's {name} limit of joint '{robot.joint_names[j]}' "
+                f"({used[j]:.6g}) is beyond the URDF's ({urdf[j]:.6g})"
+            )
+    outside = (Q < lower - LIMIT_TOLERANCE) | (Q > upper + LIMIT_TOLERANCE)
+    checks["position_limits"] = not outside.any()
+    if outside.any():
+        i, j = map(int, np.argwhere(outside)[0])
+        problems.append(
+            f"waypoint {i}: joint '{robot.joint_names[j]}' = {Q[i, j]:.6f} rad is "
+            f"outside [{lower[j]:.6f}, {upper[j]:.6f}]"
+        )
+    speed = np.abs(np.diff(Q, axis=0)) / dt
+    fast = speed > velocity + LIMIT_TOLERANCE
+    checks["velocity_limits"] = not fast.any()
+    if fast.any():
+        i, j = map(int, np.argwhere(fast)[0])
+        problems.append(
+            f"step {i + 1}: joint '{robot.joint_names[j]}' moves at "
+            f"{speed[i, j]:.6f} rad/s, above its limit {velocity[j]:.6f}"
+        )
+
+    collisions, low, low_t, low_pair, samples = _continuous_check(robot, plan, spacing)
+    checks["collision_free"] = not collisions
+    for c in collisions:
+        problems.append(
+            f"collision from t = {c.start_s:.3f} s to {c.end_s:.3f} s, "
+            f"{-c.depth_m * 1000:.1f} mm deep ({', '.join(c.pairs)})"
+        )
+
+    metrics = motion_metrics(robot.model, robot.ee_frame_id, Q, dt, plan.goal)
+    checks["goal"] = metrics.goal_error_m <= plan.goal_tolerance + 1e-12
+    if not checks["goal"]:
+        problems.append(
+            f"final goal error {metrics.goal_error_m * 1000:.2f} mm exceeds the "
+            f"tolerance {plan.goal_tolerance * 1000:.2f} mm"
+        )
+    return ValidationReport(
+        valid=not problems,
+        problems=tuple(problems),
+        goal_error_m=metrics.goal_error_m,
+        goal_tolerance_m=plan.goal_tolerance,
+        min_clearance_m=low,
+        min_clearance_time_s=low_t,
+        min_clearance_pair=low_pair,
+        collisions=tuple(collisions),
+        samples=samples,
+        spacing_m=spacing,
+        metrics=metrics,
+        checks=checks,
+    )
+
+
+def _continuous_check(robot: Robot, plan: PlanFile, spacing: float):
+    obstacles = plan.obstacles
+    geom, labels, spheres = _geometry(robot, obstacles.radii)
+    model, data, gdata = robot.model, robot.model.createData(), pin.GeometryData(geom)
+    results = gdata.distanceResults
+    if not labels:
+        return [], math.inf, 0.0, "", 0
+    rho = robot.motion_radius()
+    speed = obstacles.max_speed
+    Q, dt = plan.q, plan.dt
+    times, configs = [0.0], [Q[0]]
+    for i in range(1, len(Q)):
+        travel = max(float(np.abs(Q[i] - Q[i - 1]) @ rho), speed * dt)
+        k = max(1, math.ceil(travel / spacing))
+        for s in range(1, k + 1):
+            tau = s / k
+            times.append((i - 1 + tau) * dt)
+            configs.append(Q[i - 1] + tau * (Q[i] - Q[i - 1]))
+    clearance = np.empty(len(times))
+    closest = np.empty(len(times), dtype=int)
+    centres = obstacles.at(np.array(times))
+    for n, (t, q) in enumerate(zip(times, configs)):
+        for translation, centre in zip(spheres, centres[n]):
+            translation[:] = centre
+        k = pin.computeDistances(model, data, geom, gdata, q)
+        closest[n], clearance[n] = k, results[k].min_distance
+    collisions = []
+    inside = clearance < 0
+    n = 0
+    while n < len(times):
+        if not inside[n]:
+            n += 1
+            continue
+        m = n
+        while m + 1 < len(times) and inside[m + 1]:
+            m += 1
+        run = slice(n, m + 1)
+        pairs = tuple(dict.fromkeys(labels[k] for k in closest[run]))
+        collisions.append(CollisionInterval(times[n], times[m], float(clearance[run].min()), pairs))
+        n = m + 1
+    worst = int(np.argmin(clearance))
+    return collisions, float(clearance[worst]), times[worst], labels[closest[worst]], len(times)
