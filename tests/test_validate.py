@@ -7,7 +7,6 @@ import json
 import numpy as np
 import pytest
 
-import deplan
 from deplan.plan import read_plan, write_plan_json
 from deplan.validate import validate_plan
 

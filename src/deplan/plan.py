@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from deplan.errors import PlanFileError
-from deplan.obstacles import ObstacleSet
 from deplan.metrics import MotionMetrics
+from deplan.obstacles import ObstacleSet
 from deplan.path_check import PathCheck
 from deplan.robot import Capsule, CapsuleSpec, Robot, load_robot
 

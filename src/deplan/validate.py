@@ -200,7 +200,7 @@ def _continuous_check(robot: Robot, plan: PlanFile, spacing: float):
     clearance = np.empty(len(times))
     closest = np.empty(len(times), dtype=int)
     centres = obstacles.at(np.array(times))
-    for n, (t, q) in enumerate(zip(times, configs)):
+    for n, q in enumerate(configs):
         for translation, centre in zip(spheres, centres[n]):
             translation[:] = centre
         k = pin.computeDistances(model, data, geom, gdata, q)
