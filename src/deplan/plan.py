@@ -266,6 +266,13 @@ def read_plan(path: str | Path) -> PlanFile:
         doc = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise PlanFileError(f"{path}: not valid JSON: {exc}") from None
+    return parse_plan(doc, path)
+
+
+def parse_plan(doc: Any, path: str | Path) -> PlanFile:
+    """Check a parsed ``deplan.plan/1`` document; ``path`` names it in messages, and relative
+    paths in it are resolved from ``path``'s folder."""
+    path = Path(path).expanduser().resolve()
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise PlanFileError(f"{path}: 'format' is not {FORMAT!r}")
 

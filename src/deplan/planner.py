@@ -24,7 +24,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -51,6 +51,10 @@ class Waypoint:
 
 
 WaypointCallback = Callable[[Waypoint], None]
+#: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> result`` where the
+#: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.de.DEResult`, and
+#: the DE options give the evaluation budget, ``population * (generations + 1)``.
+WaypointOptimizer = Callable[..., de.DEResult]
 
 
 def step_bounds(backend: Backend, q_prev: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -60,42 +64,116 @@ def step_bounds(backend: Backend, q_prev: np.ndarray, dt: float) -> tuple[np.nda
     return np.maximum(robot.lower, q_prev - reach_), np.minimum(robot.upper, q_prev + reach_)
 
 
-def plan(
-    scenario: Scenario,
-    backend: Backend | None = None,
-    on_waypoint: WaypointCallback | None = None,
-) -> Plan:
-    """Plan ``scenario`` with its options; ``backend`` overrides the one the options name."""
-    began = time.perf_counter()
-    opts = scenario.options
-    obstacles = scenario.obstacle_set
-    if backend is None:
-        backend = make_backend(opts.backend, scenario.robot, obstacles.radii)
-    rng = np.random.default_rng(opts.seed)
-    goal = scenario.goal
-    q = [scenario.start.copy()]
-    records: dict[str, list] = {k: [] for k in ("dP", "K", "A", "F", "history")}
-    evaluations = 0
+@dataclass
+class Attempt:
+    """A planning run in progress: its backend, waypoints and bookkeeping.
 
-    robot = scenario.robot
+    Shared by every planner (the greedy loop here, the benchmark's contenders) so
+    that all of them get the same pre-checks, final check and :class:`Plan`.
+    """
 
-    def finish(status: str, message: str, path_check=None) -> Plan:
-        Q = np.array(q)
+    scenario: Scenario
+    backend: Backend
+    began: float
+    q: list[np.ndarray]
+    evaluations: int = 0
+    records: dict[str, list] = field(
+        default_factory=lambda: {k: [] for k in ("dP", "K", "A", "F", "history")}
+    )
+
+    @classmethod
+    def start(cls, scenario: Scenario, backend: Backend | None = None) -> Attempt:
+        opts = scenario.options
+        if backend is None:
+            backend = make_backend(opts.backend, scenario.robot, scenario.obstacle_set.radii)
+        return cls(scenario, backend, time.perf_counter(), [scenario.start.copy()])
+
+    def precheck(self, rng: np.random.Generator) -> Plan | None:
+        """The plan of a scenario that cannot be planned (goal out of reach, start in
+        collision), or None."""
+        opts, goal = self.scenario.options, self.scenario.goal
+        _, closest = reach.closest_configuration(self.backend, goal, rng)
+        self.evaluations += reach.SEARCH.population * (reach.SEARCH.generations + 1)
+        if closest > opts.goal_tolerance:
+            return self.finish(
+                "goal_unreachable",
+                f"goal {np.round(goal, 4).tolist()} m is out of reach: the closest the end "
+                f"effector gets within its joint limits is {closest:.4f} m (tolerance "
+                f"{opts.goal_tolerance} m)",
+            )
+        check = check_path(
+            self.backend,
+            self.q[0][None],
+            opts.dt,
+            self.scenario.obstacle_set,
+            opts.check_resolution,
+        )
+        if check.min_clearance < 0:
+            return self.finish(
+                "start_in_collision",
+                f"the start configuration is in collision at t = 0 (with an obstacle or itself), "
+                f"by {-check.min_clearance:.4f} m",
+                check,
+            )
+        if check.min_clearance < opts.cost.safety_margin:
+            log.warning(
+                "start is %.4f m from a collision, inside the safety margin", check.min_clearance
+            )
+        return None
+
+    def conclude(self) -> Plan:
+        """Check the whole path continuously in time and give it its status."""
+        opts = self.scenario.options
+        Q = np.array(self.q)
+        error = float(np.linalg.norm(self.backend.ee_position(Q[-1:])[0] - self.scenario.goal))
+        check = check_path(
+            self.backend, Q, opts.dt, self.scenario.obstacle_set, opts.check_resolution
+        )
+        steps = len(Q) - 1
+        if not check.collision_free:
+            return self.finish(
+                "collision",
+                f"the path collides: clearance {check.min_clearance:.4f} m at t = "
+                f"{check.time_of_min:.3f} s (checked every {check.resolution} m of motion)",
+                check,
+            )
+        if error > opts.goal_tolerance:
+            return self.finish(
+                "not_reached",
+                f"goal not reached after {steps} steps: {error:.4f} m from the goal "
+                f"(tolerance {opts.goal_tolerance} m)",
+                check,
+            )
+        return self.finish(
+            "reached",
+            f"goal reached in {steps} steps ({steps * opts.dt:.2f} s), {error * 1000:.2f} mm "
+            f"from it, collision-free (min clearance {check.min_clearance:.4f} m)",
+            check,
+        )
+
+    def finish(self, status: str, message: str, path_check=None) -> Plan:
+        scenario, backend, opts = self.scenario, self.backend, self.scenario.options
+        robot, goal = scenario.robot, scenario.goal
+        Q = np.array(self.q)
         ee = backend.ee_position(Q)
         distances = np.linalg.norm(ee - goal, axis=1)
+        records = self.records
+        if len(records["dP"]) < len(Q) - 1:  # a planner that kept no per-step terms
+            records["dP"], records["K"] = (list(x) for x in step_energies(backend, Q, opts.dt))
+            records["A"] = records["F"] = [float("nan")] * (len(Q) - 1)
         return Plan(
             status=status,
             message=message,
-            robot=scenario.robot,
+            robot=robot,
             dt=opts.dt,
             q=Q,
             ee=ee,
             goal=goal.copy(),
             goal_tolerance=opts.goal_tolerance,
-            obstacles=obstacles,
+            obstacles=scenario.obstacle_set,
             goal_error=float(distances[-1]),
-            planning_time_s=time.perf_counter() - began,
-            evaluations=evaluations,
+            planning_time_s=time.perf_counter() - self.began,
+            evaluations=self.evaluations,
             backend=backend.name,
             obstacle_model=opts.cost.obstacle_model,
             seed=opts.seed,
@@ -111,29 +189,42 @@ def plan(
             metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal),
         )
 
-    _, closest = reach.closest_configuration(backend, goal, rng)
-    evaluations += reach.SEARCH.population * (reach.SEARCH.generations + 1)
-    if closest > opts.goal_tolerance:
-        return finish(
-            "goal_unreachable",
-            f"goal {np.round(goal, 4).tolist()} m is out of reach: the closest the end effector "
-            f"gets within its joint limits is {closest:.4f} m (tolerance {opts.goal_tolerance} m)",
-        )
-    start_check = check_path(backend, q[0][None], opts.dt, obstacles, opts.check_resolution)
-    if start_check.min_clearance < 0:
-        return finish(
-            "start_in_collision",
-            f"the start configuration is in collision at t = 0 (with an obstacle or itself), "
-            f"by {-start_check.min_clearance:.4f} m",
-            start_check,
-        )
-    if start_check.min_clearance < opts.cost.safety_margin:
-        log.warning(
-            "start is %.4f m from a collision, inside the safety margin", start_check.min_clearance
-        )
 
+def step_energies(backend: Backend, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per step i >= 1: ``|P(q_i) - P(q_{i-1})|`` and ``K(q_i, (q_i - q_{i-1}) / dt)`` (J)."""
+    Q = np.atleast_2d(Q)
+    if len(Q) < 2:
+        return np.zeros(0), np.zeros(0)
+    potential = backend.potential_energy(Q)
+    kinetic = backend.kinetic_energy(Q[1:], np.diff(Q, axis=0) / dt)
+    return np.abs(np.diff(potential)), kinetic
+
+
+def plan(
+    scenario: Scenario,
+    backend: Backend | None = None,
+    on_waypoint: WaypointCallback | None = None,
+    optimizer: WaypointOptimizer = de.minimize,
+) -> Plan:
+    """Plan ``scenario`` with its options; ``backend`` overrides the one the options name.
+
+    ``optimizer`` picks each waypoint (deplan's DE/rand/1/bin by default); the
+    benchmark swaps in other optimisers with the same evaluation budget.
+    """
+    attempt = Attempt.start(scenario, backend)
+    opts, backend, obstacles, goal = (
+        scenario.options,
+        attempt.backend,
+        scenario.obstacle_set,
+        scenario.goal,
+    )
+    rng = np.random.default_rng(opts.seed)
+    stopped = attempt.precheck(rng)
+    if stopped is not None:
+        return stopped
     grid = grid_size(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
     log.debug("collision sweep: %d grid intervals per step", grid)
+    q, records = attempt.q, attempt.records
     error = float(np.linalg.norm(backend.ee_position(q[0][None])[0] - goal))
     for i in range(1, opts.max_steps + 1):
         if error <= opts.goal_tolerance:
@@ -143,8 +234,8 @@ def plan(
             backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid
         )
         lower, upper = step_bounds(backend, q_prev, opts.dt)
-        result = de.minimize(cost, lower, upper, rng, opts.de)
-        evaluations += result.nfev
+        result = optimizer(cost, lower, upper, rng, opts.de)
+        attempt.evaluations += result.nfev
         terms = cost.terms(result.x[None])
         q.append(result.x)
         error = float(terms.distance[0])
@@ -155,27 +246,4 @@ def plan(
         records["history"].append(result.history)
         if on_waypoint is not None:
             on_waypoint(Waypoint(i, result.x, error, result.fun))
-
-    check = check_path(backend, np.array(q), opts.dt, obstacles, opts.check_resolution)
-    reached = error <= opts.goal_tolerance
-    steps = len(q) - 1
-    if not check.collision_free:
-        return finish(
-            "collision",
-            f"the path collides: clearance {check.min_clearance:.4f} m at t = "
-            f"{check.time_of_min:.3f} s (checked every {check.resolution} m of motion)",
-            check,
-        )
-    if not reached:
-        return finish(
-            "not_reached",
-            f"goal not reached after {steps} steps: {error:.4f} m from the goal "
-            f"(tolerance {opts.goal_tolerance} m)",
-            check,
-        )
-    return finish(
-        "reached",
-        f"goal reached in {steps} steps ({steps * opts.dt:.2f} s), {error * 1000:.2f} mm from it, "
-        f"collision-free (min clearance {check.min_clearance:.4f} m)",
-        check,
-    )
+    return attempt.conclude()

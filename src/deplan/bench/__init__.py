@@ -1,0 +1,1 @@
+"""Benchmarks: seeded scenario suites, contender planners, runs and reports."""

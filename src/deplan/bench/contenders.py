@@ -1,0 +1,214 @@
+"""The planners the benchmark compares, each behind one interface: scenario in, plan out.
+
+* ``deplan`` -- the paper's greedy loop with DE/rand/1/bin and the sound
+  ``clearance`` obstacle model (deplan's default);
+* ``de-paper``, ``de-paper-basic`` -- the same loop with the paper's two
+  obstacle models;
+* ``scipy-de``, ``ga``, ``pso``, ``cmaes``, ``random`` -- the same loop and cost,
+  each waypoint chosen by another optimiser with the same evaluation budget
+  (:mod:`deplan.bench.optimizers`);
+* ``straight`` -- straight joint interpolation, at the velocity limits, to the
+  IK solution nearest the start; ignores obstacles;
+* ``rrt-connect`` -- OMPL's RRT-Connect in joint space, replanned every
+  ``horizon`` against the obstacles where they are, each inflated by the
+  distance it can travel before the next replan (and the safety margin), then
+  followed at the velocity limits.  Replanning was chosen over planning in
+  joint x time: RRT-Connect grows a tree from the goal too, and in joint x
+  time the goal's arrival time is unknown.  Not bit-reproducible: OMPL's
+  random generator is seeded once per process.
+
+Every plan is then checked by the same final check (and, in the runner, by
+the independent validator).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from deplan.backends import make_backend
+from deplan.bench import optimizers
+from deplan.errors import DeplanError
+from deplan.ik import ik_solutions
+from deplan.plan import Plan
+from deplan.planner import Attempt, plan
+from deplan.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class Contender:
+    name: str
+    description: str
+    run: Callable[[Scenario], Plan]
+    deterministic: bool = True
+
+
+def _with_model(model: str) -> Callable[[Scenario], Plan]:
+    def run(scenario: Scenario) -> Plan:
+        cost = dataclasses.replace(scenario.options.cost, obstacle_model=model)
+        return plan(scenario.with_options(cost=cost))
+
+    return run
+
+
+def _with_optimizer(optimizer) -> Callable[[Scenario], Plan]:
+    def run(scenario: Scenario) -> Plan:
+        return plan(scenario, optimizer=optimizer)
+
+    return run
+
+
+def _goal_configuration(attempt: Attempt, rng: np.random.Generator) -> np.ndarray | None:
+    scenario = attempt.scenario
+    solutions = ik_solutions(scenario.robot, scenario.goal, scenario.start, rng)
+    return solutions[0] if solutions else None
+
+
+def follow(
+    q_from: np.ndarray, path: list[np.ndarray], step: np.ndarray, count: int
+) -> list[np.ndarray]:
+    """Up to ``count`` waypoints along the polyline ``path`` from ``q_from``, each moving no
+    joint by more than ``step`` (rad): the path followed at the velocity limits."""
+    out: list[np.ndarray] = []
+    current = np.asarray(q_from, dtype=float)
+    for target in path:
+        delta = np.asarray(target, dtype=float) - current
+        n = int(math.ceil(float(np.max(np.abs(delta) / step)) - 1e-12)) if delta.any() else 0
+        for k in range(1, n + 1):
+            out.append(current + delta * k / n)
+            if len(out) == count:
+                return out
+        current = np.asarray(target, dtype=float)
+    return out
+
+
+def straight_line(scenario: Scenario) -> Plan:
+    attempt = Attempt.start(scenario)
+    rng = np.random.default_rng(scenario.options.seed)
+    stopped = attempt.precheck(rng)
+    if stopped is not None:
+        return stopped
+    goal_q = _goal_configuration(attempt, rng)
+    if goal_q is not None:
+        step = scenario.robot.velocity_limit * scenario.options.dt
+        attempt.q += follow(scenario.start, [goal_q], step, scenario.options.max_steps)
+    return attempt.conclude()
+
+
+def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.5) -> Plan:
+    try:
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+    except ImportError:
+        raise DeplanError('rrt-connect needs OMPL: pip install -e ".[bench]"') from None
+    ou.setLogLevel(ou.LOG_NONE)
+    attempt = Attempt.start(scenario)
+    opts, robot = scenario.options, scenario.robot
+    rng = np.random.default_rng(opts.seed)
+    stopped = attempt.precheck(rng)
+    if stopped is not None:
+        return stopped
+    goal_q = _goal_configuration(attempt, rng)
+    if goal_q is None:
+        return attempt.conclude()
+    obstacles = scenario.obstacle_set
+    margin = opts.cost.safety_margin
+    speeds = np.linalg.norm(obstacles.velocities, axis=1)
+    # each obstacle grown by how far it can move before the next replan
+    backend = make_backend(opts.backend, robot, obstacles.radii + speeds * horizon)
+    step = robot.velocity_limit * opts.dt
+    period = max(1, int(round(horizon / opts.dt)))
+    space = ob.RealVectorStateSpace(robot.nq)
+    bounds = ob.RealVectorBounds(robot.nq)
+    for j in range(robot.nq):
+        bounds.setLow(j, float(robot.lower[j]))
+        bounds.setHigh(j, float(robot.upper[j]))
+    space.setBounds(bounds)
+    checks = 0
+    while len(attempt.q) - 1 < opts.max_steps:
+        q_now = attempt.q[-1]
+        if np.abs(q_now - goal_q).max() < 1e-9:
+            break
+        t_now = (len(attempt.q) - 1) * opts.dt
+        centres = obstacles.at(t_now)
+
+        def valid(state, centres=centres) -> bool:
+            nonlocal checks
+            checks += 1
+            q = np.array([state[j] for j in range(robot.nq)])
+            return bool(backend.min_clearance(q[None, None], centres)[0, 0] >= margin)
+
+        setup = og.SimpleSetup(space)
+        setup.setStateValidityChecker(valid)
+        setup.getSpaceInformation().setStateValidityCheckingResolution(0.005)
+        start, target = space.allocState(), space.allocState()
+        for j in range(robot.nq):
+            start[j], target[j] = float(q_now[j]), float(goal_q[j])
+        setup.setStartAndGoalStates(start, target)
+        setup.setPlanner(og.RRTConnect(setup.getSpaceInformation()))
+        path = None
+        if setup.solve(solve_time) and setup.haveExactSolutionPath():
+            setup.simplifySolution()
+            solution = setup.getSolutionPath()
+            path = [
+                np.array([solution.getState(i)[j] for j in range(robot.nq)])
+                for i in range(1, solution.getStateCount())
+            ]
+        moves = follow(q_now, path, step, period) if path else []
+        attempt.q += moves or [q_now.copy()] * period  # no way found: hold still
+        del setup
+    attempt.evaluations += checks
+    del attempt.q[opts.max_steps + 1 :]
+    return attempt.conclude()
+
+
+CONTENDERS: dict[str, Contender] = {
+    c.name: c
+    for c in (
+        Contender("deplan", "greedy DE, clearance model (deplan's default)", plan),
+        Contender(
+            "de-paper", "greedy DE, the paper's refined obstacle model", _with_model("paper")
+        ),
+        Contender(
+            "de-paper-basic",
+            "greedy DE, the paper's basic obstacle model",
+            _with_model("paper-basic"),
+        ),
+        Contender(
+            "scipy-de",
+            "greedy, scipy differential_evolution per waypoint",
+            _with_optimizer(optimizers.scipy_de),
+        ),
+        Contender("ga", "greedy, pymoo GA per waypoint", _with_optimizer(optimizers.pymoo_ga)),
+        Contender("pso", "greedy, pymoo PSO per waypoint", _with_optimizer(optimizers.pymoo_pso)),
+        Contender("cmaes", "greedy, CMA-ES (cma) per waypoint", _with_optimizer(optimizers.cma_es)),
+        Contender(
+            "random",
+            "greedy, random search per waypoint",
+            _with_optimizer(optimizers.random_search),
+        ),
+        Contender(
+            "straight", "straight joint line to an IK solution, ignores obstacles", straight_line
+        ),
+        Contender(
+            "rrt-connect",
+            "OMPL RRT-Connect, replanned every 0.5 s",
+            rrt_connect,
+            deterministic=False,
+        ),
+    )
+}
+
+
+def contender(name: str) -> Contender:
+    try:
+        return CONTENDERS[name]
+    except KeyError:
+        raise DeplanError(
+            f"unknown planner '{name}'; expected some of: {', '.join(CONTENDERS)}"
+        ) from None

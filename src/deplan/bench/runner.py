@@ -1,0 +1,182 @@
+"""Run planners over scenario suites; one row per (scenario, planner, seed), and summaries.
+
+Every plan is scored by the independent validator (:mod:`deplan.validate`):
+a run succeeds when the planner says ``reached`` *and* the validator finds the
+plan valid.  Energies and path lengths are summarised over successful runs
+only (a failed run's energy measures a different motion); times and
+evaluations over all runs.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import statistics
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from deplan.bench.contenders import contender
+from deplan.plan import parse_plan, plan_to_dict
+from deplan.scenario import load_scenario
+from deplan.validate import validate_plan
+
+log = logging.getLogger(__name__)
+
+
+def family_of(scenario_name: str, path: Path) -> str:
+    """A suite scenario's family: its name up to the last ``-`` (``paper-003`` -> ``paper``)."""
+    name = scenario_name or path.stem
+    return name.rsplit("-", 1)[0] if "-" in name else name
+
+
+def run_one(job: tuple[str, str, int]) -> dict:
+    """Plan ``scenario`` with ``planner`` and ``seed``, validate it, and return its row."""
+    path_text, planner_name, seed = job
+    logging.getLogger("numba").setLevel(logging.WARNING)
+    path = Path(path_text)
+    scenario = load_scenario(path).with_options(seed=seed)
+    plan = contender(planner_name).run(scenario)
+    doc = plan_to_dict(plan)
+    report = validate_plan(parse_plan(doc, path))
+    metrics = report.metrics
+    return {
+        "scenario": path.name,
+        "family": family_of(scenario.name, path),
+        "robot": scenario.robot.name,
+        "planner": planner_name,
+        "seed": seed,
+        "status": plan.status,
+        "valid": report.valid,
+        "collision_free": report.checks["collision_free"],
+        "success": plan.status == "reached" and report.valid,
+        "goal_error_m": report.goal_error_m,
+        "steps": metrics.steps,
+        "time_to_goal_s": metrics.duration_s if plan.status == "reached" else None,
+        "joint_path_length_rad": metrics.joint_path_length_rad,
+        "ee_path_length_m": metrics.ee_path_length_m,
+        "min_clearance_m": None if math.isinf(report.min_clearance_m) else report.min_clearance_m,
+        "energy_proxy_J": doc["energy_proxy_J"],
+        "energy_J": metrics.energy.energy,
+        "peak_torque_Nm": float(metrics.energy.peak_torque.max(initial=0.0)),
+        "planning_time_s": plan.planning_time_s,
+        "evaluations": plan.evaluations,
+    }
+
+
+def scenario_files(paths: Iterable[str | Path]) -> list[Path]:
+    """The ``.toml`` files named, and those in folders named (sorted)."""
+    out: list[Path] = []
+    for p in map(Path, paths):
+        out += sorted(p.glob("*.toml")) if p.is_dir() else [p]
+    return out
+
+
+def run_suite(
+    paths: Iterable[str | Path],
+    planners: list[str],
+    seeds: list[int],
+    jobs: int = 1,
+    on_row: Callable[[dict], None] | None = None,
+) -> list[dict]:
+    """Every (scenario, planner, seed), ``jobs`` processes at a time; rows in job order."""
+    for name in planners:
+        contender(name)  # unknown names fail before anything runs
+    work = [(str(p), name, s) for p in scenario_files(paths) for name in planners for s in seeds]
+    rows: list[dict] = []
+    if jobs <= 1:
+        for job in work:
+            rows.append(run_one(job))
+            if on_row:
+                on_row(rows[-1])
+        return rows
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for row in pool.map(run_one, work, chunksize=1):
+            rows.append(row)
+            if on_row:
+                on_row(row)
+    return rows
+
+
+def write_rows(rows: list[dict], path: str | Path) -> Path:
+    path = Path(path)
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    return path
+
+
+def read_rows(path: str | Path) -> list[dict]:
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+
+
+def _median(values: list[float]) -> float | None:
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
+
+
+def _p95(values: list[float]) -> float | None:
+    values = [v for v in values if v is not None]
+    return float(np.percentile(values, 95)) if values else None
+
+
+def summarise(rows: list[dict]) -> list[dict]:
+    """One summary per (robot, family, planner), in first-seen order."""
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault((row["robot"], row["family"], row["planner"]), []).append(row)
+    out = []
+    for (robot, family, planner), group in groups.items():
+        good = [r for r in group if r["success"]]
+        out.append(
+            {
+                "robot": robot,
+                "family": family,
+                "planner": planner,
+                "runs": len(group),
+                "success_pct": 100.0 * len(good) / len(group),
+                "collisions": sum(not r["valid"] and r["status"] != "not_reached" for r in group)
+                + sum(r["status"] == "collision" for r in group if r["valid"]),
+                "median_time_s": _median([r["planning_time_s"] for r in group]),
+                "p95_time_s": _p95([r["planning_time_s"] for r in group]),
+                "median_energy_J": _median([r["energy_J"] for r in good]),
+                "median_path_rad": _median([r["joint_path_length_rad"] for r in good]),
+                "median_ee_path_m": _median([r["ee_path_length_m"] for r in good]),
+                "min_clearance_m": min(
+                    (r["min_clearance_m"] for r in group if r["min_clearance_m"] is not None),
+                    default=None,
+                ),
+                "median_evaluations": _median([r["evaluations"] for r in group]),
+            }
+        )
+    return out
+
+
+def _fmt(value, spec: str, unit: str = "") -> str:
+    return "–" if value is None else f"{value:{spec}}{unit}"
+
+
+def markdown(summary: list[dict]) -> str:
+    """The summary as a markdown table."""
+    lines = [
+        "| robot | family | planner | runs | success | collisions | median time (s) | "
+        "p95 time (s) | median energy (J) | median joint path (rad) | median EE path (m) | "
+        "min clearance (mm) | median evaluations |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for s in summary:
+        clearance = None if s["min_clearance_m"] is None else s["min_clearance_m"] * 1000
+        lines.append(
+            f"| {s['robot']} | {s['family']} | {s['planner']} | {s['runs']} | "
+            f"{s['success_pct']:.0f} % | {s['collisions']} | {_fmt(s['median_time_s'], '.2f')} | "
+            f"{_fmt(s['p95_time_s'], '.2f')} | {_fmt(s['median_energy_J'], '.1f')} | "
+            f"{_fmt(s['median_path_rad'], '.2f')} | {_fmt(s['median_ee_path_m'], '.2f')} | "
+            f"{_fmt(clearance, '.0f')} | {_fmt(s['median_evaluations'], ',.0f')} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def default_jobs() -> int:
+    return max(1, (os.cpu_count() or 1))

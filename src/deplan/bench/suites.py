@@ -1,0 +1,100 @@
+"""Seeded suites of scenario files: families of the paper's kind for several arms.
+
+Families (obstacle count, speeds, radii; all draw a reachable goal, a start clear of
+the obstacles, and one obstacle crossing the straight end-effector route while the
+arm moves -- see :mod:`deplan.scenario_gen`):
+
+* ``static``  -- 3 static spheres (the crossing one sits on the route);
+* ``paper``   -- 3 spheres at 5-25 cm/s, the paper's kind;
+* ``fast``    -- 3 spheres at 30-60 cm/s;
+* ``crowded`` -- 10 spheres of 4-10 cm at 5-25 cm/s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from deplan import robots
+from deplan.errors import DeplanError
+from deplan.options import PlannerOptions
+from deplan.robot import Robot, load_robot
+from deplan.scenario_gen import PAPER, Family, random_scenario
+from deplan.scenario_io import write_scenario
+
+FAMILIES: dict[str, Family] = {
+    "static": replace(PAPER, name="static", speed=(0.0, 0.0)),
+    "paper": PAPER,
+    "fast": replace(PAPER, name="fast", speed=(0.3, 0.6)),
+    "crowded": replace(PAPER, name="crowded", obstacles=10, radius=(0.04, 0.10)),
+}
+#: Arms of the suites: the paper's (analytic backend) and the known ones (Pinocchio).
+SUITE_ROBOTS = ("arm3dof", "ur5", "panda")
+PAPER_ARM = Path(__file__).resolve().parents[3] / "urdf" / "arm3dof.urdf"
+
+
+def suite_robot(name: str) -> tuple[Robot, str]:
+    """``(robot, backend)`` of a suite arm."""
+    if name == "arm3dof":
+        if not PAPER_ARM.is_file():
+            raise DeplanError(
+                f"the paper's arm is not at {PAPER_ARM} (a source checkout is needed)"
+            )
+        return load_robot(PAPER_ARM, "ee", name="arm3dof"), "analytic"
+    return robots.load_known(name)[1], "pinocchio"
+
+
+def family(name: str) -> Family:
+    try:
+        return FAMILIES[name]
+    except KeyError:
+        raise DeplanError(
+            f"unknown scenario family '{name}'; expected some of: {', '.join(FAMILIES)}"
+        ) from None
+
+
+def generate(
+    out_dir: str | Path,
+    robot_names: list[str],
+    family_names: list[str],
+    count: int,
+    seed: int,
+    max_steps: int = 150,
+) -> list[Path]:
+    """Write ``count`` scenarios per robot and family into ``out_dir``; returns the files.
+
+    File ``<robot>-<family>-<k>.toml`` is drawn from ``default_rng([seed, r, f, k])``
+    (r, f the robot's and the family's positions in :data:`SUITE_ROBOTS` and
+    :data:`FAMILIES`), so a file does not depend on which others are generated.
+    """
+    if count < 1:
+        raise DeplanError(f"count = {count}: expected >= 1")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for robot_name in robot_names:
+        if robot_name not in SUITE_ROBOTS:
+            raise DeplanError(
+                f"unknown suite robot '{robot_name}'; expected some of: {', '.join(SUITE_ROBOTS)}"
+            )
+        robot, backend = suite_robot(robot_name)
+        r = SUITE_ROBOTS.index(robot_name)
+        for family_name in family_names:
+            fam = family(family_name)
+            f = list(FAMILIES).index(family_name)
+            for k in range(count):
+                rng = np.random.default_rng([seed, r, f, k])
+                options = PlannerOptions(backend=backend, max_steps=max_steps, seed=k)
+                scenario = replace(
+                    random_scenario(robot, rng, fam, options), name=f"{family_name}-{k:03d}"
+                )
+                path = out / f"{robot_name}-{family_name}-{k:03d}.toml"
+                write_scenario(
+                    scenario,
+                    path,
+                    f"{robot_name}, family {family_name}, suite seed {seed}, scenario {k}",
+                )
+                paths.append(path)
+    return paths

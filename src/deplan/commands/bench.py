@@ -1,0 +1,119 @@
+"""``deplan bench generate|run|report``: scenario suites, planner comparisons, tables and plots.
+
+* ``deplan bench generate OUT [--robots arm3dof,ur5] [--families static,paper,fast,crowded]
+  [--count 10] [--seed 0]`` writes seeded scenario files;
+* ``deplan bench run SUITE... [--planners deplan,straight] [--seeds 0-9] [--jobs N]
+  [--out rows.jsonl]`` runs planner x scenario x seed, validates every plan, writes one row
+  per run and prints the summary;
+* ``deplan bench report rows.jsonl [--out DIR]`` writes the markdown table and PNG plots.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from deplan.bench import report as figures
+from deplan.bench import runner, suites
+from deplan.bench.contenders import CONTENDERS
+from deplan.commands import EXIT_OK
+from deplan.errors import DeplanError
+
+NAME = "bench"
+HELP = "generate scenario suites, compare planners, report"
+
+
+def _names(text: str) -> list[str]:
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def seeds(text: str) -> list[int]:
+    """``"0-9"``, ``"1,5,7"`` or a count ``"10"`` (= 0-9)."""
+    try:
+        if "-" in text:
+            lo, hi = (int(x) for x in text.split("-", 1))
+            values = list(range(lo, hi + 1))
+        elif "," in text:
+            values = [int(x) for x in _names(text)]
+        else:
+            values = list(range(int(text)))
+    except ValueError:
+        raise DeplanError(
+            f"--seeds {text!r}: expected a count, a range like 0-9 or a list like 1,5,7"
+        ) from None
+    if not values or min(values) < 0:
+        raise DeplanError(f"--seeds {text!r}: expected seeds >= 0")
+    return values
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    sub = p.add_subparsers(dest="bench_command", required=True, parser_class=type(p))
+    g = sub.add_parser("generate", help="write seeded scenario files")
+    g.add_argument("out", type=Path, help="folder for the scenario files")
+    g.add_argument("--robots", default="arm3dof", help=f"of {', '.join(suites.SUITE_ROBOTS)}")
+    g.add_argument(
+        "--families", default=",".join(suites.FAMILIES), help=f"of {', '.join(suites.FAMILIES)}"
+    )
+    g.add_argument("--count", type=int, default=10, help="scenarios per robot and family")
+    g.add_argument("--seed", type=int, default=0)
+    r = sub.add_parser("run", help="run planners on scenario files and validate every plan")
+    r.add_argument("suite", nargs="+", type=Path, help="scenario files or folders of them")
+    r.add_argument("--planners", default="deplan,straight", help=f"of {', '.join(CONTENDERS)}")
+    r.add_argument("--seeds", default="0-9", help="a count, a range 0-9 or a list 1,5,7")
+    r.add_argument("--jobs", type=int, default=runner.default_jobs())
+    r.add_argument("--out", type=Path, default=Path("bench-rows.jsonl"), help="rows (JSONL)")
+    o = sub.add_parser("report", help="markdown table and PNG plots from rows")
+    o.add_argument("rows", type=Path, help="rows written by deplan bench run")
+    o.add_argument("--out", type=Path, default=Path("bench-report"), help="folder")
+
+
+def run(args: argparse.Namespace, console: Console) -> int:
+    if args.bench_command == "generate":
+        paths = suites.generate(
+            args.out, _names(args.robots), _names(args.families), args.count, args.seed
+        )
+        console.print(f"wrote {len(paths)} scenarios to {args.out}")
+        return EXIT_OK
+    if args.bench_command == "run":
+        files = runner.scenario_files(args.suite)
+        if not files:
+            raise DeplanError(f"no scenario files in {', '.join(map(str, args.suite))}")
+        planners, seed_list = _names(args.planners), seeds(args.seeds)
+        total = len(files) * len(planners) * len(seed_list)
+        with Progress(
+            TextColumn("bench"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.description}"),
+            TimeElapsedColumn(),
+            console=console,
+            transient=True,
+        ) as progress:
+            task = progress.add_task("", total=total)
+
+            def tick(row: dict) -> None:
+                progress.update(
+                    task,
+                    advance=1,
+                    description=f"{row['planner']} {row['scenario']} {row['status']}",
+                )
+
+            rows = runner.run_suite(files, planners, seed_list, args.jobs, on_row=tick)
+        runner.write_rows(rows, args.out)
+        console.print(runner.markdown(runner.summarise(rows)), markup=False)
+        console.print(f"wrote {len(rows)} rows to {args.out}")
+        return EXIT_OK
+    rows = runner.read_rows(args.rows) if args.rows.is_file() else None
+    if not rows:
+        raise DeplanError(f"no rows in {args.rows}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    summary = runner.summarise(rows)
+    (args.out / "summary.md").write_text(runner.markdown(summary))
+    figures.energy_vs_success(summary, args.out / "energy_vs_success.png")
+    figures.planning_time_boxes(rows, args.out / "planning_time.png")
+    console.print(runner.markdown(summary), markup=False)
+    console.print(f"wrote {args.out / 'summary.md'}, energy_vs_success.png, planning_time.png")
+    return EXIT_OK
