@@ -23,11 +23,32 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import pinocchio as pin
 
 #: Time samples per waypoint interval for the energy integral.
 SAMPLES_PER_STEP = 40
+
+
+@numba.njit(cache=True)
+def _tridiagonal_solve(sub, diag, sup, rhs):
+    """Solve a tridiagonal system (Thomas algorithm; the spline's is diagonally dominant)
+    for every column of ``rhs``: row i reads ``sub[i] x[i-1] + diag[i] x[i] + sup[i] x[i+1]``."""
+    n, k = rhs.shape
+    c = np.empty(n)
+    d = np.empty((n, k))
+    c[0] = sup[0] / diag[0]
+    d[0] = rhs[0] / diag[0]
+    for i in range(1, n):
+        denom = diag[i] - sub[i] * c[i - 1]
+        c[i] = sup[i] / denom
+        d[i] = (rhs[i] - sub[i] * d[i - 1]) / denom
+    x = np.empty((n, k))
+    x[n - 1] = d[n - 1]
+    for i in range(n - 2, -1, -1):
+        x[i] = d[i] - c[i] * x[i + 1]
+    return x
 
 
 class ClampedSpline:
@@ -49,14 +70,13 @@ class ClampedSpline:
             return
         h = np.diff(self.t)
         slope = np.diff(self.q, axis=0) / h[:, None]
-        A = np.zeros((n + 1, n + 1))
+        sub, diag, sup = np.zeros(n + 1), np.zeros(n + 1), np.zeros(n + 1)
         rhs = np.zeros_like(self.q)
-        A[0, 0], A[0, 1], rhs[0] = 2 * h[0], h[0], 6 * slope[0]
-        A[n, n - 1], A[n, n], rhs[n] = h[n - 1], 2 * h[n - 1], -6 * slope[n - 1]
-        for i in range(1, n):
-            A[i, i - 1], A[i, i], A[i, i + 1] = h[i - 1], 2 * (h[i - 1] + h[i]), h[i]
-            rhs[i] = 6 * (slope[i] - slope[i - 1])
-        self.m = np.linalg.solve(A, rhs)
+        diag[0], sup[0], rhs[0] = 2 * h[0], h[0], 6 * slope[0]
+        sub[n], diag[n], rhs[n] = h[n - 1], 2 * h[n - 1], -6 * slope[n - 1]
+        sub[1:n], diag[1:n], sup[1:n] = h[:-1], 2 * (h[:-1] + h[1:]), h[1:]
+        rhs[1:n] = 6 * (slope[1:] - slope[:-1])
+        self.m = _tridiagonal_solve(sub, diag, sup, rhs)
 
     def __call__(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions, velocities and accelerations at ``times``, each ``(len(times), nq)``."""
@@ -87,9 +107,17 @@ class EnergyReport:
 
 
 def mechanical_energy(
-    model: pin.Model, t: np.ndarray, q: np.ndarray, samples_per_step: int = SAMPLES_PER_STEP
+    model: pin.Model,
+    t: np.ndarray,
+    q: np.ndarray,
+    samples_per_step: int = SAMPLES_PER_STEP,
+    pool: pin.ModelPool | None = None,
 ) -> EnergyReport:
-    """Work done by the motors along the clamped-spline time law through ``q`` at ``t``."""
+    """Work done by the motors along the clamped-spline time law through ``q`` at ``t``.
+
+    RNEA runs batched in Pinocchio (``rneaInParallel`` on one thread, so results are
+    the same on every machine); pass a ``pin.ModelPool(model, 1)`` to reuse one.
+    """
     t = np.asarray(t, dtype=float)
     q = np.atleast_2d(np.asarray(q, dtype=float))
     if len(t) < 2:
@@ -97,8 +125,10 @@ def mechanical_energy(
         return EnergyReport(0.0, zeros, zeros.copy(), t.copy(), np.zeros(len(t)))
     grid = np.linspace(t[0], t[-1], (len(t) - 1) * samples_per_step + 1)
     pos, vel, acc = ClampedSpline(t, q)(grid)
-    data = model.createData()
-    tau = np.array([pin.rnea(model, data, p, v, a) for p, v, a in zip(pos, vel, acc)])
+    pool = pin.ModelPool(model, 1) if pool is None else pool
+    tau = pin.rneaInParallel(
+        1, pool, np.asfortranarray(pos.T), np.asfortranarray(vel.T), np.asfortranarray(acc.T)
+    ).T
     power = np.abs(tau * vel).sum(axis=1)
     energy = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(grid)))
     return EnergyReport(energy, np.abs(tau).max(axis=0), np.abs(vel).max(axis=0), grid, power)

@@ -10,6 +10,9 @@ nearest the start configuration first.
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 import pinocchio as pin
 
@@ -20,30 +23,57 @@ DAMPING = 1e-3
 DISTINCT = 0.1  # rad: solutions closer than this (max over joints) count as one
 
 
+@numba.njit(cache=True)
+def _dls_step(J, e, damping):
+    """``J^T (J J^T + damping^2 I)^-1 e`` for a 3-row ``J``, the 3x3 solve by Cramer's rule."""
+    A = J @ J.T
+    for i in range(3):
+        A[i, i] += damping * damping
+    det = (
+        A[0, 0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1])
+        - A[0, 1] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
+        + A[0, 2] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0])
+    )
+    y = np.empty(3)
+    for k in range(3):
+        M = A.copy()
+        M[:, k] = e
+        y[k] = (
+            M[0, 0] * (M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1])
+            - M[0, 1] * (M[1, 0] * M[2, 2] - M[1, 2] * M[2, 0])
+            + M[0, 2] * (M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0])
+        ) / det
+    return J.T @ y
+
+
 def solve_ik(
     robot: Robot,
     goal: np.ndarray,
     q0: np.ndarray,
     iterations: int = 200,
     tolerance: float = TOLERANCE,
+    data: pin.Data | None = None,
 ) -> tuple[np.ndarray, float]:
-    """``(q, error)`` from damped least squares started at ``q0``; error in m."""
-    model, data, fid = robot.model, robot.model.createData(), robot.ee_frame_id
-    q = np.clip(np.asarray(q0, dtype=float), robot.lower, robot.upper)
+    """``(q, error)`` from damped least squares started at ``q0``; error in m.  ``data`` is a
+    reusable ``robot.model.createData()`` for callers that solve many times."""
+    model, fid = robot.model, robot.ee_frame_id
+    data = model.createData() if data is None else data
+    lower, upper = robot.lower, robot.upper
+    q = np.clip(np.asarray(q0, dtype=float), lower, upper)
     goal = np.asarray(goal, dtype=float)
     error = np.inf
     for _ in range(iterations):
         pin.framesForwardKinematics(model, data, q)
         e = goal - data.oMf[fid].translation
-        error = float(np.linalg.norm(e))
+        error = math.sqrt(e @ e)
         if error < tolerance:
             break
         J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
-        dq = J.T @ np.linalg.solve(J @ J.T + DAMPING**2 * np.eye(3), e)
+        dq = _dls_step(np.ascontiguousarray(J), e, DAMPING)
         step = np.abs(dq).max()
         if step > 0.5:  # keep steps small where the linearisation holds
             dq *= 0.5 / step
-        q = np.clip(q + dq, robot.lower, robot.upper)
+        q = np.minimum(np.maximum(q + dq, lower), upper)
     return q, error
 
 

@@ -8,8 +8,10 @@ from dataclasses import dataclass, field
 from deplan.cost import CostOptions
 from deplan.de import DEOptions
 from deplan.errors import ScenarioError
+from deplan.path_planner import PathOptions
 
 BACKEND_NAMES = ("analytic", "pinocchio")
+METHODS = ("greedy", "path", "rescue")
 
 
 @dataclass(frozen=True)
@@ -29,6 +31,12 @@ class PlannerOptions:
     check_resolution: float = 0.002
     de: DEOptions = field(default_factory=DEOptions)
     cost: CostOptions = field(default_factory=CostOptions)
+    #: "greedy" (the paper's loop), "path" (whole-path DE seeded with the greedy plan) or
+    #: "rescue" (greedy, handing over to the whole-path search when it stalls).
+    method: str = "greedy"
+    path: PathOptions = field(default_factory=PathOptions)
+    #: greedy steps without 1 mm of progress towards the goal that count as a stall
+    stall_steps: int = 10
 
     def __post_init__(self) -> None:
         where = "[planner]"
@@ -43,5 +51,14 @@ class PlannerOptions:
                 raise ScenarioError(f"{where} {key} = {value!r}: expected a number > 0 ({unit})")
         if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
             raise ScenarioError(f"{where} max_steps = {self.max_steps!r}: expected an integer >= 1")
+        if self.method not in METHODS:
+            raise ScenarioError(
+                f"{where} method = {self.method!r}: expected one of "
+                f"{', '.join(repr(m) for m in METHODS)}"
+            )
+        if not (isinstance(self.stall_steps, int) and self.stall_steps >= 1):
+            raise ScenarioError(
+                f"{where} stall_steps = {self.stall_steps!r}: expected an integer >= 1"
+            )
         if not (isinstance(self.seed, int) and self.seed >= 0):
             raise ScenarioError(f"{where} seed = {self.seed!r}: expected an integer >= 0")

@@ -61,6 +61,9 @@ class Plan:
     start: np.ndarray | None = None
     safety_margin: float | None = None
     metrics: MotionMetrics | None = None
+    method: str = "greedy"
+    greedy_energy: float | None = None
+    rescued_at_step: int | None = None
 
     @property
     def t(self) -> np.ndarray:
@@ -171,6 +174,11 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
         doc["safety_margin_m"] = plan.safety_margin
     if plan.metrics is not None:
         doc["metrics"] = plan.metrics.as_dict()
+    doc["method"] = plan.method
+    if plan.greedy_energy is not None:
+        doc["greedy_energy_J"] = plan.greedy_energy
+    if plan.rescued_at_step is not None:
+        doc["rescued_at_step"] = plan.rescued_at_step
     if check is not None:
         doc["collision_check"] = {
             "min_clearance_m": _number(check.min_clearance),

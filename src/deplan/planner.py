@@ -21,6 +21,7 @@ status is ``reached`` only when the goal was reached and the check passed;
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable
@@ -33,6 +34,7 @@ from deplan.backends import Backend, make_backend
 from deplan.cost import StepCost
 from deplan.metrics import motion_metrics
 from deplan.path_check import check_path
+from deplan.path_planner import PathProblem, plan_path
 from deplan.plan import Plan
 from deplan.scenario import Scenario
 from deplan.sweep import grid_size
@@ -51,6 +53,8 @@ class Waypoint:
 
 
 WaypointCallback = Callable[[Waypoint], None]
+#: A greedy step closer to the goal by less than this (m) is no progress (see stall_steps).
+STALL_PROGRESS = 1e-3
 #: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> result`` where the
 #: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.de.DEResult`, and
 #: the DE options give the evaluation budget, ``population * (generations + 1)``.
@@ -158,9 +162,11 @@ class Attempt:
         ee = backend.ee_position(Q)
         distances = np.linalg.norm(ee - goal, axis=1)
         records = self.records
-        if len(records["dP"]) < len(Q) - 1:  # a planner that kept no per-step terms
+        missing = len(Q) - 1 - len(records["dP"])
+        if missing > 0:  # steps a planner took without the greedy cost's terms
             records["dP"], records["K"] = (list(x) for x in step_energies(backend, Q, opts.dt))
-            records["A"] = records["F"] = [float("nan")] * (len(Q) - 1)
+            records["A"] = records["A"] + [float("nan")] * missing
+            records["F"] = records["F"] + [float("nan")] * missing
         return Plan(
             status=status,
             message=message,
@@ -208,27 +214,62 @@ def plan(
 ) -> Plan:
     """Plan ``scenario`` with its options; ``backend`` overrides the one the options name.
 
-    ``optimizer`` picks each waypoint (deplan's DE/rand/1/bin by default); the
+    ``[planner] method`` picks the planner: ``greedy`` (the paper's loop), ``path``
+    (whole-path DE, :mod:`deplan.path_planner`, seeded with the greedy plan; the greedy
+    plan is kept when the whole-path search finds nothing better that is valid) or
+    ``rescue`` (greedy, handing over to the whole-path search when it stalls).
+    ``optimizer`` picks each greedy waypoint (deplan's DE/rand/1/bin by default); the
     benchmark swaps in other optimisers with the same evaluation budget.
     """
-    attempt = Attempt.start(scenario, backend)
-    opts, backend, obstacles, goal = (
-        scenario.options,
-        attempt.backend,
+    method = scenario.options.method
+    if backend is None:
+        backend = make_backend(
+            scenario.options.backend, scenario.robot, scenario.obstacle_set.radii
+        )
+    if method == "path":
+        return _plan_path(scenario, backend, on_waypoint, optimizer)
+    return _plan_greedy(scenario, backend, on_waypoint, optimizer, rescue=method == "rescue")
+
+
+def _path_problem(scenario: Scenario, backend: Backend, q0: np.ndarray, step: int) -> PathProblem:
+    opts = scenario.options
+    return PathProblem(
+        scenario.robot,
+        backend,
         scenario.obstacle_set,
         scenario.goal,
+        q0,
+        step * opts.dt,
+        opts.dt,
+        opts.max_steps - step,
+        opts.goal_tolerance,
+        opts.cost.safety_margin,
+        scenario.robot.arm_length,
+        opts.path,
     )
+
+
+def _plan_greedy(
+    scenario: Scenario,
+    backend: Backend,
+    on_waypoint: WaypointCallback | None,
+    optimizer: WaypointOptimizer,
+    rescue: bool,
+) -> Plan:
+    attempt = Attempt.start(scenario, backend)
+    opts, obstacles, goal = scenario.options, scenario.obstacle_set, scenario.goal
     rng = np.random.default_rng(opts.seed)
     stopped = attempt.precheck(rng)
     if stopped is not None:
-        return stopped
+        return dataclasses.replace(stopped, method=opts.method)
     grid = grid_size(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
     log.debug("collision sweep: %d grid intervals per step", grid)
     q, records = attempt.q, attempt.records
     error = float(np.linalg.norm(backend.ee_position(q[0][None])[0] - goal))
-    for i in range(1, opts.max_steps + 1):
-        if error <= opts.goal_tolerance:
-            break
+    best_error, progress_at, rescued_at = error, 0, None
+    i = 0
+    while len(q) - 1 < opts.max_steps and error > opts.goal_tolerance:
+        i = len(q)
         q_prev = q[-1]
         cost = StepCost(
             backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid
@@ -246,4 +287,57 @@ def plan(
         records["history"].append(result.history)
         if on_waypoint is not None:
             on_waypoint(Waypoint(i, result.x, error, result.fun))
-    return attempt.conclude()
+        if error < best_error - STALL_PROGRESS:
+            best_error, progress_at = error, i
+        if stop_on_stall and i - progress_at >= opts.stall_steps:
+            break
+        if rescue and i - progress_at >= opts.stall_steps and error > opts.goal_tolerance:
+            step = len(q) - 1
+            log.info(
+                "greedy stalled at step %d, %.3f m from the goal: whole-path search", step, error
+            )
+            problem = _path_problem(scenario, backend, q[-1], step)
+            found, evaluations = plan_path(problem, np.random.default_rng([opts.seed, step]))
+            attempt.evaluations += evaluations
+            progress_at = i  # give the greedy loop another stall period if nothing was found
+            if found is not None:
+                q.extend(found.q[1:])
+                rescued_at = step
+                break
+    result = attempt.conclude()
+    return dataclasses.replace(result, method=opts.method, rescued_at_step=rescued_at)
+
+
+def _plan_path(
+    scenario: Scenario,
+    backend: Backend,
+    on_waypoint: WaypointCallback | None,
+    optimizer: WaypointOptimizer,
+) -> Plan:
+    attempt = Attempt.start(scenario, backend)
+    # the greedy plan seeds the search (and stays the answer when nothing better is found);
+    # a stalled one is cut short, its first steps are what help
+    greedy = _plan_greedy(
+        scenario, backend, on_waypoint, optimizer, rescue=False, stop_on_stall=True
+    )
+    if greedy.status in ("goal_unreachable", "start_in_collision"):
+        return greedy
+    opts = scenario.options
+    problem = _path_problem(scenario, backend, scenario.start, 0)
+    found, evaluations = plan_path(problem, np.random.default_rng([opts.seed, 0]), greedy.q)
+    attempt.evaluations = greedy.evaluations + evaluations
+    greedy_energy = greedy.metrics.energy.energy if greedy.metrics is not None else None
+    if found is not None:
+        attempt.q = list(found.q)
+        result = attempt.conclude()
+        if result.reached or not greedy.reached:
+            return dataclasses.replace(result, method="path", greedy_energy=greedy_energy)
+    note = "; the whole-path search found no valid motion: the greedy plan is kept"
+    return dataclasses.replace(
+        greedy,
+        method="path",
+        message=greedy.message + note,
+        greedy_energy=greedy_energy,
+        evaluations=attempt.evaluations,
+        planning_time_s=time.perf_counter() - attempt.began,
+    )

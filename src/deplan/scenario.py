@@ -20,7 +20,8 @@ from deplan.cost import OBSTACLE_MODELS, CostOptions
 from deplan.de import DEOptions
 from deplan.errors import DeplanError, ScenarioError
 from deplan.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
-from deplan.options import BACKEND_NAMES, PlannerOptions
+from deplan.options import BACKEND_NAMES, METHODS, PlannerOptions
+from deplan.path_planner import PathOptions
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 
 if sys.version_info >= (3, 11):
@@ -46,6 +47,9 @@ START_KEYS = {"q", "q_deg"}
 GOAL_KEYS = {"position"}
 OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
 PLANNER_KEYS = {
+    "method",
+    "stall_steps",
+    "path",
     "backend",
     "dt",
     "max_steps",
@@ -56,6 +60,16 @@ PLANNER_KEYS = {
     "cost",
 }
 DE_KEYS = {"population", "generations", "cr", "f"}
+PATH_KEYS = {
+    "via_points",
+    "population",
+    "generations",
+    "cr",
+    "f",
+    "max_stretch",
+    "samples_per_step",
+    "energy_samples",
+}
 COST_KEYS = {
     "obstacle_model",
     "w_potential",
@@ -303,8 +317,24 @@ def _planner_options(src: str, data: Any) -> PlannerOptions:
     planner = _Reader(src, "planner", data, PLANNER_KEYS)
     de_table = _Reader(src, "planner.de", planner.data.get("de", {}), DE_KEYS)
     cost_table = _Reader(src, "planner.cost", planner.data.get("cost", {}), COST_KEYS)
-    base, base_de, base_cost = PlannerOptions(), DEOptions(), CostOptions()
+    path_table = _Reader(src, "planner.path", planner.data.get("path", {}), PATH_KEYS)
+    base, base_de, base_cost, base_path = (
+        PlannerOptions(),
+        DEOptions(),
+        CostOptions(),
+        PathOptions(),
+    )
     try:
+        path_options = PathOptions(
+            via_points=path_table.integer("via_points", base_path.via_points, 1),
+            population=path_table.integer("population", base_path.population, 4),
+            generations=path_table.integer("generations", base_path.generations, 1),
+            cr=path_table.number("cr", base_path.cr),
+            f=path_table.number("f", base_path.f),
+            max_stretch=path_table.number("max_stretch", base_path.max_stretch, positive=True),
+            samples_per_step=path_table.integer("samples_per_step", base_path.samples_per_step, 1),
+            energy_samples=path_table.integer("energy_samples", base_path.energy_samples, 2),
+        )
         de_options = DEOptions(
             population=de_table.integer("population", base_de.population, 4),
             generations=de_table.integer("generations", base_de.generations, 1),
@@ -347,6 +377,9 @@ def _planner_options(src: str, data: Any) -> PlannerOptions:
             ),
             de=de_options,
             cost=cost_options,
+            method=planner.choice("method", base.method, METHODS),
+            path=path_options,
+            stall_steps=planner.integer("stall_steps", base.stall_steps, 1),
         )
     except ScenarioError as exc:
         if str(exc).startswith(src):

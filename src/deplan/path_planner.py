@@ -1,0 +1,311 @@
+"""Whole-path planning ("path" method): DE over the entire motion, minimising joules.
+
+The paper's loop picks each waypoint greedily and stalls wherever the way to
+the goal first leads away from it.  This planner instead searches whole
+motions.  A candidate is
+
+    x = [v_1, ..., v_K (via configurations), q_end (final configuration), lam]
+
+and decodes to a motion from ``q0`` (at ``t0``): the clamped cubic spline
+(:mod:`deplan.energy`) through ``q0, v_1, ..., v_K, q_end`` at equally spaced
+times over a duration ``T = T_ref + lam (T_cap - T_ref)``, ``lam`` in [0, 1].
+``T_ref`` is the time to traverse that polyline with every joint at most at
+its velocity limit, times 1.5 (the spline's peak-to-mean speed); ``T_cap`` caps
+the duration, since slower is always cheaper in joules: ``max_stretch`` times
+the fastest straight motion to the goal (and at least the greedy plan's
+duration when there is one).  A polyline too long to traverse within
+``T_cap`` is infeasible.  Waypoints are the spline sampled every ``dt``,
+clipped to the joint limits; ``q_end`` is first pulled onto the goal by IK
+(:mod:`deplan.ik`), a repair that keeps the goal constraint from being a
+needle in a haystack for DE.
+
+Objective: the mechanical energy (J) of the validator's time law through the
+waypoints.  Constraints: the goal within tolerance, every step within the
+velocity limits, and the signed clearance (obstacles and self-collision,
+``samples_per_step`` samples per waypoint interval) at least the safety
+margin.  They are handled with feasibility rules (Deb 2000): a feasible
+candidate beats any infeasible one, feasible ones compare by energy,
+infeasible ones by total normalised violation -- written as one scalar,
+``E`` if feasible else ``1e9 (1 + violation)``, which DE's ``<=`` selection
+ranks exactly so.  This needs no penalty weights, and never trades a
+collision for joules.
+
+DE's initial population is seeded with the cheap good guesses: the greedy
+plan itself, straight joint paths to each IK branch of the goal, and detours
+through a free point beside the obstacle that blocks the straight route;
+random members fill the rest.  The final plan is checked like every other
+(continuously in time, :mod:`deplan.path_check`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from deplan import de
+from deplan.backends.base import Backend
+from deplan.energy import ClampedSpline, mechanical_energy
+from deplan.errors import ScenarioError
+from deplan.ik import ik_solutions, solve_ik
+from deplan.metrics import end_effector_path
+from deplan.obstacles import ObstacleSet
+from deplan.robot import Robot
+
+log = logging.getLogger(__name__)
+
+INFEASIBLE = 1e9
+PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
+
+
+@dataclass(frozen=True)
+class PathOptions:
+    """Settings of the whole-path search (``[planner.path]``)."""
+
+    via_points: int = 3
+    population: int = 60
+    generations: int = 120
+    cr: float = 0.9
+    f: float = 0.6
+    max_stretch: float = 2.0
+    samples_per_step: int = 3
+    energy_samples: int = 8
+
+    def __post_init__(self) -> None:
+        where = "[planner.path]"
+        for key, minimum in (
+            ("via_points", 1),
+            ("population", 4),
+            ("generations", 1),
+            ("samples_per_step", 1),
+            ("energy_samples", 2),
+        ):
+            value = getattr(self, key)
+            if not (isinstance(value, int) and value >= minimum):
+                raise ScenarioError(f"{where} {key} = {value!r}: expected an integer >= {minimum}")
+        if not 0.0 <= self.cr <= 1.0:
+            raise ScenarioError(f"{where} cr = {self.cr!r}: expected 0 <= cr <= 1")
+        if not 0.0 < self.f <= 2.0:
+            raise ScenarioError(f"{where} f = {self.f!r}: expected 0 < f <= 2")
+        if not (math.isfinite(self.max_stretch) and self.max_stretch >= 1.0):
+            raise ScenarioError(f"{where} max_stretch = {self.max_stretch!r}: expected >= 1")
+
+    def de_options(self) -> de.DEOptions:
+        return de.DEOptions(self.population, self.generations, self.cr, self.f)
+
+
+@dataclass(frozen=True, eq=False)
+class Decoded:
+    """A candidate's motion: waypoints ``q`` (from ``q0``), energy (J), total violation."""
+
+    q: np.ndarray
+    energy: float
+    violation: float
+
+    @property
+    def feasible(self) -> bool:
+        return self.violation == 0.0
+
+
+class PathProblem:
+    """The batched objective of the whole-path search (see the module docstring)."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        backend: Backend,
+        obstacles: ObstacleSet,
+        goal: np.ndarray,
+        q0: np.ndarray,
+        t0: float,
+        dt: float,
+        max_steps: int,
+        tolerance: float,
+        margin: float,
+        length_scale: float,
+        options: PathOptions,
+    ) -> None:
+        self.robot, self.backend, self.obstacles = robot, backend, obstacles
+        self.goal = np.asarray(goal, dtype=float)
+        self.q0 = np.asarray(q0, dtype=float)
+        self.t0, self.dt, self.max_steps = t0, dt, max_steps
+        self.tolerance, self.margin, self.length = tolerance, margin, length_scale
+        self.options = options
+        nq, K = robot.nq, options.via_points
+        self.knots = K + 2  # q0, vias, q_end
+        self.lower = np.concatenate([np.tile(robot.lower, K + 1), [0.0]])
+        self.upper = np.concatenate([np.tile(robot.upper, K + 1), [1.0]])
+        self.nq = nq
+        self.evaluations = 0
+        self.duration_cap = max_steps * dt
+        self._data = robot.model.createData()
+        self._pool = pin.ModelPool(robot.model, 1)
+
+    def set_duration_cap(self, branches: list[np.ndarray], greedy_duration: float | None) -> None:
+        """``T_cap``: ``max_stretch`` times the fastest straight motion to the nearest goal
+        configuration, at least ``greedy_duration``, at most ``max_steps * dt``."""
+        fastest = min(
+            (self.reference_time(np.vstack([self.q0, end])) for end in branches), default=0.0
+        )
+        cap = max(self.options.max_stretch * fastest, greedy_duration or 0.0, self.dt)
+        self.duration_cap = min(cap, self.max_steps * self.dt)
+
+    def reference_time(self, points: np.ndarray) -> float:
+        """Time to traverse the polyline ``points`` at the velocity limits, x 1.5 (s)."""
+        hops = np.abs(np.diff(points, axis=0)) / self.robot.velocity_limit
+        return PEAK_TO_MEAN * float(hops.max(axis=1).sum())
+
+    # --- encoding -----------------------------------------------------------------------
+    def encode(self, knots: np.ndarray, stretch: float) -> np.ndarray:
+        """``stretch`` is ``lam`` in [0, 1] (see the module docstring)."""
+        """``x`` of a motion through ``knots`` (``(K + 1, nq)``: vias then the end)."""
+        return np.concatenate([np.asarray(knots, dtype=float).ravel(), [stretch]])
+
+    def knots_of(self, x: np.ndarray) -> tuple[np.ndarray, float]:
+        knots = x[:-1].reshape(self.knots - 1, self.nq)
+        return knots, float(x[-1])
+
+    def decode(self, x: np.ndarray, energy_samples: int | None = None) -> Decoded:
+        robot = self.robot
+        vias, stretch = self.knots_of(x)
+        end, ik_error = solve_ik(
+            robot,
+            self.goal,
+            vias[-1],
+            iterations=30,
+            tolerance=self.tolerance * 0.1,
+            data=self._data,
+        )
+        points = np.vstack([self.q0, vias[:-1], end])
+        reference = self.reference_time(points)
+        cap = self.duration_cap
+        wanted = reference + stretch * max(cap - reference, 0.0)
+        steps = min(self.max_steps, max(1, math.ceil(wanted / self.dt - 1e-9)))
+        duration = steps * self.dt
+        spline = ClampedSpline(np.linspace(0.0, duration, len(points)), points)
+        q = np.clip(spline(np.arange(steps + 1) * self.dt)[0], robot.lower, robot.upper)
+        q[0], q[-1] = self.q0, np.clip(end, robot.lower, robot.upper)
+        violation = max(0.0, ik_error - self.tolerance) / self.length
+        violation += max(0.0, reference - cap) / cap
+        too_fast = np.abs(np.diff(q, axis=0)) / (robot.velocity_limit * self.dt) - 1.0
+        violation += float(np.clip(too_fast, 0.0, None).sum())
+        clearance = self._clearance(q)
+        violation += max(0.0, self.margin - clearance) / self.length
+        if violation > 0.0:
+            return Decoded(q, math.inf, violation)
+        report = mechanical_energy(
+            robot.model,
+            np.arange(len(q)) * self.dt,
+            q,
+            energy_samples or self.options.energy_samples,
+            self._pool,
+        )
+        return Decoded(q, report.energy, 0.0)
+
+    def _clearance(self, q: np.ndarray) -> float:
+        """Smallest clearance at ``samples_per_step`` points of each step (joints linear)."""
+        S = self.options.samples_per_step
+        tau = np.arange(1, S + 1) / S
+        samples = q[:-1, None, :] + tau[None, :, None] * np.diff(q, axis=0)[:, None, :]
+        times = self.t0 + (np.arange(len(q) - 1)[:, None] + tau[None, :]) * self.dt
+        configs = samples.reshape(-1, 1, self.nq)
+        return float(self.backend.min_clearance(configs, self.obstacles.at(times.ravel())).min())
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        self.evaluations += len(X)
+        out = np.empty(len(X))
+        for n, x in enumerate(X):
+            d = self.decode(x)
+            out[n] = d.energy if d.feasible else INFEASIBLE * (1.0 + d.violation)
+        return out
+
+    # --- seeds --------------------------------------------------------------------------
+    def line_knots(self, end: np.ndarray, via: np.ndarray | None = None) -> np.ndarray:
+        """Vias evenly along the joint polyline ``q0 -> end`` (or ``q0 -> via -> end``), and
+        the end."""
+        K = self.options.via_points
+        corners = np.vstack([self.q0, end] if via is None else [self.q0, via, end])
+        s = np.linspace(0.0, len(corners) - 1.0, K + 2)[1:-1]
+        grid = np.arange(len(corners))
+        vias = np.array([np.interp(s, grid, corners[:, j]) for j in range(self.nq)]).T
+        return np.vstack([vias, end])
+
+    def path_knots(self, q: np.ndarray) -> np.ndarray:
+        """Vias sampled from an existing path at the knot fractions, and its end."""
+        K = self.options.via_points
+        idx = np.round(np.linspace(0, len(q) - 1, K + 2)[1:-1]).astype(int)
+        return np.vstack([q[idx], q[-1]])
+
+    def seeds(self, rng: np.random.Generator, greedy_q: np.ndarray | None) -> list[np.ndarray]:
+        """The starting guesses (see the module docstring); sets the duration cap too."""
+        branches = ik_solutions(self.robot, self.goal, self.q0, rng)
+        greedy_duration = None if greedy_q is None else (len(greedy_q) - 1) * self.dt
+        self.set_duration_cap(branches, greedy_duration)
+        out = []
+        if greedy_q is not None and len(greedy_q) > 1:
+            knots = self.path_knots(greedy_q)
+            reference = self.reference_time(np.vstack([self.q0, knots]))
+            span = max(self.duration_cap - reference, 1e-9)
+            out.append(
+                self.encode(knots, float(np.clip((greedy_duration - reference) / span, 0.0, 1.0)))
+            )
+        for end in branches:
+            for stretch in (0.05, 0.5):
+                out.append(self.encode(self.line_knots(end), stretch))
+        for via in self._detour_configurations(rng):
+            for end in branches[:2]:
+                out.append(self.encode(self.line_knots(end, via), 0.2))
+        return out
+
+    def _detour_configurations(self, rng: np.random.Generator) -> list[np.ndarray]:
+        """Configurations putting the end effector beside the obstacle nearest the straight
+        end-effector route, on the far side from the obstacle's centre, when the route
+        passes it."""
+        if len(self.obstacles) == 0:
+            return []
+        ee0 = end_effector_path(self.robot.model, self.robot.ee_frame_id, self.q0[None])[0]
+        route = self.goal - ee0
+        u = np.linspace(0.0, 1.0, 21)
+        points = ee0 + u[:, None] * route
+        centres = self.obstacles.at(self.t0 + 0.0)[0]
+        gap = np.linalg.norm(points[:, None, :] - centres[None], axis=2) - self.obstacles.radii
+        k, j = np.unravel_index(np.argmin(gap), gap.shape)
+        centre, radius = centres[j], self.obstacles.radii[j]
+        away = points[k] - centre
+        away -= (away @ route) / max(route @ route, 1e-12) * route
+        if np.linalg.norm(away) < 1e-9:
+            away = np.cross(route, [0.0, 0.0, 1.0])
+            if np.linalg.norm(away) < 1e-9:
+                away = np.array([1.0, 0.0, 0.0])
+        away /= np.linalg.norm(away)
+        up = np.cross(route / max(np.linalg.norm(route), 1e-12), away)
+        offset = radius + 2 * self.margin + 0.1
+        out = []
+        for direction in (away, -away, up, -up):
+            target = centre + offset * direction
+            solutions = ik_solutions(self.robot, target, self.q0, rng, restarts=6)
+            if solutions:
+                out.append(solutions[0])
+        return out
+
+
+def plan_path(
+    problem: PathProblem, rng: np.random.Generator, greedy_q: np.ndarray | None = None
+) -> tuple[Decoded | None, int]:
+    """Run the search; ``(best motion or None when nothing feasible was found, evaluations)``."""
+    seeds = problem.seeds(rng, greedy_q)
+    initial = np.array(seeds) if seeds else None
+    result = de.minimize(
+        problem, problem.lower, problem.upper, rng, problem.options.de_options(), initial=initial
+    )
+    best = problem.decode(result.x, energy_samples=40)
+    log.debug(
+        "path search: best %.3f J feasible=%s after %d evaluations",
+        best.energy,
+        best.feasible,
+        problem.evaluations,
+    )
+    return (best if best.feasible else None), problem.evaluations
