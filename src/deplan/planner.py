@@ -255,6 +255,7 @@ def _plan_greedy(
     on_waypoint: WaypointCallback | None,
     optimizer: WaypointOptimizer,
     rescue: bool,
+    stop_on_stall: bool = False,
 ) -> Plan:
     attempt = Attempt.start(scenario, backend)
     opts, obstacles, goal = scenario.options, scenario.obstacle_set, scenario.goal
