@@ -1,0 +1,169 @@
+"""Beyond greedy: the whole-path method and greedy-with-rescue."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import deplan
+from deplan.backends import make_backend
+from deplan.energy import mechanical_energy
+from deplan.metrics import end_effector_path
+from deplan.path_planner import PathOptions, PathProblem
+from deplan.plan import parse_plan, plan_to_dict
+from deplan.validate import validate_plan
+
+BLOCKER = """
+[robot]
+urdf = "{urdf}"
+ee_frame = "ee"
+
+[start]
+q = [-1.8871938847563716, -0.7314763926534977, 0.3652608434224307]
+
+[goal]
+position = [0.21459986230515438, 0.7697479709188952, 0.9718516966490304]
+
+# a static sphere on the straight end-effector route
+[[obstacle]]
+center = [0.3355604559680512, 0.40040679285728925, 1.2138130892537575]
+radius = 0.087
+
+[planner]
+backend = "analytic"
+max_steps = 100
+seed = 0
+"""
+
+LONG_WAY = """
+[robot]
+urdf = "{urdf}"
+ee_frame = "ee"
+# no leaning back: the mirror pose (yaw + 180, pitches negated) is ruled out
+limits = { lower_deg = [-160.0, 0.0, 0.0] }
+
+[start]
+q_deg = [150.0, 30.0, 60.0]
+
+[goal]   # the end effector of q = (-150, 30, 60) degrees: reached only the long way round
+position = [-0.3245, -0.56205049, 1.03394977]
+
+[planner]
+backend = "analytic"
+max_steps = 120
+seed = 0
+"""
+
+
+def valid(plan) -> bool:
+    return validate_plan(parse_plan(plan_to_dict(plan), plan.urdf)).valid
+
+
+@pytest.fixture(scope="module")
+def blocker(tmp_path_factory):
+    from conftest import ARM_URDF
+
+    path = tmp_path_factory.mktemp("blocker") / "blocker.toml"
+    path.write_text(BLOCKER.replace("{urdf}", str(ARM_URDF)))
+    return deplan.load_scenario(path)
+
+
+@pytest.fixture(scope="module")
+def long_way(tmp_path_factory):
+    from conftest import ARM_URDF
+
+    path = tmp_path_factory.mktemp("long_way") / "long_way.toml"
+    path.write_text(LONG_WAY.replace("{urdf}", str(ARM_URDF)))
+    return deplan.load_scenario(path)
+
+
+@pytest.fixture(scope="module")
+def blocker_path_plan(blocker):
+    return deplan.plan(blocker.with_options(method="path"))
+
+
+def test_greedy_stalls_in_front_of_the_blocker(blocker):
+    plan = deplan.plan(blocker.with_options(method="greedy"))
+    assert plan.status == "not_reached"
+    assert plan.goal_error > 0.03
+
+
+def test_path_method_gets_round_the_blocker(blocker_path_plan):
+    plan = blocker_path_plan
+    assert plan.status == "reached" and plan.method == "path"
+    assert valid(plan)
+    assert plan.greedy_energy is not None  # the greedy plan was computed too
+
+
+def test_rescue_gets_round_the_blocker(blocker):
+    plan = deplan.plan(blocker.with_options(method="rescue"))
+    assert plan.status == "reached" and plan.rescued_at_step is not None
+    assert valid(plan)
+    doc = plan_to_dict(plan)
+    assert doc["method"] == "rescue" and doc["rescued_at_step"] == plan.rescued_at_step
+
+
+def test_the_long_way_round_at_a_joint_limit(long_way):
+    goal = end_effector_path(
+        long_way.robot.model, long_way.robot.ee_frame_id, np.radians([[-150.0, 30.0, 60.0]])
+    )[0]
+    np.testing.assert_allclose(long_way.goal, goal, atol=1e-6)
+    greedy = deplan.plan(long_way.with_options(method="greedy"))
+    assert greedy.status == "not_reached"
+    assert np.degrees(greedy.q[-1, 0]) == pytest.approx(160.0)  # pinned at the limit
+    for method in ("path", "rescue"):
+        plan = deplan.plan(long_way.with_options(method=method))
+        assert plan.status == "reached", (method, plan.message)
+        assert valid(plan)
+        assert np.degrees(plan.q[-1, 0]) == pytest.approx(-150.0, abs=1.0)  # 300 degrees of yaw
+
+
+def test_empty_scene_energy_no_higher_than_the_straight_joint_path(paper_scenario):
+    scenario = dataclasses.replace(paper_scenario, obstacles=())
+    plan = deplan.plan(scenario.with_options(method="path"))
+    assert plan.status == "reached"
+    backend = make_backend("analytic", scenario.robot, np.zeros(0))
+    opts = scenario.options
+    problem = PathProblem(
+        scenario.robot,
+        backend,
+        scenario.obstacle_set,
+        scenario.goal,
+        scenario.start,
+        0.0,
+        opts.dt,
+        opts.max_steps,
+        opts.goal_tolerance,
+        opts.cost.safety_margin,
+        scenario.robot.arm_length,
+        PathOptions(),
+    )
+    rng = np.random.default_rng(5)
+    problem.seeds(rng, None)  # sets the duration cap as the planner does
+    from deplan.ik import ik_solutions
+
+    straight = []
+    for end in ik_solutions(scenario.robot, scenario.goal, scenario.start, rng):
+        for stretch in (0.05, 0.5):
+            decoded = problem.decode(problem.encode(problem.line_knots(end), stretch), 40)
+            if decoded.feasible:
+                straight.append(decoded.energy)
+    assert straight
+    energy = mechanical_energy(scenario.robot.model, plan.t, plan.q).energy
+    assert energy <= min(straight) + 1e-9
+
+
+def test_path_method_is_deterministic(blocker, blocker_path_plan):
+    again = deplan.plan(blocker.with_options(method="path"))
+    assert again.q.tobytes() == blocker_path_plan.q.tobytes()
+
+
+def test_bad_method_is_refused(write_scenario):
+    from conftest import BASE_SCENARIO
+
+    with pytest.raises(deplan.ScenarioError, match="method = 'astar'"):
+        deplan.load_scenario(write_scenario(BASE_SCENARIO + 'method = "astar"\n'))
+    with pytest.raises(deplan.ScenarioError, match=r"\[planner.path\] via_points = 0"):
+        deplan.load_scenario(write_scenario(BASE_SCENARIO + "[planner.path]\nvia_points = 0\n"))
