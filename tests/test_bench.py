@@ -44,6 +44,10 @@ def test_generated_scenarios_meet_their_rules(tmp_path, family):
         s = deplan.load_scenario(path)
         assert s.name.startswith(family) and len(s.obstacles) == fam.obstacles
         speeds = np.linalg.norm(s.obstacle_set.velocities, axis=1)
+        if fam.blocker_radius is not None:  # the crossing obstacle stands still
+            assert speeds[0] == 0.0
+            assert fam.blocker_radius[0] <= s.obstacles[0].radius <= fam.blocker_radius[1]
+            speeds = speeds[1:]
         assert np.all((speeds >= fam.speed[0] - 1e-12) & (speeds <= fam.speed[1] + 1e-12))
         backend = make_backend("pinocchio", s.robot, s.obstacle_set.radii)
         # free start

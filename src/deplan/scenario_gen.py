@@ -49,6 +49,9 @@ class Family:
     goal_clearance: float = 0.1
     avoid_clearance: float = 0.05
     avoid_samples: int = 64
+    #: When set, the crossing obstacle is a static sphere of this radius range (m) standing
+    #: on the straight end-effector route: a blocker.
+    blocker_radius: tuple[float, float] | None = None
 
 
 PAPER = Family()
@@ -81,8 +84,11 @@ def random_scenario(
         duration = max(float(np.max(np.abs(q_goal - q_start) / robot.velocity_limit)), options.dt)
         u = rng.uniform(0.3, 0.7)
         velocity = rng.uniform(*family.speed) * _random_direction(rng)
+        if family.blocker_radius is not None:
+            velocity = np.zeros(3)
         crossing = ee_start + u * (goal - ee_start) - u * duration * velocity
-        obstacles = [Obstacle(crossing, rng.uniform(*family.radius), velocity)]
+        radius = rng.uniform(*(family.blocker_radius or family.radius))
+        obstacles = [Obstacle(crossing, radius, velocity)]
         for _ in range(family.obstacles - 1):
             centre = shoulder + robot.arm_length * rng.uniform() ** (1 / 3) * _random_direction(rng)
             velocity = rng.uniform(*family.speed) * _random_direction(rng)

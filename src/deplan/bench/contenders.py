@@ -1,7 +1,8 @@
 """The planners the benchmark compares, each behind one interface: scenario in, plan out.
 
-* ``deplan`` -- the paper's greedy loop with DE/rand/1/bin and the sound
-  ``clearance`` obstacle model (deplan's default);
+* ``deplan`` -- deplan as the scenario configures it (its ``[planner] method``);
+* ``greedy``, ``path``, ``rescue`` -- deplan's three methods (:mod:`deplan.planner`),
+  all with the sound ``clearance`` obstacle model;
 * ``de-paper``, ``de-paper-basic`` -- the same loop with the paper's two
   obstacle models;
 * ``scipy-de``, ``ga``, ``pso``, ``cmaes``, ``random`` -- the same loop and cost,
@@ -51,6 +52,13 @@ def _with_model(model: str) -> Callable[[Scenario], Plan]:
     def run(scenario: Scenario) -> Plan:
         cost = dataclasses.replace(scenario.options.cost, obstacle_model=model)
         return plan(scenario.with_options(cost=cost))
+
+    return run
+
+
+def _with_method(method: str) -> Callable[[Scenario], Plan]:
+    def run(scenario: Scenario) -> Plan:
+        return plan(scenario.with_options(method=method))
 
     return run
 
@@ -170,7 +178,14 @@ def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.
 CONTENDERS: dict[str, Contender] = {
     c.name: c
     for c in (
-        Contender("deplan", "greedy DE, clearance model (deplan's default)", plan),
+        Contender("deplan", "deplan with the scenario's [planner] method", plan),
+        Contender("greedy", "the paper's greedy loop, DE, clearance model", _with_method("greedy")),
+        Contender("path", "whole-path DE seeded with the greedy plan", _with_method("path")),
+        Contender(
+            "rescue",
+            "greedy, handing over to the whole-path search on a stall",
+            _with_method("rescue"),
+        ),
         Contender(
             "de-paper", "greedy DE, the paper's refined obstacle model", _with_model("paper")
         ),

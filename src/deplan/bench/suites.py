@@ -7,7 +7,9 @@ arm moves -- see :mod:`deplan.scenario_gen`):
 * ``static``  -- 3 static spheres (the crossing one sits on the route);
 * ``paper``   -- 3 spheres at 5-25 cm/s, the paper's kind;
 * ``fast``    -- 3 spheres at 30-60 cm/s;
-* ``crowded`` -- 10 spheres of 4-10 cm at 5-25 cm/s.
+* ``crowded`` -- 10 spheres of 4-10 cm at 5-25 cm/s;
+* ``blocker`` -- a static sphere of 10-15 cm on the straight end-effector route
+  (the crossing obstacle, standing still), plus 2 moving ones of the paper's kind.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ FAMILIES: dict[str, Family] = {
     "paper": PAPER,
     "fast": replace(PAPER, name="fast", speed=(0.3, 0.6)),
     "crowded": replace(PAPER, name="crowded", obstacles=10, radius=(0.04, 0.10)),
+    "blocker": replace(PAPER, name="blocker", blocker_radius=(0.10, 0.15)),
 }
 #: Arms of the suites: the paper's (analytic backend) and the known ones (Pinocchio).
 SUITE_ROBOTS = ("arm3dof", "ur5", "panda")
