@@ -94,8 +94,12 @@ def run(args: argparse.Namespace, console: Console) -> int:
             transient=True,
         ) as progress:
             task = progress.add_task("", total=total)
+            partial = args.out.with_suffix(args.out.suffix + ".partial")
+            partial.write_text("")
 
-            def tick(row: dict) -> None:
+            def tick(row: dict) -> None:  # rows also go to a .partial file as they come
+                with partial.open("a") as handle:
+                    handle.write(json.dumps(row) + "\n")
                 progress.update(
                     task,
                     advance=1,
@@ -104,6 +108,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
 
             rows = runner.run_suite(files, planners, seed_list, args.jobs, on_row=tick)
         runner.write_rows(rows, args.out)
+        partial.unlink()
         console.print(runner.markdown(runner.summarise(rows)), markup=False)
         console.print(f"wrote {len(rows)} rows to {args.out}")
         return EXIT_OK
