@@ -136,3 +136,27 @@ def test_robots_shows_capsules(capsys):
 def test_robots_unknown_name_exits_2(capsys):
     assert main(["robots", "kinova"]) == 2
     assert "known names: ur3" in one_line_error(capsys)
+
+
+def test_validate_exit_codes(tmp_path, capsys):
+    out = tmp_path / "plan.json"
+    assert main(["plan", str(EXAMPLES / "paper.toml"), "--out", str(out), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["validate", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "valid" in printed and "mechanical energy" in printed and "min clearance" in printed
+    doc = json.loads(out.read_text())
+    doc["q"][5][0] += 0.5  # a jump beyond the velocity limit
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc))
+    assert main(["validate", str(bad), "--quiet"]) == 1
+    assert "invalid" in capsys.readouterr().out
+    assert main(["validate", str(tmp_path / "none.json")]) == 2
+    assert "plan file not found" in one_line_error(capsys)
+
+
+def test_bench_generate_from_the_command_line(tmp_path, capsys):
+    assert main(["bench", "generate", str(tmp_path), "--families", "paper", "--count", "1"]) == 0
+    assert (tmp_path / "arm3dof-paper-000.toml").is_file()
+    assert main(["bench", "generate", str(tmp_path), "--families", "nope"]) == 2
+    assert "unknown scenario family 'nope'" in one_line_error(capsys)

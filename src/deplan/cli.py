@@ -15,11 +15,22 @@ from collections.abc import Sequence
 from rich.console import Console
 
 from deplan.commands import EXIT_BAD_INPUT
+from deplan.commands import bench as bench_command
 from deplan.commands import plan as plan_command
+from deplan.commands import plot as plot_command
 from deplan.commands import robots as robots_command
+from deplan.commands import validate as validate_command
+from deplan.commands import view as view_command
 from deplan.errors import DeplanError
 
-COMMANDS = (plan_command, robots_command)
+COMMANDS = (
+    plan_command,
+    robots_command,
+    view_command,
+    plot_command,
+    validate_command,
+    bench_command,
+)
 
 
 class _Parser(argparse.ArgumentParser):

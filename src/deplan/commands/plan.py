@@ -10,15 +10,24 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from collections.abc import Callable
+from contextlib import ExitStack
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from deplan.commands import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK
+from deplan.commands.view import add_viewer_arguments
 from deplan.options import BACKEND_NAMES
 from deplan.plan import Plan, write_plan_csv, write_plan_json
+
+if TYPE_CHECKING:
+    from deplan.planner import Waypoint
+    from deplan.scenario import Scenario
+    from deplan.viewer import LiveViewer
 
 NAME = "plan"
 HELP = "plan a scenario file"
@@ -33,6 +42,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="override [planner] seed")
     p.add_argument("--max-steps", type=int, help="override [planner] max_steps")
     p.add_argument("--quiet", action="store_true", help="print only the one-line result")
+    p.add_argument("--html", type=Path, metavar="FILE", help="write the plan as offline HTML")
+    p.add_argument("--plots", type=Path, metavar="DIR", help="write the plan's figures (PNG)")
+    p.add_argument(
+        "--view",
+        action="store_true",
+        help="show each waypoint in the browser as it is planned, then the plan until Ctrl-C",
+    )
+    add_viewer_arguments(p)
 
 
 def summary_table(plan: Plan) -> Table:
@@ -78,7 +95,6 @@ def summary_table(plan: Plan) -> Table:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
-    from deplan.planner import plan as run_planner
     from deplan.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -93,39 +109,93 @@ def run(args: argparse.Namespace, console: Console) -> int:
     }
     if overrides:
         scenario = scenario.with_options(**overrides)
+    with ExitStack() as stack:
+        viewer, watch = None, None
+        if args.view:
+            from deplan.commands.view import announce, start_viewer, stop_on_sigterm
+
+            stack.enter_context(stop_on_sigterm())
+            viewer = start_viewer(args)
+            stack.callback(viewer.close)
+            watch = viewer.watch(scenario)
+            announce(viewer, args, console)
+        result = _plan(scenario, args, console, watch)
+        return _report(scenario, result, args, console, viewer)
+
+
+def _plan(
+    scenario: Scenario,
+    args: argparse.Namespace,
+    console: Console,
+    watch: Callable[[Waypoint], None] | None,
+) -> Plan:
+    """Run the planner, with a progress bar unless ``--quiet``; ``watch`` sees each waypoint."""
+    from deplan.planner import plan as run_planner
+
     opts = scenario.options
     if args.quiet:
-        result = run_planner(scenario)
-    else:
-        with Progress(
-            TextColumn("planning"),
-            BarColumn(),
-            TextColumn("{task.description}"),
-            TimeElapsedColumn(),
-            console=console,
-            transient=True,
-        ) as progress:
-            task = progress.add_task("", total=opts.max_steps)
+        return run_planner(scenario, on_waypoint=watch)
+    with Progress(
+        TextColumn("planning"),
+        BarColumn(),
+        TextColumn("{task.description}"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as progress:
+        task = progress.add_task("", total=opts.max_steps)
 
-            def report(wp) -> None:
-                progress.update(
-                    task,
-                    completed=wp.index,
-                    description=f"step {wp.index}: {wp.goal_error * 1000:.1f} mm to go",
-                )
+        def report(wp) -> None:
+            progress.update(
+                task,
+                completed=wp.index,
+                description=f"step {wp.index}: {wp.goal_error * 1000:.1f} mm to go",
+            )
+            if watch is not None:
+                watch(wp)
 
-            result = run_planner(scenario, on_waypoint=report)
+        return run_planner(scenario, on_waypoint=report)
+
+
+def _report(
+    scenario: Scenario,
+    result: Plan,
+    args: argparse.Namespace,
+    console: Console,
+    viewer: LiveViewer | None,
+) -> int:
+    """Write the plan's files, print the summary, show it in ``viewer``; the exit status."""
+    margin = scenario.options.cost.safety_margin
     if args.out:
         write_plan_json(result, args.out)
     if args.csv:
         write_plan_csv(result, args.csv)
+    if args.html:
+        from deplan.viewer import write_html
+
+        name = scenario.name or args.scenario.stem
+        write_html(result, args.html, collision=args.collision, margin=margin, name=name)
+    figures = {}
+    if args.plots:
+        from deplan.plots import write_plots
+
+        figures = write_plots(result, args.plots, margin=margin)
     if not args.quiet:
         console.print(summary_table(result))
-        for label, path in (("plan", args.out), ("csv", args.csv)):
+        for label, path in (("plan", args.out), ("csv", args.csv), ("html", args.html)):
             if path:
                 console.print(f"wrote {label}: {path}")
+        for path in figures.values():
+            console.print(f"wrote figure: {path}", soft_wrap=True)
     if result.status in BAD_INPUT_STATUSES:
         print(f"deplan: {result.status}: {result.message}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    print(f"deplan: {result.status}: {result.message}")
-    return EXIT_OK if result.reached else EXIT_NOT_REACHED
+        code = EXIT_BAD_INPUT
+    else:
+        print(f"deplan: {result.status}: {result.message}")
+        code = EXIT_OK if result.reached else EXIT_NOT_REACHED
+    if viewer is not None:
+        from deplan.commands.view import serve_until_interrupted
+
+        viewer.show_plan(result, margin=margin)
+        serve_until_interrupted(viewer, console)
+    return code

@@ -1,0 +1,120 @@
+"""A plan as one self-contained, animated HTML file (works offline, from ``file://``)."""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+from deplan.plan import Plan, PlanFile
+from deplan.viewer.html import legend_html, page, write_page
+from deplan.viewer.scene import PlanScene, visualizer
+from deplan.viewer.source import PlanSource, plan_source
+from deplan.viewer.windows import RecordingWindow
+
+log = logging.getLogger(__name__)
+
+
+def plan_caption(source: PlanSource, name: str | None = None) -> str:
+    """One line about the plan (called ``name``, default its source's name): status, steps
+    and time, goal error, smallest clearance."""
+    parts = [
+        f"{name or source.name}: {source.status}",
+        f"{source.steps} steps ({source.duration:.2f} s)",
+    ]
+    error = source.document.get("goal_error")
+    if isinstance(error, (int, float)):
+        parts.append(f"goal error {error * 1000:.1f} mm")
+    check = source.document.get("collision_check")
+    clearance = check.get("min_clearance_m") if isinstance(check, dict) else None
+    if isinstance(clearance, (int, float)) and math.isfinite(clearance):
+        parts.append(f"min clearance {clearance * 1000:.1f} mm")
+    return ", ".join(parts)
+
+
+def make_scene(
+    source: PlanSource, *, collision: bool = False, margin: float | None = None
+) -> PlanScene:
+    """The :class:`PlanScene` of a plan (its robot, goal and obstacles)."""
+    return PlanScene(
+        source.robot(),
+        source.obstacles,
+        source.goal,
+        source.goal_tolerance,
+        source.margin if margin is None else margin,
+        collision=collision,
+    )
+
+
+def record_plan(
+    plan: Plan | PlanFile | PlanSource,
+    *,
+    collision: bool = False,
+    autoplay: bool = True,
+    margin: float | None = None,
+) -> tuple[RecordingWindow, PlanScene, PlanSource]:
+    """Draw ``plan`` into a :class:`RecordingWindow`: the scene and its animation."""
+    source = plan_source(plan)
+    scene = make_scene(source, collision=collision, margin=margin)
+    window = RecordingWindow()
+    scene.draw_plan(visualizer(window), source.t, source.q, source.ee(), play=autoplay)
+    return window, scene, source
+
+
+def plan_html(
+    plan: Plan | PlanFile | PlanSource,
+    *,
+    collision: bool = False,
+    autoplay: bool = True,
+    margin: float | None = None,
+    at_time: float | None = None,
+    name: str | None = None,
+) -> str:
+    """The HTML page showing ``plan`` animated, with nothing to fetch.
+
+    ``collision`` draws the collision capsules instead of the visual meshes;
+    ``autoplay`` starts the animation when the page opens (it can be played,
+    paused and scrubbed from meshcat's "Animations" panel either way);
+    ``margin`` (m) overrides the plan's safety margin for the warning colour;
+    ``at_time`` (s) opens the page paused at that time of the animation;
+    ``name`` names the plan in the caption (default: the file's or the robot's name).
+    """
+    window, scene, source = record_plan(plan, collision=collision, autoplay=autoplay, margin=margin)
+    caption = plan_caption(source, name)
+    legend = legend_html(
+        scene.palette,
+        scene.margin,
+        caption,
+        capsules=scene.shows_capsules,
+        robot_colored=scene.robot_colored,
+        obstacles=len(source.obstacles) > 0,
+    )
+    if at_time is None and not autoplay:
+        at_time = 0.0  # paused at the start, its time slider live at once
+    if at_time is not None:
+        at_time = min(max(float(at_time), 0.0), source.duration)
+    return page(window, f"deplan: {caption}", legend, at_time=at_time)
+
+
+def write_html(
+    plan: Plan | PlanFile | PlanSource,
+    path: str | Path,
+    *,
+    collision: bool = False,
+    autoplay: bool = True,
+    margin: float | None = None,
+    at_time: float | None = None,
+    name: str | None = None,
+) -> Path:
+    """Write :func:`plan_html` to ``path``; returns the path."""
+    text = plan_html(
+        plan,
+        collision=collision,
+        autoplay=autoplay and at_time is None,
+        margin=margin,
+        at_time=at_time,
+        name=name,
+    )
+    out = write_page(text, path)
+    log.debug("wrote %s (%d bytes)", out, out.stat().st_size)
+    return out
