@@ -1,6 +1,14 @@
-"""The paper's planner: one DE solve per waypoint, obstacles advanced each step.
+"""deplan's planners: the paper's greedy loop, the whole-path method, and greedy with rescue.
 
-Main loop (the paper's Sec. IV): from the start, for i = 1, 2, ... the
+``[planner] method`` (:func:`plan`):
+
+* ``greedy`` -- the paper's loop, below;
+* ``path`` -- whole-path DE in joules (:mod:`deplan.path_planner`), seeded with the
+  greedy plan, which is kept when the search finds no valid motion;
+* ``rescue`` -- the greedy loop, handing over to the whole-path search from where it
+  is when it stalls (``stall_steps`` steps without 1 mm of progress).
+
+Greedy loop (the paper's Sec. IV): from the start, for i = 1, 2, ... the
 waypoint ``q_i`` (reached at ``t_i = i dt``) is the DE minimiser of the
 step cost (:mod:`deplan.cost`) over the box
 
@@ -10,9 +18,10 @@ step cost (:mod:`deplan.cost`) over the box
 until the end effector is within ``goal_tolerance`` of the goal or
 ``max_steps`` waypoints were placed.
 
-Before planning: ``goal_unreachable`` if no configuration within the joint
-limits puts the end effector within tolerance of the goal (:mod:`deplan.reach`),
-``start_in_collision`` if the start overlaps an obstacle at t = 0.  After
+Every method shares :class:`Attempt`: before planning, ``goal_unreachable`` if
+no configuration within the joint limits puts the end effector within
+tolerance of the goal (:mod:`deplan.reach`), ``start_in_collision`` if the
+start overlaps an obstacle (or itself) at t = 0.  After
 planning the whole path is checked for collisions continuously in time
 (:mod:`deplan.path_check`), whatever obstacle model drove the search, and the
 status is ``reached`` only when the goal was reached and the check passed;

@@ -21,7 +21,7 @@ from rich.table import Table
 
 from deplan.commands import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK
 from deplan.commands.view import add_viewer_arguments
-from deplan.options import BACKEND_NAMES
+from deplan.options import BACKEND_NAMES, METHODS
 from deplan.plan import Plan, write_plan_csv, write_plan_json
 
 if TYPE_CHECKING:
@@ -37,6 +37,7 @@ BAD_INPUT_STATUSES = ("start_in_collision", "goal_unreachable")
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, help="scenario TOML file")
     p.add_argument("--backend", choices=BACKEND_NAMES, help="override [planner] backend")
+    p.add_argument("--method", choices=METHODS, help="override [planner] method")
     p.add_argument("--out", type=Path, help="write the plan JSON here")
     p.add_argument("--csv", type=Path, help="write the joint trajectory CSV here")
     p.add_argument("--seed", type=int, help="override [planner] seed")
@@ -60,7 +61,10 @@ def summary_table(plan: Plan) -> Table:
     check = plan.path_check
     rows = [
         ("status", plan.status),
-        ("backend / obstacle model", f"{plan.backend} / {plan.obstacle_model}"),
+        (
+            "method / backend / obstacle model",
+            f"{plan.method} / {plan.backend} / {plan.obstacle_model}",
+        ),
         ("steps (motion time)", f"{plan.steps} ({plan.steps * plan.dt:.2f} s)"),
         (
             "goal error",
@@ -74,7 +78,12 @@ def summary_table(plan: Plan) -> Table:
         ),
     ]
     if plan.metrics is not None:
-        rows.append(("mechanical energy (spline time law)", f"{plan.metrics.energy.energy:.3f} J"))
+        energy = f"{plan.metrics.energy.energy:.3f} J"
+        if plan.greedy_energy is not None:
+            energy += f" (the greedy plan: {plan.greedy_energy:.3f} J)"
+        if plan.rescued_at_step is not None:
+            energy += f" (rescued at step {plan.rescued_at_step})"
+        rows.append(("mechanical energy (spline time law)", energy))
     if check is not None:
         clearance = (
             "no obstacles"
@@ -104,6 +113,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
             ("backend", args.backend),
             ("seed", args.seed),
             ("max_steps", args.max_steps),
+            ("method", args.method),
         )
         if value is not None
     }
