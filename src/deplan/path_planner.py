@@ -160,8 +160,8 @@ class PathProblem:
 
     # --- encoding -----------------------------------------------------------------------
     def encode(self, knots: np.ndarray, stretch: float) -> np.ndarray:
-        """``stretch`` is ``lam`` in [0, 1] (see the module docstring)."""
-        """``x`` of a motion through ``knots`` (``(K + 1, nq)``: vias then the end)."""
+        """``x`` of a motion through ``knots`` (``(K + 1, nq)``: vias then the end), with
+        ``stretch`` the duration parameter ``lam`` in [0, 1] (see the module docstring)."""
         return np.concatenate([np.asarray(knots, dtype=float).ravel(), [stretch]])
 
     def knots_of(self, x: np.ndarray) -> tuple[np.ndarray, float]:
