@@ -12,6 +12,7 @@ straight end-effector route while the arm moves).
 Usage::
 
     python scripts/paper_experiment.py [--scenarios 100] [--seed 2026] [--jobs 2]
+        [--methods greedy,rescue,path] [--models clearance,paper,paper-basic]
 
 Prints a markdown table; ``--rows FILE`` writes one JSON line per run.
 """
@@ -41,8 +42,8 @@ URDF = ROOT / "urdf" / "arm3dof.urdf"
 LIMIT_TOLERANCE = 1e-3  # rad: a joint this close to its limit at the end is "pinned"
 
 
-def run_one(args: tuple[int, int, str, int]) -> dict:
-    index, seed, model, max_steps = args
+def run_one(args: tuple[int, int, str, int, str]) -> dict:
+    index, seed, model, max_steps, method = args
     logging.getLogger("numba").setLevel(logging.WARNING)
     robot = load_robot(URDF, "ee")
     rng = np.random.default_rng([seed, index])
@@ -57,6 +58,7 @@ def run_one(args: tuple[int, int, str, int]) -> dict:
     return {
         "scenario": index,
         "model": model,
+        "method": method,
         "status": plan.status,
         "goal_error_m": plan.goal_error,
         "collision_free": free,
@@ -69,13 +71,13 @@ def run_one(args: tuple[int, int, str, int]) -> dict:
 
 def summarise(rows: list[dict], unit: float) -> list[str]:
     lines = [
-        "| obstacle model | success, error < 0.1 L2 (4.3 cm) | success, error <= 1 cm | "
+        "| method / obstacle model | success, error < 0.1 L2 (4.3 cm) | success, error <= 1 cm | "
         "collisions | stalled (not reached, no collision) | of which a joint pinned at a limit | "
         "median steps (successes) | median planning time (s) |",
         "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for model in OBSTACLE_MODELS:
-        mine = [r for r in rows if r["model"] == model]
+    for method, model in dict.fromkeys((r["method"], r["model"]) for r in rows):
+        mine = [r for r in rows if r["model"] == model and r["method"] == method]
         n = len(mine)
         paper_ok = [r for r in mine if r["collision_free"] and r["goal_error_m"] < 0.1 * unit]
         cm_ok = [r for r in mine if r["status"] == "reached"]
@@ -85,7 +87,7 @@ def summarise(rows: list[dict], unit: float) -> list[str]:
         steps = statistics.median([r["steps"] for r in cm_ok]) if cm_ok else float("nan")
         t = statistics.median([r["planning_time_s"] for r in mine])
         lines.append(
-            f"| {model} | {100 * len(paper_ok) / n:.1f} % ({len(paper_ok)}/{n}) | "
+            f"| {method} / {model} | {100 * len(paper_ok) / n:.1f} % ({len(paper_ok)}/{n}) | "
             f"{100 * len(cm_ok) / n:.1f} % | {len(collided)} | {len(stalled)} | {len(pinned)} | "
             f"{steps:.0f} | {t:.2f} |"
         )
@@ -99,6 +101,12 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--max-steps", type=int, default=150)
     parser.add_argument("--rows", type=Path, help="write one JSON line per run here")
+    parser.add_argument(
+        "--methods", default="greedy", help="planner methods, comma separated: greedy, path, rescue"
+    )
+    parser.add_argument(
+        "--models", default=",".join(OBSTACLE_MODELS), help="obstacle models, comma separated"
+    )
     args = parser.parse_args()
 
     jobs = [
