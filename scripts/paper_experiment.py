@@ -109,10 +109,13 @@ def main() -> None:
     )
     args = parser.parse_args()
 
+    methods = [m for m in args.methods.split(",") if m]
+    models = [m for m in args.models.split(",") if m]
     jobs = [
-        (i, args.seed, model, args.max_steps)
+        (i, args.seed, model, args.max_steps, method)
         for i in range(args.scenarios)
-        for model in OBSTACLE_MODELS
+        for method in methods
+        for model in models
     ]
     began = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
