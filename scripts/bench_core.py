@@ -24,6 +24,7 @@ import numpy as np
 import deplan
 from deplan import de
 from deplan.backends import make_backend
+from deplan.bench import optimizers
 from deplan.cost import StepCost
 from deplan.planner import step_bounds
 from deplan.sweep import grid_size
@@ -58,28 +59,6 @@ def first_step(scenario, backend_name: str):
     )
     lower, upper = step_bounds(backend, scenario.start, opts.dt)
     return backend, cost, lower, upper
-
-
-def scipy_solve(cost, lower, upper, options: de.DEOptions, seed: int):
-    from scipy.optimize import differential_evolution
-
-    dim = len(lower)
-    return differential_evolution(
-        lambda x: cost(np.atleast_2d(x.T)),  # scipy passes (D, S) when vectorized
-        list(zip(lower, upper)),
-        strategy="rand1bin",
-        popsize=options.population // dim,  # a multiplier: 50 x 3 = 150 members
-        maxiter=options.generations,
-        mutation=options.f,
-        recombination=options.cr,
-        tol=0.0,
-        atol=0.0,
-        polish=False,
-        init="random",
-        updating="deferred",
-        vectorized=True,
-        rng=np.random.default_rng(seed),
-    )
 
 
 def main() -> None:
@@ -164,7 +143,7 @@ def main() -> None:
         return
     _, cost, lower, upper = first_step(scenario, "analytic")
     ours_once = lambda: de.minimize(cost, lower, upper, np.random.default_rng(1), options)  # noqa: E731
-    scipy_once = lambda: scipy_solve(cost, lower, upper, options, 1)  # noqa: E731
+    scipy_once = lambda: optimizers.scipy_de(cost, lower, upper, np.random.default_rng(1), options)  # noqa: E731
     ours_once(), scipy_once()
     ours_t, scipy_t = [], []
     for _ in range(max(args.repeats, 5)):  # interleaved, so machine noise hits both alike
@@ -180,7 +159,7 @@ def main() -> None:
     print(f"| deplan DE/rand/1/bin | {ours * 1e3:.1f} | {res_ours.fun:.6f} | {res_ours.nfev:,} |")
     print(
         f"| scipy differential_evolution (rand1bin, vectorized) | {t_scipy * 1e3:.1f} | "
-        f"{res_scipy.fun:.6f} | {(res_scipy.nit + 1) * n:,} |"
+        f"{res_scipy.fun:.6f} | {res_scipy.nfev:,} |"
     )
     ratios = [b / a for a, b in zip(ours_t, scipy_t)]
     print(

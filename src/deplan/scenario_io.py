@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 
@@ -101,25 +102,14 @@ def scenario_to_toml(scenario: Scenario, path: str | Path, description: str = ""
         f"seed = {_value(opts.seed)}",
         f"check_resolution = {_value(opts.check_resolution)}",
     ]
-    lines += ["\n[planner.de]"] + [
-        f"{k} = {_value(getattr(opts.de, k))}" for k in ("population", "generations", "cr", "f")
-    ]
-    cost = opts.cost
-    lines += ["\n[planner.cost]"] + [
-        f"{k} = {_value(getattr(cost, k))}"
-        for k in (
-            "obstacle_model",
-            "w_potential",
-            "w_kinetic",
-            "w_distance",
-            "normalize",
-            "penalty",
-            "safety_margin",
-            "energy_scale",
-            "length_scale",
-        )
-        if getattr(cost, k) is not None
-    ]
+    lines += [f"method = {_value(opts.method)}", f"stall_steps = {_value(opts.stall_steps)}"]
+    for table, section in (("de", opts.de), ("cost", opts.cost), ("path", opts.path)):
+        lines.append(f"\n[planner.{table}]")
+        lines += [
+            f"{f.name} = {_value(getattr(section, f.name))}"
+            for f in dataclasses.fields(section)
+            if getattr(section, f.name) is not None
+        ]
     return "\n".join(lines) + "\n"
 
 
