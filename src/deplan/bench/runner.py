@@ -34,12 +34,15 @@ def family_of(scenario_name: str, path: Path) -> str:
     return name.rsplit("-", 1)[0] if "-" in name else name
 
 
-def run_one(job: tuple[str, str, int]) -> dict:
-    """Plan ``scenario`` with ``planner`` and ``seed``, validate it, and return its row."""
-    path_text, planner_name, seed = job
+def run_one(job: tuple[str, str, int, int | None]) -> dict:
+    """Plan ``scenario`` with ``planner`` and ``seed`` (and ``max_steps`` if given), validate
+    it, and return its row."""
+    path_text, planner_name, seed, max_steps = job
     logging.getLogger("numba").setLevel(logging.WARNING)
     path = Path(path_text)
     scenario = load_scenario(path).with_options(seed=seed)
+    if max_steps is not None:
+        scenario = scenario.with_options(max_steps=max_steps)
     plan = contender(planner_name).run(scenario)
     doc = plan_to_dict(plan)
     report = validate_plan(parse_plan(doc, path))
@@ -82,11 +85,18 @@ def run_suite(
     seeds: list[int],
     jobs: int = 1,
     on_row: Callable[[dict], None] | None = None,
+    max_steps: int | None = None,
 ) -> list[dict]:
-    """Every (scenario, planner, seed), ``jobs`` processes at a time; rows in job order."""
+    """Every (scenario, planner, seed), ``jobs`` processes at a time; rows in job order.
+    ``max_steps`` overrides every scenario's."""
     for name in planners:
         contender(name)  # unknown names fail before anything runs
-    work = [(str(p), name, s) for p in scenario_files(paths) for name in planners for s in seeds]
+    work = [
+        (str(p), name, s, max_steps)
+        for p in scenario_files(paths)
+        for name in planners
+        for s in seeds
+    ]
     rows: list[dict] = []
     if jobs <= 1:
         for job in work:

@@ -65,6 +65,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     r.add_argument("--planners", default="deplan,straight", help=f"of {', '.join(CONTENDERS)}")
     r.add_argument("--seeds", default="0-9", help="a count, a range 0-9 or a list 1,5,7")
     r.add_argument("--jobs", type=int, default=runner.default_jobs())
+    r.add_argument("--max-steps", type=int, help="override every scenario's [planner] max_steps")
     r.add_argument("--out", type=Path, default=Path("bench-rows.jsonl"), help="rows (JSONL)")
     o = sub.add_parser("report", help="markdown table and PNG plots from rows")
     o.add_argument("rows", type=Path, help="rows written by deplan bench run")
@@ -106,7 +107,9 @@ def run(args: argparse.Namespace, console: Console) -> int:
                     description=f"{row['planner']} {row['scenario']} {row['status']}",
                 )
 
-            rows = runner.run_suite(files, planners, seed_list, args.jobs, on_row=tick)
+            rows = runner.run_suite(
+                files, planners, seed_list, args.jobs, on_row=tick, max_steps=args.max_steps
+            )
         runner.write_rows(rows, args.out)
         partial.unlink()
         console.print(runner.markdown(runner.summarise(rows)), markup=False)
