@@ -14,6 +14,7 @@ from deplan.bench import runner, suites
 from deplan.bench.contenders import CONTENDERS, follow
 from deplan.commands import bench as bench_command
 from deplan.errors import DeplanError
+from deplan.ik import ik_solutions
 from deplan.reach import closest_configuration
 
 
@@ -56,6 +57,12 @@ def test_generated_scenarios_meet_their_rules(tmp_path, family):
         # reachable goal
         _, error = closest_configuration(backend, s.goal, np.random.default_rng(0))
         assert error < 1e-6
+        if family == "static":  # some goal pose keeps the margin from the (still) obstacles
+            poses = ik_solutions(s.robot, s.goal, s.start, np.random.default_rng(0), restarts=20)
+            clear = [
+                backend.min_clearance(q[None, None], s.obstacle_set.at(0.0))[0, 0] for q in poses
+            ]
+            assert max(clear) >= fam.goal_pose_clearance
         # an obstacle crosses the straight end-effector route while the arm moves
         ee0 = backend.ee_position(s.start[None])[0]
         times = np.linspace(0.0, 15.0, 3001)

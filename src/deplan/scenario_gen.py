@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends import make_backend
+from deplan.ik import ik_solutions
 from deplan.obstacles import Obstacle, ObstacleSet
 from deplan.options import PlannerOptions
 from deplan.robot import Robot
@@ -49,6 +50,7 @@ class Family:
     goal_clearance: float = 0.1
     avoid_clearance: float = 0.05
     avoid_samples: int = 64
+    goal_pose_clearance: float = 0.06
     #: When set, the crossing obstacle is a static sphere of this radius range (m) standing
     #: on the straight end-effector route: a blocker.
     blocker_radius: tuple[float, float] | None = None
@@ -131,6 +133,14 @@ def _acceptable(
     centres = obstacle_set.at(np.linspace(0.0, 3.0 * duration, 61))  # (T, J, 3)
     gap = np.linalg.norm(centres - goal, axis=2) - obstacle_set.radii
     if gap.min() < family.goal_clearance:
+        return False
+    arrival = obstacle_set.at(np.linspace(duration, 3.0 * duration, 21))
+    poses = ik_solutions(robot, goal, q_start, rng, restarts=12)
+    if not any(
+        backend.min_clearance(np.broadcast_to(q, (len(arrival), 1, robot.nq)), arrival).min()
+        >= family.goal_pose_clearance
+        for q in poses
+    ):
         return False
     times = np.linspace(0.0, horizon, max(2, int(horizon / 0.1) + 1))
     probes = np.vstack(
