@@ -64,6 +64,8 @@ class Waypoint:
 WaypointCallback = Callable[[Waypoint], None]
 #: A greedy step closer to the goal by less than this (m) is no progress (see stall_steps).
 STALL_PROGRESS = 1e-3
+#: Whole-path searches a rescue may try (each after a stall period without progress).
+RESCUE_ATTEMPTS = 3
 #: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> result`` where the
 #: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.de.DEResult`, and
 #: the DE options give the evaluation budget, ``population * (generations + 1)``.
@@ -276,7 +278,7 @@ def _plan_greedy(
     log.debug("collision sweep: %d grid intervals per step", grid)
     q, records = attempt.q, attempt.records
     error = float(np.linalg.norm(backend.ee_position(q[0][None])[0] - goal))
-    best_error, progress_at, rescued_at = error, 0, None
+    best_error, progress_at, rescued_at, rescues = error, 0, None, 0
     i = 0
     while len(q) - 1 < opts.max_steps and error > opts.goal_tolerance:
         i = len(q)
@@ -301,7 +303,9 @@ def _plan_greedy(
             best_error, progress_at = error, i
         if stop_on_stall and i - progress_at >= opts.stall_steps:
             break
-        if rescue and i - progress_at >= opts.stall_steps and error > opts.goal_tolerance:
+        stalled = i - progress_at >= opts.stall_steps and error > opts.goal_tolerance
+        if rescue and stalled and rescues < RESCUE_ATTEMPTS:
+            rescues += 1
             step = len(q) - 1
             log.info(
                 "greedy stalled at step %d, %.3f m from the goal: whole-path search", step, error
