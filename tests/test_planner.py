@@ -17,7 +17,10 @@ from deplan.sweep import grid_size
 
 
 def with_cost(scenario, **changes):
-    return scenario.with_options(cost=dataclasses.replace(scenario.options.cost, **changes))
+    """The scenario with cost changes, planned by the paper's greedy loop (whatever the
+    default method): these tests are about the greedy cost."""
+    cost = dataclasses.replace(scenario.options.cost, **changes)
+    return scenario.with_options(cost=cost, method="greedy")
 
 
 def test_paper_example_is_reached(paper_plan, paper_scenario):
