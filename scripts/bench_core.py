@@ -87,7 +87,7 @@ def main() -> None:
         f"Python {platform.python_version()}, "
         f"numpy {np.__version__}\n"
     )
-    print("| backend | cost evals/s | ms / waypoint solve | whole plan (s) | steps | status |")
+    print("| backend | cost evals/s | ms / waypoint solve | greedy plan (s) | steps | status |")
     print("|---|---:|---:|---:|---:|---:|")
     solve_ms = {}
     for name in ("analytic", "pinocchio"):
@@ -100,7 +100,7 @@ def main() -> None:
             lambda: de.minimize(cost, lower, upper, np.random.default_rng(1), options), args.repeats
         )
         solve_ms[name] = t_solve * 1e3
-        s = scenario.with_options(backend=name)
+        s = scenario.with_options(backend=name, method="greedy")
         plan = deplan.plan(s)
         t_plan = best_of(lambda: deplan.plan(s), 1 if name == "pinocchio" else args.repeats)
         print(
@@ -112,7 +112,7 @@ def main() -> None:
     print("## Other arms (Pinocchio backend)\n")
     print(
         "| scenario | joints | capsules | self pairs | cost evals/s | ms / waypoint solve | "
-        "whole plan (s) | s / waypoint | steps | status |"
+        "greedy plan (s) | s / waypoint | steps | status |"
     )
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for path in args.arms:
@@ -127,7 +127,7 @@ def main() -> None:
             ),
             max(1, args.repeats // 2),
         )
-        plan = deplan.plan(arm_scenario)
+        plan = deplan.plan(arm_scenario.with_options(method="greedy"))
         robot = arm_scenario.robot
         print(
             f"| {path.name} | {robot.nq} | {len(robot.capsules)} | {len(robot.self_pairs)} | "

@@ -18,7 +18,7 @@ from pathlib import Path
 from PIL import Image
 
 import deplan
-from deplan.plots import write_plots
+from deplan.plots import convergence_figure, write_plots
 from deplan.viewer import write_html
 from deplan.viewer.screenshot import screenshot
 
@@ -65,11 +65,16 @@ def main() -> int:
         scenario = deplan.load_scenario(ROOT / "examples" / "paper.toml")
         margin = scenario.options.cost.safety_margin
         plan = deplan.plan(scenario)
-        print(f"paper: {plan.status}, {plan.steps} steps")
+        print(f"paper: {plan.status}, {plan.steps} steps ({plan.method})")
         for name, path in write_plots(plan, folder / "figures", margin=margin).items():
             target = out / f"paper_{name}"
             target.write_bytes(path.read_bytes())
             print(f"{target.relative_to(ROOT)}: {shrink(target)} bytes")
+        # the paper's own Fig. 5 (per-waypoint DE convergence) needs its greedy loop
+        greedy = deplan.plan(scenario.with_options(method="greedy"))
+        target = out / "paper_greedy_fig5_convergence.png"
+        convergence_figure(greedy).savefig(target, format="png", metadata={"Software": None})
+        print(f"{target.relative_to(ROOT)}: {shrink(target)} bytes")
         viewer_shot(scenario, plan, out / "viewer_paper.png", folder)
         if not args.no_ur5:
             scenario = deplan.load_scenario(ROOT / "examples" / "ur5.toml")

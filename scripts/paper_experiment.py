@@ -12,7 +12,7 @@ straight end-effector route while the arm moves).
 Usage::
 
     python scripts/paper_experiment.py [--scenarios 100] [--seed 2026] [--jobs 2]
-        [--methods greedy,rescue,path] [--models clearance,paper,paper-basic]
+        [--methods path,rescue,greedy] [--models clearance,paper,paper-basic]
 
 Prints a markdown table; ``--rows FILE`` writes one JSON line per run.
 """
@@ -47,7 +47,7 @@ def run_one(args: tuple[int, int, str, int, str]) -> dict:
     logging.getLogger("numba").setLevel(logging.WARNING)
     robot = load_robot(URDF, "ee")
     rng = np.random.default_rng([seed, index])
-    options = PlannerOptions(backend="analytic", max_steps=max_steps, seed=index)
+    options = PlannerOptions(backend="analytic", max_steps=max_steps, seed=index, method=method)
     scenario = random_scenario(robot, rng, PAPER, options)
     scenario = scenario.with_options(cost=dataclasses.replace(options.cost, obstacle_model=model))
     plan = deplan.plan(scenario)
@@ -102,7 +102,9 @@ def main() -> None:
     parser.add_argument("--max-steps", type=int, default=150)
     parser.add_argument("--rows", type=Path, help="write one JSON line per run here")
     parser.add_argument(
-        "--methods", default="greedy", help="planner methods, comma separated: greedy, path, rescue"
+        "--methods",
+        default=PlannerOptions().method,
+        help="planner methods, comma separated: path (the default), rescue, greedy",
     )
     parser.add_argument(
         "--models", default=",".join(OBSTACLE_MODELS), help="obstacle models, comma separated"

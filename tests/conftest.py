@@ -43,7 +43,14 @@ def paper_scenario():
 
 @pytest.fixture(scope="session")
 def paper_plan(paper_scenario):
+    """The paper's scenario planned with the default method."""
     return deplan.plan(paper_scenario)
+
+
+@pytest.fixture(scope="session")
+def paper_greedy_plan(paper_scenario):
+    """The paper's scenario planned with the paper's greedy loop."""
+    return deplan.plan(paper_scenario.with_options(method="greedy"))
 
 
 BASE_SCENARIO = """

@@ -56,6 +56,39 @@ max_steps = 120
 seed = 0
 """
 
+# three moving spheres (a paper-family scenario): the greedy loop is overtaken and collides
+OVERTAKEN = """
+[robot]
+urdf = "{urdf}"
+ee_frame = "ee"
+
+[start]
+q = [-0.21874131827309373, -0.03492414060675797, -1.5190449154799948]
+
+[goal]
+position = [0.43702729257195305, 0.6144014822465893, 0.9147723188227318]
+
+[[obstacle]]
+center = [0.4159884906400593, 0.37971647645447065, 1.0423668098586651]
+velocity = [-0.11029946261893715, -0.2049801481934223, -0.03377235852319711]
+radius = 0.06987875856963013
+
+[[obstacle]]
+center = [-0.3445349603988407, -0.516359646407906, 0.8661428736833955]
+velocity = [0.14723946176549438, -0.003059447830379719, -0.09086916288376796]
+radius = 0.09103478311011215
+
+[[obstacle]]
+center = [-0.17741055724146063, 0.5028922902972097, 0.8853355624305599]
+velocity = [0.0023935527588442, -0.2417995143345882, -0.0069792486093419055]
+radius = 0.054127925178565184
+
+[planner]
+backend = "analytic"
+max_steps = 100
+seed = 1
+"""
+
 
 def valid(plan) -> bool:
     return validate_plan(parse_plan(plan_to_dict(plan), plan.urdf)).valid
@@ -80,6 +113,15 @@ def long_way(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def overtaken(tmp_path_factory):
+    from conftest import ARM_URDF
+
+    path = tmp_path_factory.mktemp("overtaken") / "overtaken.toml"
+    path.write_text(OVERTAKEN.replace("{urdf}", str(ARM_URDF)))
+    return deplan.load_scenario(path)
+
+
+@pytest.fixture(scope="module")
 def blocker_path_plan(blocker):
     return deplan.plan(blocker.with_options(method="path"))
 
@@ -94,7 +136,7 @@ def test_path_method_gets_round_the_blocker(blocker_path_plan):
     plan = blocker_path_plan
     assert plan.status == "reached" and plan.method == "path"
     assert valid(plan)
-    assert plan.greedy_energy is not None  # the greedy plan was computed too
+    assert plan.greedy_energy is None  # the greedy plan stalled: no saving to show
 
 
 def test_rescue_gets_round_the_blocker(blocker):
@@ -103,6 +145,17 @@ def test_rescue_gets_round_the_blocker(blocker):
     assert valid(plan)
     doc = plan_to_dict(plan)
     assert doc["method"] == "rescue" and doc["rescued_at_step"] == plan.rescued_at_step
+
+
+def test_rescue_when_an_obstacle_overtakes_the_greedy_loop(overtaken):
+    greedy = deplan.plan(overtaken.with_options(method="greedy"))
+    assert greedy.status == "collision"  # no greedy step keeps clear of the overtaking ball
+    plan = deplan.plan(overtaken.with_options(method="rescue"))
+    assert plan.status == "reached" and plan.rescued_at_step is not None
+    assert plan.rescued_at_step < len(greedy.q) - 1
+    assert valid(plan)
+    # the greedy cost's records were cut with the path: one entry per step
+    assert len(plan.potential_change) == len(plan.q) - 1 == len(plan.obstacle_term)
 
 
 def test_the_long_way_round_at_a_joint_limit(long_way):
@@ -141,7 +194,7 @@ def test_empty_scene_energy_no_higher_than_the_straight_joint_path(paper_scenari
         PathOptions(),
     )
     rng = np.random.default_rng(5)
-    problem.seeds(rng, None)  # sets the duration cap as the planner does
+    problem.seeds(rng, None)
     from deplan.ik import ik_solutions
 
     straight = []
@@ -153,6 +206,7 @@ def test_empty_scene_energy_no_higher_than_the_straight_joint_path(paper_scenari
     assert straight
     energy = mechanical_energy(scenario.robot.model, plan.t, plan.q).energy
     assert energy <= min(straight) + 1e-9
+    assert plan.greedy_energy is not None and energy <= plan.greedy_energy
 
 
 def test_path_method_is_deterministic(blocker, blocker_path_plan):

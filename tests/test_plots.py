@@ -67,7 +67,29 @@ def test_fig6_ends_at_the_plans_goal_error(plan_file):
     assert "(m)" in ax.get_ylabel() and ax.get_xlabel() == "waypoint i"
 
 
-def test_fig5_highlights_first_middle_last_over_every_waypoint(plan_file):
+@pytest.fixture(scope="module")
+def greedy_file(paper_greedy_plan, tmp_path_factory):
+    path = tmp_path_factory.mktemp("plots") / "greedy.json"
+    return deplan.read_plan(write_plan_json(paper_greedy_plan, path))
+
+
+def test_fig5_shows_the_whole_path_search_of_a_path_plan(plan_file, paper_plan):
+    assert plan_file.document["method"] == "path"
+    search = np.array(
+        [np.nan if v is None else v for v in plan_file.document["search_history_J"]]
+    )
+    fig = convergence_figure(plan_file)
+    (curve,) = fig.axes[-1].lines
+    np.testing.assert_allclose(curve.get_ydata(), search)
+    assert "(J)" in fig.axes[-1].get_ylabel()
+    feasible = search[np.isfinite(search)]
+    assert np.all(np.diff(feasible) <= 0)  # DE keeps its best
+    # the search's last best is the plan's motion, its energy on a coarser grid
+    assert feasible[-1] == pytest.approx(paper_plan.metrics.energy.energy, rel=0.05)
+
+
+def test_fig5_highlights_first_middle_last_over_every_waypoint(greedy_file):
+    plan_file = greedy_file
     history = plan_file.document["history"]
     n = len(history)
     fig = convergence_figure(plan_file)

@@ -335,3 +335,21 @@ def test_robot_without_any_geometry(arm_variant):
     path = arm_variant(*_strip("collision"), *_strip("visual"))
     with pytest.raises(RobotModelError, match="has no collision or visual geometry"):
         load_robot(path, "ee", use_cache=False)
+
+
+def test_the_readme_scenario_example_is_a_valid_scenario():
+    """The commented example under "Scenario format" loads, every value as written."""
+    from pathlib import Path
+
+    from deplan.scenario import parse_scenario, tomllib
+
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text()
+    section = readme[readme.index("## Scenario format") :]
+    begin = section.index("```toml\n") + len("```toml\n")
+    block = section[begin : section.index("\n```", begin)]
+    path = root / "examples" / "readme-example.toml"
+    scenario = parse_scenario(tomllib.loads(block), str(path), path.parent)
+    opts = scenario.options
+    assert opts.method == "path" and opts.path.restarts == 1 and opts.de.population == 150
+    assert scenario.robot.nq == 3 and len(scenario.obstacles) >= 1

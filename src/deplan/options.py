@@ -31,9 +31,10 @@ class PlannerOptions:
     check_resolution: float = 0.002
     de: DEOptions = field(default_factory=DEOptions)
     cost: CostOptions = field(default_factory=CostOptions)
-    #: "greedy" (the paper's loop), "path" (whole-path DE seeded with the greedy plan) or
-    #: "rescue" (greedy, handing over to the whole-path search when it stalls).
-    method: str = "greedy"
+    #: "path" (whole-path DE in joules, seeded with the greedy plan; the default: it succeeds
+    #: most on the benchmark suites, README "Methods"), "rescue" (greedy, handing over to
+    #: the whole-path search when it stalls or is cornered) or "greedy" (the paper's loop).
+    method: str = "path"
     path: PathOptions = field(default_factory=PathOptions)
     #: greedy steps without 1 mm of progress towards the goal that count as a stall
     stall_steps: int = 10

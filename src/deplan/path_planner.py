@@ -12,8 +12,10 @@ times over a duration ``T = T_ref + lam (T_cap - T_ref)``, ``lam`` in [0, 1].
 ``T_ref`` is the time to traverse that polyline with every joint at most at
 its velocity limit, times 1.5 (the spline's peak-to-mean speed); ``T_cap`` caps
 the duration, since slower is always cheaper in joules: ``max_stretch`` times
-the fastest straight motion to the goal (and at least the greedy plan's
-duration when there is one).  A polyline too long to traverse within
+the fastest straight motion to the candidate's own end configuration (and at
+least the greedy plan's duration when there is one).  The cap is per
+candidate so that a goal configuration the long way round, perhaps the only
+one clear of the obstacles, gets the time it needs.  A polyline too long to traverse within
 ``T_cap`` is infeasible.  Waypoints are the spline sampled every ``dt``,
 clipped to the joint limits; ``q_end`` is first pulled onto the goal by IK
 (:mod:`deplan.ik`), a repair that keeps the goal constraint from being a
@@ -39,6 +41,7 @@ random members fill the rest.  The final plan is checked like every other
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from dataclasses import dataclass
@@ -73,6 +76,8 @@ class PathOptions:
     max_stretch: float = 2.0
     samples_per_step: int = 3
     energy_samples: int = 8
+    #: Searches after the first when it finds no valid motion (fresh random members).
+    restarts: int = 1
 
     def __post_init__(self) -> None:
         where = "[planner.path]"
@@ -82,6 +87,7 @@ class PathOptions:
             ("generations", 1),
             ("samples_per_step", 1),
             ("energy_samples", 2),
+            ("restarts", 0),
         ):
             value = getattr(self, key)
             if not (isinstance(value, int) and value >= minimum):
@@ -99,11 +105,14 @@ class PathOptions:
 
 @dataclass(frozen=True, eq=False)
 class Decoded:
-    """A candidate's motion: waypoints ``q`` (from ``q0``), energy (J), total violation."""
+    """A candidate's motion: waypoints ``q`` (from ``q0``), energy (J), total violation;
+    for the result of a search, ``history``: the best energy (J) after each generation of
+    the search that found it, NaN while no member was feasible."""
 
     q: np.ndarray
     energy: float
     violation: float
+    history: np.ndarray | None = None
 
     @property
     def feasible(self) -> bool:
@@ -140,18 +149,17 @@ class PathProblem:
         self.upper = np.concatenate([np.tile(robot.upper, K + 1), [1.0]])
         self.nq = nq
         self.evaluations = 0
-        self.duration_cap = max_steps * dt
+        self.greedy_duration = 0.0
         self._data = robot.model.createData()
         self._pool = pin.ModelPool(robot.model, 1)
 
-    def set_duration_cap(self, branches: list[np.ndarray], greedy_duration: float | None) -> None:
-        """``T_cap``: ``max_stretch`` times the fastest straight motion to the nearest goal
-        configuration, at least ``greedy_duration``, at most ``max_steps * dt``."""
-        fastest = min(
-            (self.reference_time(np.vstack([self.q0, end])) for end in branches), default=0.0
-        )
-        cap = max(self.options.max_stretch * fastest, greedy_duration or 0.0, self.dt)
-        self.duration_cap = min(cap, self.max_steps * self.dt)
+    def duration_cap(self, end: np.ndarray) -> float:
+        """``T_cap`` of a motion ending at ``end`` (s): ``max_stretch`` times the fastest
+        straight motion there, at least the greedy plan's duration, at most
+        ``max_steps * dt``."""
+        fastest = self.reference_time(np.vstack([self.q0, end]))
+        cap = max(self.options.max_stretch * fastest, self.greedy_duration, self.dt)
+        return min(cap, self.max_steps * self.dt)
 
     def reference_time(self, points: np.ndarray) -> float:
         """Time to traverse the polyline ``points`` at the velocity limits, x 1.5 (s)."""
@@ -181,7 +189,7 @@ class PathProblem:
         )
         points = np.vstack([self.q0, vias[:-1], end])
         reference = self.reference_time(points)
-        cap = self.duration_cap
+        cap = self.duration_cap(end)
         wanted = reference + stretch * max(cap - reference, 0.0)
         steps = min(self.max_steps, max(1, math.ceil(wanted / self.dt - 1e-9)))
         duration = steps * self.dt
@@ -240,18 +248,17 @@ class PathProblem:
         return np.vstack([q[idx], q[-1]])
 
     def seeds(self, rng: np.random.Generator, greedy_q: np.ndarray | None) -> list[np.ndarray]:
-        """The starting guesses (see the module docstring); sets the duration cap too."""
+        """The starting guesses (see the module docstring); notes the greedy plan's
+        duration for the duration cap too."""
         branches = ik_solutions(self.robot, self.goal, self.q0, rng)
-        greedy_duration = None if greedy_q is None else (len(greedy_q) - 1) * self.dt
-        self.set_duration_cap(branches, greedy_duration)
         out = []
         if greedy_q is not None and len(greedy_q) > 1:
+            self.greedy_duration = (len(greedy_q) - 1) * self.dt
             knots = self.path_knots(greedy_q)
             reference = self.reference_time(np.vstack([self.q0, knots]))
-            span = max(self.duration_cap - reference, 1e-9)
-            out.append(
-                self.encode(knots, float(np.clip((greedy_duration - reference) / span, 0.0, 1.0)))
-            )
+            span = max(self.duration_cap(knots[-1]) - reference, 1e-9)
+            stretch = float(np.clip((self.greedy_duration - reference) / span, 0.0, 1.0))
+            out.append(self.encode(knots, stretch))
         for end in branches:
             for stretch in (0.05, 0.5):
                 out.append(self.encode(self.line_knots(end), stretch))
@@ -295,17 +302,23 @@ class PathProblem:
 def plan_path(
     problem: PathProblem, rng: np.random.Generator, greedy_q: np.ndarray | None = None
 ) -> tuple[Decoded | None, int]:
-    """Run the search; ``(best motion or None when nothing feasible was found, evaluations)``."""
+    """Run the search, and up to ``restarts`` more with fresh random members while nothing
+    feasible was found; ``(best motion or None, evaluations)``."""
     seeds = problem.seeds(rng, greedy_q)
     initial = np.array(seeds) if seeds else None
-    result = de.minimize(
-        problem, problem.lower, problem.upper, rng, problem.options.de_options(), initial=initial
-    )
-    best = problem.decode(result.x, energy_samples=40)
-    log.debug(
-        "path search: best %.3f J feasible=%s after %d evaluations",
-        best.energy,
-        best.feasible,
-        problem.evaluations,
-    )
-    return (best if best.feasible else None), problem.evaluations
+    for search in range(problem.options.restarts + 1):
+        result = de.minimize(
+            problem, problem.lower, problem.upper, rng, problem.options.de_options(), initial
+        )
+        best = problem.decode(result.x, energy_samples=40)
+        log.debug(
+            "path search %d: best %.3f J feasible=%s after %d evaluations",
+            search,
+            best.energy,
+            best.feasible,
+            problem.evaluations,
+        )
+        if best.feasible:
+            history = np.where(result.history < INFEASIBLE, result.history, np.nan)
+            return dataclasses.replace(best, history=history), problem.evaluations
+    return None, problem.evaluations

@@ -64,6 +64,9 @@ class Plan:
     method: str = "greedy"
     greedy_energy: float | None = None
     rescued_at_step: int | None = None
+    #: best energy (J) after each generation of the whole-path search whose motion the plan
+    #: uses (NaN while nothing feasible was found); None when no such search was used
+    search_history: np.ndarray | None = None
 
     @property
     def t(self) -> np.ndarray:
@@ -179,6 +182,8 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
         doc["greedy_energy_J"] = plan.greedy_energy
     if plan.rescued_at_step is not None:
         doc["rescued_at_step"] = plan.rescued_at_step
+    if plan.search_history is not None:
+        doc["search_history_J"] = _floats(plan.search_history)
     if check is not None:
         doc["collision_check"] = {
             "min_clearance_m": _number(check.min_clearance),

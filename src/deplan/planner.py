@@ -5,8 +5,10 @@
 * ``greedy`` -- the paper's loop, below;
 * ``path`` -- whole-path DE in joules (:mod:`deplan.path_planner`), seeded with the
   greedy plan, which is kept when the search finds no valid motion;
-* ``rescue`` -- the greedy loop, handing over to the whole-path search from where it
-  is when it stalls (``stall_steps`` steps without 1 mm of progress).
+* ``rescue`` -- the greedy loop, handing over to the whole-path search when it stalls
+  (``stall_steps`` steps without 1 mm of progress) or is cornered (its best step comes
+  closer than the safety margin to a collision): from its last waypoint, then from
+  half-way back, then from the start (at most ``RESCUE_ATTEMPTS`` searches).
 
 Greedy loop (the paper's Sec. IV): from the start, for i = 1, 2, ... the
 waypoint ``q_i`` (reached at ``t_i = i dt``) is the DE minimiser of the
@@ -64,7 +66,7 @@ class Waypoint:
 WaypointCallback = Callable[[Waypoint], None]
 #: A greedy step closer to the goal by less than this (m) is no progress (see stall_steps).
 STALL_PROGRESS = 1e-3
-#: Whole-path searches a rescue may try (each after a stall period without progress).
+#: Whole-path searches a rescued greedy loop may try (see :func:`_rescue`).
 RESCUE_ATTEMPTS = 3
 #: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> result`` where the
 #: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.de.DEResult`, and
@@ -92,6 +94,8 @@ class Attempt:
     began: float
     q: list[np.ndarray]
     evaluations: int = 0
+    #: the whole-path search's history when its motion is used (Plan.search_history)
+    search_history: np.ndarray | None = None
     records: dict[str, list] = field(
         default_factory=lambda: {k: [] for k in ("dP", "K", "A", "F", "history")}
     )
@@ -203,6 +207,7 @@ class Attempt:
             path_check=path_check,
             start=scenario.start.copy(),
             safety_margin=opts.cost.safety_margin,
+            search_history=self.search_history,
             metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal),
         )
 
@@ -290,6 +295,14 @@ def _plan_greedy(
         result = optimizer(cost, lower, upper, rng, opts.de)
         attempt.evaluations += result.nfev
         terms = cost.terms(result.x[None])
+        # no step keeps the margin (an obstacle is overtaking the arm): rescue before the
+        # step is taken
+        cornered = float(terms.clearance[0]) < min(opts.cost.safety_margin, cost.start_clearance)
+        if rescue and cornered and rescues < RESCUE_ATTEMPTS:
+            rescues += 1
+            rescued_at = _rescue(scenario, backend, attempt, rescues, "cornered")
+            if rescued_at is not None:
+                break
         q.append(result.x)
         error = float(terms.distance[0])
         records["dP"].append(float(terms.potential_change[0]))
@@ -306,20 +319,37 @@ def _plan_greedy(
         stalled = i - progress_at >= opts.stall_steps and error > opts.goal_tolerance
         if rescue and stalled and rescues < RESCUE_ATTEMPTS:
             rescues += 1
-            step = len(q) - 1
-            log.info(
-                "greedy stalled at step %d, %.3f m from the goal: whole-path search", step, error
-            )
-            problem = _path_problem(scenario, backend, q[-1], step)
-            found, evaluations = plan_path(problem, np.random.default_rng([opts.seed, step]))
-            attempt.evaluations += evaluations
-            progress_at = i  # give the greedy loop another stall period if nothing was found
-            if found is not None:
-                q.extend(found.q[1:])
-                rescued_at = step
+            rescued_at = _rescue(scenario, backend, attempt, rescues, "stalled")
+            if rescued_at is not None:
                 break
+            progress_at = i  # give the greedy loop another stall period
     result = attempt.conclude()
     return dataclasses.replace(result, method=opts.method, rescued_at_step=rescued_at)
+
+
+def _rescue(
+    scenario: Scenario, backend: Backend, attempt: Attempt, number: int, why: str
+) -> int | None:
+    """Rescue ``number`` (1, 2, ...) of a greedy loop that is ``why``: the whole-path search
+    from its last waypoint, then (when that fails) from half-way back, then from the start
+    -- the loop's last steps may be what trapped it.  On success the attempt's path is
+    cut there and the motion found appended; returns the step it starts from, or None."""
+    q, records = attempt.q, attempt.records
+    last = len(q) - 1
+    step = round(last * (1.0 - (number - 1) / max(RESCUE_ATTEMPTS - 1, 1)))
+    log.info("greedy loop %s at step %d: whole-path search from step %d", why, last, step)
+    problem = _path_problem(scenario, backend, q[step], step)
+    rng = np.random.default_rng([scenario.options.seed, last, step])
+    found, evaluations = plan_path(problem, rng)
+    attempt.evaluations += evaluations
+    if found is None:
+        return None
+    del q[step + 1 :]
+    for key in records:
+        del records[key][step:]
+    q.extend(found.q[1:])
+    attempt.search_history = found.history
+    return step
 
 
 def _plan_path(
@@ -340,17 +370,25 @@ def _plan_path(
     problem = _path_problem(scenario, backend, scenario.start, 0)
     found, evaluations = plan_path(problem, np.random.default_rng([opts.seed, 0]), greedy.q)
     attempt.evaluations = greedy.evaluations + evaluations
-    greedy_energy = greedy.metrics.energy.energy if greedy.metrics is not None else None
+    # the saving is only worth showing against a greedy plan that got there
+    greedy_energy = greedy.metrics.energy.energy if greedy.reached else None
     if found is not None:
         attempt.q = list(found.q)
+        attempt.search_history = found.history
         result = attempt.conclude()
-        if result.reached or not greedy.reached:
+        cheaper = greedy_energy is None or result.metrics.energy.energy <= greedy_energy
+        if result.reached and cheaper:
             return dataclasses.replace(result, method="path", greedy_energy=greedy_energy)
-    note = "; the whole-path search found no valid motion: the greedy plan is kept"
+        if result.reached:
+            why = "; the greedy plan is kept: it costs less than the best whole-path motion found"
+        else:
+            why = f"; the whole-path motion was refused ({result.message}): the greedy plan is kept"
+    else:
+        why = "; the whole-path search found no valid motion: the greedy plan is kept"
     return dataclasses.replace(
         greedy,
         method="path",
-        message=greedy.message + note,
+        message=greedy.message + why,
         greedy_energy=greedy_energy,
         evaluations=attempt.evaluations,
         planning_time_s=time.perf_counter() - attempt.began,

@@ -67,28 +67,50 @@ def _middle(n: int) -> int:
     return (n + 1) // 2
 
 
+def _numbers(values) -> np.ndarray:
+    try:
+        return np.array([np.nan if v is None else v for v in values], dtype=float)
+    except (TypeError, ValueError):
+        return np.array([])
+
+
 def convergence_figure(plan: PlanLike) -> Figure:
     """The paper's Fig. 5: best cost after each DE generation, per waypoint.
 
-    Left, the best cost itself (log scale when every cost is > 0); right, the same
+    Left, the best cost itself (log scale when every cost is > 0); middle, the same
     rescaled from 1 (first generation) to 0 (last), which shows how fast each
     solve converged whatever its cost.  The first, a middle and the last waypoint
-    are drawn in colour; every waypoint is drawn faint behind them.
+    are drawn in colour; every waypoint is drawn faint behind them.  A plan whose
+    motion comes from the whole-path search (methods ``path`` and ``rescue``) gets a
+    panel with that search's best energy (J) per generation.
     """
     source = plan_source(plan)
-    fig = _figure(9.0, 4.2)
     title = "Best cost against DE generation (paper Fig. 5)"
     history = source.document.get("history")
-    rows = []
-    if isinstance(history, list):
-        for h in history:
-            try:
-                rows.append(np.array([np.nan if v is None else v for v in h], dtype=float))
-            except (TypeError, ValueError):
-                rows.append(np.array([]))
-    if not rows or all(len(r) == 0 for r in rows):
+    rows = [_numbers(h) for h in history] if isinstance(history, list) else []
+    if all(len(r) == 0 for r in rows):
+        rows = []
+    search = source.document.get("search_history_J")
+    search = _numbers(search) if isinstance(search, list) else np.array([])
+    panels = (2 if rows else 0) + (1 if np.isfinite(search).any() else 0)
+    fig = _figure(4.5 * max(panels, 2), 4.2)
+    if panels == 0:
         return _empty(fig, title, "no DE history in this plan (no waypoint was planned)")
-    raw, scaled = fig.subplots(1, 2)
+    axes = list(np.atleast_1d(fig.subplots(1, panels)))
+    if rows:
+        _waypoint_panels(source, rows, axes[0], axes[1])
+    if np.isfinite(search).any():
+        ax = axes[-1]
+        ax.plot(np.arange(len(search)), search, color=HIGHLIGHT[2], lw=2.0)
+        ax.set_xlabel("DE generation (whole-path search)")
+        ax.set_ylabel("best feasible motion: mechanical energy (J)")
+        ax.set_title("whole-path search", fontsize="medium")
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{title}\n{_caption(source)}", fontsize="medium")
+    return fig
+
+
+def _waypoint_panels(source: PlanSource, rows: list[np.ndarray], raw, scaled) -> None:
     n = len(rows)
     chosen = sorted({1, _middle(n), n})
 
@@ -110,13 +132,11 @@ def convergence_figure(plan: PlanLike) -> Figure:
     finite = np.concatenate([r[np.isfinite(r)] for r in rows])
     if finite.size and finite.min() > 0:
         raw.set_yscale("log")
-    raw.plot([], [], color="0.6", alpha=0.6, lw=0.8, label=f"all {n} waypoints")
+    raw.plot([], [], color="0.6", alpha=0.6, lw=0.8, label=f"all {n} greedy waypoints")
     raw.set_ylabel("best cost F (dimensionless)")
     raw.legend(loc="best", fontsize="small")
     scaled.set_ylabel("(F - F_last) / (F_first - F_last)")
     scaled.set_ylim(-0.05, 1.05)
-    fig.suptitle(f"{title}\n{_caption(source)}", fontsize="medium")
-    return fig
 
 
 def goal_distance_figure(plan: PlanLike) -> Figure:

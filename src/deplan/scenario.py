@@ -62,6 +62,7 @@ PLANNER_KEYS = {
 DE_KEYS = {"population", "generations", "cr", "f"}
 PATH_KEYS = {
     "via_points",
+    "restarts",
     "population",
     "generations",
     "cr",
@@ -334,6 +335,7 @@ def _planner_options(src: str, data: Any) -> PlannerOptions:
             max_stretch=path_table.number("max_stretch", base_path.max_stretch, positive=True),
             samples_per_step=path_table.integer("samples_per_step", base_path.samples_per_step, 1),
             energy_samples=path_table.integer("energy_samples", base_path.energy_samples, 2),
+            restarts=path_table.integer("restarts", base_path.restarts, 0),
         )
         de_options = DEOptions(
             population=de_table.integer("population", base_de.population, 4),
