@@ -218,6 +218,6 @@ def test_bad_method_is_refused(write_scenario):
     from conftest import BASE_SCENARIO
 
     with pytest.raises(deplan.ScenarioError, match="method = 'astar'"):
-        deplan.load_scenario(write_scenario(BASE_SCENARIO + 'method = "astar"\n'))
+        deplan.load_scenario(write_scenario(BASE_SCENARIO.replace('"greedy"', '"astar"')))
     with pytest.raises(deplan.ScenarioError, match=r"\[planner.path\] via_points = 0"):
         deplan.load_scenario(write_scenario(BASE_SCENARIO + "[planner.path]\nvia_points = 0\n"))

@@ -4,7 +4,8 @@
 
 * ``greedy`` -- the paper's loop, below;
 * ``path`` -- whole-path DE in joules (:mod:`deplan.path_planner`), seeded with the
-  greedy plan, which is kept when the search finds no valid motion;
+  greedy plan; the cheaper of the two is kept, and when neither reaches the goal the
+  greedy loop with rescues (below) is tried last;
 * ``rescue`` -- the greedy loop, handing over to the whole-path search when it stalls
   (``stall_steps`` steps without 1 mm of progress) or is cornered (its best step comes
   closer than the safety margin to a collision): from its last waypoint, then from
@@ -385,6 +386,16 @@ def _plan_path(
             why = f"; the whole-path motion was refused ({result.message}): the greedy plan is kept"
     else:
         why = "; the whole-path search found no valid motion: the greedy plan is kept"
+    if not greedy.reached:
+        # last resort: the greedy loop with rescues, which may search from further on
+        rescued = _plan_greedy(scenario, backend, on_waypoint, optimizer, rescue=True)
+        if rescued.reached:
+            return dataclasses.replace(
+                rescued,
+                method="path",
+                evaluations=attempt.evaluations + rescued.evaluations,
+                planning_time_s=time.perf_counter() - attempt.began,
+            )
     return dataclasses.replace(
         greedy,
         method="path",
