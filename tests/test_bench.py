@@ -162,6 +162,15 @@ def test_contenders_plan_the_paper_example(name):
     assert plan.metrics is not None and len(plan.q) >= 2
 
 
+@pytest.mark.parametrize("name", ["de-paper", "de-paper-basic", "random"])
+def test_per_waypoint_contenders_run_the_greedy_loop(name):
+    """They compare per-waypoint choices, so they must not get the whole-path search too,
+    whatever the scenario's method."""
+    scenario = deplan.load_scenario(__import__("conftest").EXAMPLES / "paper.toml")
+    plan = CONTENDERS[name].run(scenario.with_options(method="path", max_steps=3))
+    assert plan.method == "greedy" and len(plan.history) == plan.steps == 3
+
+
 def test_optional_contenders_run_when_installed():
     pytest.importorskip("pymoo")
     pytest.importorskip("cma")

@@ -3,9 +3,9 @@
 * ``deplan`` -- deplan as the scenario configures it (its ``[planner] method``);
 * ``greedy``, ``path``, ``rescue`` -- deplan's three methods (:mod:`deplan.planner`),
   all with the sound ``clearance`` obstacle model;
-* ``de-paper``, ``de-paper-basic`` -- the same loop with the paper's two
+* ``de-paper``, ``de-paper-basic`` -- the greedy loop with the paper's two
   obstacle models;
-* ``scipy-de``, ``ga``, ``pso``, ``cmaes``, ``random`` -- the same loop and cost,
+* ``scipy-de``, ``ga``, ``pso``, ``cmaes``, ``random`` -- the greedy loop and cost,
   each waypoint chosen by another optimiser with the same evaluation budget
   (:mod:`deplan.bench.optimizers`);
 * ``straight`` -- straight joint interpolation, at the velocity limits, to the
@@ -51,7 +51,7 @@ class Contender:
 def _with_model(model: str) -> Callable[[Scenario], Plan]:
     def run(scenario: Scenario) -> Plan:
         cost = dataclasses.replace(scenario.options.cost, obstacle_model=model)
-        return plan(scenario.with_options(cost=cost))
+        return plan(scenario.with_options(cost=cost, method="greedy"))
 
     return run
 
@@ -65,7 +65,7 @@ def _with_method(method: str) -> Callable[[Scenario], Plan]:
 
 def _with_optimizer(optimizer) -> Callable[[Scenario], Plan]:
     def run(scenario: Scenario) -> Plan:
-        return plan(scenario, optimizer=optimizer)
+        return plan(scenario.with_options(method="greedy"), optimizer=optimizer)
 
     return run
 
