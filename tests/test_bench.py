@@ -134,6 +134,39 @@ def test_tiny_suite_end_to_end(tmp_path):
         assert (tmp_path / "report" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def _row(planner, scenario, seed, success, energy):
+    return {
+        "robot": "arm3dof", "family": "paper", "planner": planner, "scenario": scenario,
+        "seed": seed, "success": success, "valid": success, "status": "reached",
+        "planning_time_s": 1.0, "energy_J": energy, "joint_path_length_rad": 1.0,
+        "ee_path_length_m": 1.0, "min_clearance_m": 0.05, "evaluations": 10,
+    }  # fmt: skip
+
+
+def test_energy_is_compared_run_by_run_with_the_reference(tmp_path):
+    rows = [
+        _row("greedy", "a", 0, True, 100.0),
+        _row("greedy", "b", 0, True, 50.0),
+        _row("greedy", "c", 0, False, 10.0),  # a failure pairs with nothing
+        _row("path", "a", 0, True, 70.0),
+        _row("path", "b", 0, True, 40.0),
+        _row("path", "c", 0, True, 5.0),
+    ]
+    by_planner = {s["planner"]: s for s in runner.summarise(rows)}
+    assert by_planner["greedy"]["energy_vs_ref"] is None
+    assert by_planner["path"]["pairs_with_ref"] == 2
+    assert by_planner["path"]["energy_vs_ref"] == pytest.approx((-0.3 - 0.2) / 2)
+    assert "| -25 % (2) |" in runner.markdown(runner.summarise(rows))
+    flipped = {s["planner"]: s for s in runner.summarise(rows, "path")}
+    assert flipped["greedy"]["energy_vs_ref"] == pytest.approx((100 / 70 + 50 / 40) / 2 - 1)
+    path = runner.write_rows(rows, tmp_path / "rows.jsonl")
+    out = str(tmp_path / "report")
+    assert run_command("report", str(path), "--reference", "path", "--out", out) == 0
+    assert "energy vs path" in (tmp_path / "report" / "summary.md").read_text()
+    with pytest.raises(DeplanError, match="--reference 'astar': no rows of that planner"):
+        run_command("report", str(path), "--reference", "astar", "--out", out)
+
+
 def test_seed_lists():
     assert bench_command.seeds("3") == [0, 1, 2]
     assert bench_command.seeds("2-4") == [2, 3, 4]

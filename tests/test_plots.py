@@ -75,9 +75,7 @@ def greedy_file(paper_greedy_plan, tmp_path_factory):
 
 def test_fig5_shows_the_whole_path_search_of_a_path_plan(plan_file, paper_plan):
     assert plan_file.document["method"] == "path"
-    search = np.array(
-        [np.nan if v is None else v for v in plan_file.document["search_history_J"]]
-    )
+    search = np.array([np.nan if v is None else v for v in plan_file.document["search_history_J"]])
     fig = convergence_figure(plan_file)
     (curve,) = fig.axes[-1].lines
     np.testing.assert_allclose(curve.get_ydata(), search)

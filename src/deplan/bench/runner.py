@@ -132,14 +132,33 @@ def _p95(values: list[float]) -> float | None:
     return float(np.percentile(values, 95)) if values else None
 
 
-def summarise(rows: list[dict]) -> list[dict]:
-    """One summary per (robot, family, planner), in first-seen order."""
+def _paired_energy(group: list[dict], reference: dict[tuple, dict]) -> tuple[float | None, int]:
+    """Median of ``E / E_ref - 1`` over the runs (scenario, seed) where both this planner
+    and the reference planner succeeded, and how many such pairs there were."""
+    ratios = []
+    for r in group:
+        ref = reference.get((r["scenario"], r["seed"]))
+        if r["success"] and ref is not None and ref["success"] and ref["energy_J"] > 0:
+            ratios.append(r["energy_J"] / ref["energy_J"] - 1.0)
+    return (statistics.median(ratios) if ratios else None), len(ratios)
+
+
+def summarise(rows: list[dict], reference: str | None = None) -> list[dict]:
+    """One summary per (robot, family, planner), in first-seen order.
+
+    ``reference`` (default: the first planner in the rows) is the planner every other one's
+    energy is compared with, run by run on the runs both got right (``energy_vs_ref``)."""
     groups: dict[tuple, list[dict]] = {}
     for row in rows:
         groups.setdefault((row["robot"], row["family"], row["planner"]), []).append(row)
+    reference = reference or (rows[0]["planner"] if rows else None)
     out = []
     for (robot, family, planner), group in groups.items():
         good = [r for r in group if r["success"]]
+        ref_rows = {
+            (r["scenario"], r["seed"]): r for r in groups.get((robot, family, reference), [])
+        }
+        vs_ref, pairs = _paired_energy(group, ref_rows)
         out.append(
             {
                 "robot": robot,
@@ -159,6 +178,9 @@ def summarise(rows: list[dict]) -> list[dict]:
                     default=None,
                 ),
                 "median_evaluations": _median([r["evaluations"] for r in group]),
+                "reference": reference,
+                "energy_vs_ref": None if planner == reference else vs_ref,
+                "pairs_with_ref": pairs,
             }
         )
     return out
@@ -169,19 +191,25 @@ def _fmt(value, spec: str, unit: str = "") -> str:
 
 
 def markdown(summary: list[dict]) -> str:
-    """The summary as a markdown table."""
+    """The summary as a markdown table.  "energy vs REF" is the median, over the runs both
+    got right, of each run's energy against the reference planner's on the same scenario
+    and seed (with the number of such runs)."""
+    reference = summary[0]["reference"] if summary else "?"
     lines = [
         "| robot | family | planner | runs | success | collisions | median time (s) | "
-        "p95 time (s) | median energy (J) | median joint path (rad) | median EE path (m) | "
-        "min clearance (mm) | median evaluations |",
-        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "p95 time (s) | median energy (J) | energy vs " + str(reference) + " (paired runs) | "
+        "median joint path (rad) | median EE path (m) | min clearance (mm) | "
+        "median evaluations |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for s in summary:
         clearance = None if s["min_clearance_m"] is None else s["min_clearance_m"] * 1000
+        vs = s["energy_vs_ref"]
+        paired = "–" if vs is None else f"{100 * vs:+.0f} % ({s['pairs_with_ref']})"
         lines.append(
             f"| {s['robot']} | {s['family']} | {s['planner']} | {s['runs']} | "
             f"{s['success_pct']:.0f} % | {s['collisions']} | {_fmt(s['median_time_s'], '.2f')} | "
-            f"{_fmt(s['p95_time_s'], '.2f')} | {_fmt(s['median_energy_J'], '.1f')} | "
+            f"{_fmt(s['p95_time_s'], '.2f')} | {_fmt(s['median_energy_J'], '.1f')} | {paired} | "
             f"{_fmt(s['median_path_rad'], '.2f')} | {_fmt(s['median_ee_path_m'], '.2f')} | "
             f"{_fmt(clearance, '.0f')} | {_fmt(s['median_evaluations'], ',.0f')} |"
         )

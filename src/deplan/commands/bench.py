@@ -68,7 +68,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     r.add_argument("--max-steps", type=int, help="override every scenario's [planner] max_steps")
     r.add_argument("--out", type=Path, default=Path("bench-rows.jsonl"), help="rows (JSONL)")
     o = sub.add_parser("report", help="markdown table and PNG plots from rows")
-    o.add_argument("rows", type=Path, help="rows written by deplan bench run")
+    o.add_argument("rows", type=Path, nargs="+", help="rows written by deplan bench run")
+    o.add_argument(
+        "--reference",
+        help="planner the others' energies are compared with, run by run (default: the first)",
+    )
     o.add_argument("--out", type=Path, default=Path("bench-report"), help="folder")
 
 
@@ -112,14 +116,24 @@ def run(args: argparse.Namespace, console: Console) -> int:
             )
         runner.write_rows(rows, args.out)
         partial.unlink()
-        console.print(runner.markdown(runner.summarise(rows)), markup=False)
+        console.print(runner.markdown(runner.summarise(rows, planners[0])), markup=False)
         console.print(f"wrote {len(rows)} rows to {args.out}")
         return EXIT_OK
-    rows = runner.read_rows(args.rows) if args.rows.is_file() else None
+    rows = []
+    for path in args.rows:
+        if not path.is_file():
+            raise DeplanError(f"rows file not found: {path}")
+        rows += runner.read_rows(path)
     if not rows:
-        raise DeplanError(f"no rows in {args.rows}")
+        raise DeplanError(f"no rows in {', '.join(map(str, args.rows))}")
+    names = list(dict.fromkeys(r["planner"] for r in rows))
+    if args.reference is not None and args.reference not in names:
+        raise DeplanError(
+            f"--reference {args.reference!r}: no rows of that planner (the rows have "
+            f"{', '.join(names)})"
+        )
     args.out.mkdir(parents=True, exist_ok=True)
-    summary = runner.summarise(rows)
+    summary = runner.summarise(rows, args.reference)
     (args.out / "summary.md").write_text(runner.markdown(summary))
     figures.energy_vs_success(summary, args.out / "energy_vs_success.png")
     figures.planning_time_boxes(rows, args.out / "planning_time.png")
