@@ -54,8 +54,16 @@ def test_json_has_the_contract_fields(paper_plan, paper_scenario, tmp_path):
     assert doc["status"] == "reached"
     assert doc["goal_error"] == pytest.approx(paper_plan.goal_error)
     assert doc["evaluations"] == paper_plan.evaluations
-    assert len(doc["history"]) == len(doc["q"]) - 1
+    # the default method's motion comes from the whole-path search, not from greedy steps
+    assert doc["method"] == "path" and doc["history"] == []
+    assert len(doc["search_history_J"]) == paper_plan.search_history.size > 0
     assert doc["collision_check"]["collision_free"] is True
+
+
+def test_greedy_plan_has_one_de_history_per_step(paper_greedy_plan, tmp_path):
+    doc = json.loads(write_plan_json(paper_greedy_plan, tmp_path / "plan.json").read_text())
+    assert doc["method"] == "greedy" and "search_history_J" not in doc
+    assert len(doc["history"]) == len(doc["q"]) - 1
 
 
 def test_read_plan_round_trip(paper_plan, tmp_path):
