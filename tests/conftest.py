@@ -71,7 +71,7 @@ radius = 0.10
 
 [planner]
 backend = "analytic"
-method = "greedy"  # quick plans for the tests of input and output; tests/test_methods.py has the rest
+method = "greedy"  # quick plans for the input and output tests; test_methods.py has the rest
 seed = 3
 """
 
