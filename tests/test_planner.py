@@ -23,9 +23,10 @@ def with_cost(scenario, **changes):
     return scenario.with_options(cost=cost, method="greedy")
 
 
-def test_paper_example_is_reached(paper_plan, paper_scenario):
-    p = paper_plan
-    assert p.status == "reached"
+@pytest.mark.parametrize("method", ["path", "greedy"])
+def test_paper_example_is_reached(paper_plan, paper_greedy_plan, paper_scenario, method):
+    p = paper_plan if method == "path" else paper_greedy_plan
+    assert p.method == method and p.status == "reached"
     assert p.goal_error <= paper_scenario.options.goal_tolerance
     assert p.path_check.collision_free and p.path_check.min_clearance > 0
     np.testing.assert_array_equal(p.q[0], paper_scenario.start)
@@ -33,9 +34,10 @@ def test_paper_example_is_reached(paper_plan, paper_scenario):
     robot = paper_scenario.robot
     assert np.all(p.q >= robot.lower) and np.all(p.q <= robot.upper)
     assert np.all(np.abs(np.diff(p.q, axis=0)) <= robot.velocity_limit * p.dt + 1e-12)
-    assert len(p.history) == p.steps and all(len(h) == 101 for h in p.history)
-    assert all(np.all(np.diff(h) <= 0) for h in p.history)
-    assert p.evaluations >= p.steps * 150 * 101
+    if method == "greedy":  # one DE solve per waypoint, the paper's Fig. 5 for each
+        assert len(p.history) == p.steps and all(len(h) == 101 for h in p.history)
+        assert all(np.all(np.diff(h) <= 0) for h in p.history)
+        assert p.evaluations >= p.steps * 150 * 101
 
 
 def test_paper_example_has_an_obstacle_crossing_the_direct_route(paper_scenario, paper_plan):
@@ -61,12 +63,12 @@ def test_same_seed_same_plan_bit_for_bit(paper_scenario, paper_plan):
     assert other.q.tobytes() != paper_plan.q.tobytes()
 
 
-def test_pinocchio_backend_plans_the_paper_example(paper_scenario, paper_plan):
-    p = deplan.plan(paper_scenario.with_options(backend="pinocchio"))
+def test_pinocchio_backend_plans_the_paper_example(paper_scenario, paper_greedy_plan):
+    p = deplan.plan(paper_scenario.with_options(backend="pinocchio", method="greedy"))
     assert p.status == "reached" and p.backend == "pinocchio"
     # Same physics, same seed: the two backends make the same choices (to rounding).
-    assert p.steps == paper_plan.steps
-    np.testing.assert_allclose(p.q, paper_plan.q, atol=1e-9)
+    assert p.steps == paper_greedy_plan.steps
+    np.testing.assert_allclose(p.q, paper_greedy_plan.q, atol=1e-9)
 
 
 def test_static_example_is_reached():

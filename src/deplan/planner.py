@@ -388,7 +388,8 @@ def _plan_path(
         why = "; the whole-path search found no valid motion: the greedy plan is kept"
     if not greedy.reached:
         # last resort: the greedy loop with rescues, which may search from further on
-        rescued = _plan_greedy(scenario, backend, on_waypoint, optimizer, rescue=True)
+        # (its greedy steps replay those already shown: no callback for them)
+        rescued = _plan_greedy(scenario, backend, None, optimizer, rescue=True)
         if rescued.reached:
             return dataclasses.replace(
                 rescued,
