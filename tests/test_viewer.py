@@ -48,9 +48,10 @@ EXAMPLES = ROOT / "examples"
 
 
 @pytest.fixture(scope="module")
-def plan_path(paper_plan, tmp_path_factory) -> Path:
-    """The paper scenario's plan as a file."""
-    return write_plan_json(paper_plan, tmp_path_factory.mktemp("viewer") / "paper.json")
+def plan_path(paper_greedy_plan, tmp_path_factory) -> Path:
+    """The paper scenario's greedy plan as a file (it skims an obstacle inside the margin,
+    which the warning-colour tests need)."""
+    return write_plan_json(paper_greedy_plan, tmp_path_factory.mktemp("viewer") / "paper.json")
 
 
 @pytest.fixture(scope="module")
