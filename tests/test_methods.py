@@ -94,31 +94,28 @@ def valid(plan) -> bool:
     return validate_plan(parse_plan(plan_to_dict(plan), plan.urdf)).valid
 
 
-@pytest.fixture(scope="module")
-def blocker(tmp_path_factory):
+def _scenario(tmp_path_factory, name: str, text: str):
+    """Write ``text`` (with ``{urdf}`` the paper arm's path) as NAME.toml and load it."""
     from conftest import ARM_URDF
 
-    path = tmp_path_factory.mktemp("blocker") / "blocker.toml"
-    path.write_text(BLOCKER.replace("{urdf}", str(ARM_URDF)))
+    path = tmp_path_factory.mktemp(name) / f"{name}.toml"
+    path.write_text(text.replace("{urdf}", str(ARM_URDF)))
     return deplan.load_scenario(path)
+
+
+@pytest.fixture(scope="module")
+def blocker(tmp_path_factory):
+    return _scenario(tmp_path_factory, "blocker", BLOCKER)
 
 
 @pytest.fixture(scope="module")
 def long_way(tmp_path_factory):
-    from conftest import ARM_URDF
-
-    path = tmp_path_factory.mktemp("long_way") / "long_way.toml"
-    path.write_text(LONG_WAY.replace("{urdf}", str(ARM_URDF)))
-    return deplan.load_scenario(path)
+    return _scenario(tmp_path_factory, "long_way", LONG_WAY)
 
 
 @pytest.fixture(scope="module")
 def overtaken(tmp_path_factory):
-    from conftest import ARM_URDF
-
-    path = tmp_path_factory.mktemp("overtaken") / "overtaken.toml"
-    path.write_text(OVERTAKEN.replace("{urdf}", str(ARM_URDF)))
-    return deplan.load_scenario(path)
+    return _scenario(tmp_path_factory, "overtaken", OVERTAKEN)
 
 
 @pytest.fixture(scope="module")
