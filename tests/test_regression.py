@@ -1,0 +1,34 @@
+"""Regression guard: fixed scenarios and seeds give the recorded waypoints, bit for bit.
+
+The records (``tests/data/regression/plans.json``) were made by
+``scripts/record_regression.py`` before code was moved; any change in behaviour, however
+small, shows here.  Re-record only for a deliberate change of behaviour, and say so in the
+commit.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from regression_cases import CASES, plan_case
+
+RECORDS = json.loads(
+    (Path(__file__).resolve().parent / "data" / "regression" / "plans.json").read_text()
+)
+
+
+def test_every_case_is_recorded():
+    assert set(RECORDS) == set(CASES)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_same_waypoints_bit_for_bit(name):
+    plan = plan_case(name)
+    recorded = RECORDS[name]
+    assert plan.status == recorded["status"]
+    q = np.array(recorded["q"])
+    assert plan.q.shape == q.shape
+    assert np.array_equal(plan.q, q), f"{name}: max |dq| = {np.abs(plan.q - q).max()}"
