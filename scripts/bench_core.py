@@ -22,12 +22,12 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan import de
+from deplan.optimize import de
 from deplan.backends import make_backend
-from deplan.bench import optimizers
-from deplan.cost import StepCost
-from deplan.planner import step_bounds
-from deplan.sweep import grid_size
+from deplan.optimize import adapters as optimizers
+from deplan.planning.cost import StepCost
+from deplan.planning.planner import step_bounds
+from deplan.collision.sweep import grid_size
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -107,7 +107,7 @@ def main() -> None:
             f"| {name} | {n / t_cost:,.0f} | {t_solve * 1e3:.1f} | {t_plan:.2f} | {plan.steps} | "
             f"{plan.status} |"
         )
-    print("\n(clearance model: each evaluation checks the whole motion step, deplan.sweep)\n")
+    print("\n(clearance model: each evaluation checks the whole motion step, deplan.collision.sweep)\n")
 
     print("## Other arms (Pinocchio backend)\n")
     print(

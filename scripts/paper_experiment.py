@@ -4,8 +4,8 @@ The paper reports "average almost 98.72 % accuracy to reach the goal point
 with error less than 0.1" for its 3-DOF arm among 3 moving obstacles, in
 relative units.  We take the upper-arm length L2 as that unit (0.1 L2 =
 4.3 cm) and also report the 1 cm criterion; a run counts only if the path is
-collision-free under the continuous check (deplan.path_check), whatever
-obstacle model drove the search.  Scenarios: deplan.scenario_gen, family
+collision-free under the continuous check (deplan.collision.path_check), whatever
+obstacle model drove the search.  Scenarios: deplan.bench.scenario_gen, family
 "paper" (3 spheres of radius 5-15 cm at 5-25 cm/s, one crossing the
 straight end-effector route while the arm moves).
 
@@ -32,10 +32,10 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan.cost import OBSTACLE_MODELS
-from deplan.options import PlannerOptions
+from deplan.planning.cost import OBSTACLE_MODELS
+from deplan.config.planner_options import PlannerOptions
 from deplan.robot import load_robot
-from deplan.scenario_gen import PAPER, random_scenario
+from deplan.bench.scenario_gen import PAPER, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "urdf" / "arm3dof.urdf"

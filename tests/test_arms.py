@@ -9,9 +9,9 @@ from scipy.spatial import ConvexHull
 
 import deplan
 from conftest import EXAMPLES
-from deplan import robots
+from deplan.robot import known as robots
 from deplan.backends import PinocchioBackend, make_backend
-from deplan.capsule_fit import fit_capsule
+from deplan.robot.capsule_fit import fit_capsule
 from deplan.errors import BackendError, RobotModelError
 from deplan.robot import load_robot
 

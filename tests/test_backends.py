@@ -11,11 +11,11 @@ import pytest
 from conftest import ARM_URDF, random_configurations
 from deplan import geometry
 from deplan.backends import AnalyticBackend, PinocchioBackend, make_backend
-from deplan.cost import CostOptions, StepCost
+from deplan.planning.cost import CostOptions, StepCost
 from deplan.errors import BackendError
-from deplan.obstacles import Obstacle, ObstacleSet
+from deplan.world.obstacles import Obstacle, ObstacleSet
 from deplan.robot import load_robot
-from deplan.sweep import grid_size
+from deplan.collision.sweep import grid_size
 
 TOL = 1e-9
 
@@ -190,7 +190,7 @@ def test_sweep_clearance_agrees_and_is_sound(backends, batch, obstacles, arm, ma
 
 
 def test_next_sample_rule():
-    from deplan.sweep import next_sample
+    from deplan.collision.sweep import next_sample
 
     assert next_sample(0, 10, 0.3, 0.05, 0.0) == 10  # nothing moves: only the waypoint
     assert next_sample(0, 10, 0.3, 0.05, 1.0) == 3  # 0.3 / 1.0 of the way: grid point 3
@@ -222,7 +222,7 @@ def test_self_collision_agrees_and_counts(backends, arm):
 
 
 def test_vectorised_next_sample_matches_scalar():
-    from deplan.sweep import next_sample, next_samples
+    from deplan.collision.sweep import next_sample, next_samples
 
     rng = np.random.default_rng(9)
     clearance = np.concatenate([rng.uniform(-0.2, 1.5, 500), [np.inf, 0.05, 0.0]])

@@ -12,10 +12,10 @@ import deplan
 from deplan.backends import make_backend
 from deplan.bench import runner, suites
 from deplan.bench.contenders import CONTENDERS, follow
-from deplan.commands import bench as bench_command
+from deplan.cli import bench as bench_command
 from deplan.errors import DeplanError
-from deplan.ik import ik_solutions
-from deplan.reach import closest_configuration
+from deplan.planning.ik import ik_solutions
+from deplan.planning.reach import closest_configuration
 
 
 def run_command(*argv: str) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from deplan.de import DEOptions, make_trials, minimize
+from deplan.optimize.de import DEOptions, make_trials, minimize
 from deplan.errors import ScenarioError
 
 

@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from deplan.backends import AnalyticBackend
-from deplan.energy import ClampedSpline, mechanical_energy
+from deplan.motion.energy import ClampedSpline, mechanical_energy
 
 
 def test_spline_interpolates_with_zero_end_velocity():

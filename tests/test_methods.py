@@ -9,10 +9,10 @@ import pytest
 
 import deplan
 from deplan.backends import make_backend
-from deplan.energy import mechanical_energy
-from deplan.metrics import end_effector_path
-from deplan.path_planner import PathOptions, PathProblem
-from deplan.plan import parse_plan, plan_to_dict
+from deplan.motion.energy import mechanical_energy
+from deplan.motion.metrics import end_effector_path
+from deplan.planning.whole_path import PathOptions, PathProblem
+from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.validate import validate_plan
 
 BLOCKER = """
@@ -192,7 +192,7 @@ def test_empty_scene_energy_no_higher_than_the_straight_joint_path(paper_scenari
     )
     rng = np.random.default_rng(5)
     problem.seeds(rng, None)
-    from deplan.ik import ik_solutions
+    from deplan.planning.ik import ik_solutions
 
     straight = []
     for end in ik_solutions(scenario.robot, scenario.goal, scenario.start, rng):

@@ -10,7 +10,7 @@ import pytest
 
 import deplan
 from deplan.errors import PlanFileError
-from deplan.plan import FORMAT, read_plan, write_plan_csv, write_plan_json
+from deplan.io.plan_file import FORMAT, read_plan, write_plan_csv, write_plan_json
 
 CONTRACT_KEYS = {
     "format",

@@ -12,7 +12,7 @@ from PIL import Image
 
 import deplan
 from deplan import cli
-from deplan.plan import write_plan_json
+from deplan.io.plan_file import write_plan_json
 from deplan.plots import (
     FIGURES,
     clearance_figure,

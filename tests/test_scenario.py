@@ -9,7 +9,7 @@ import pytest
 
 import deplan
 from conftest import ARM_URDF, BASE_SCENARIO
-from deplan.capsule_fit import capsule_excess
+from deplan.robot.capsule_fit import capsule_excess
 from deplan.errors import RobotModelError, ScenarioError
 from deplan.robot import load_robot
 
@@ -341,7 +341,7 @@ def test_the_readme_scenario_example_is_a_valid_scenario():
     """The commented example under "Scenario format" loads, every value as written."""
     from pathlib import Path
 
-    from deplan.scenario import parse_scenario, tomllib
+    from deplan.config.scenario import parse_scenario, tomllib
 
     root = Path(__file__).resolve().parents[1]
     readme = (root / "README.md").read_text()

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from deplan.plan import read_plan, write_plan_json
+from deplan.io.plan_file import read_plan, write_plan_json
 from deplan.validate import validate_plan
 
 

@@ -27,8 +27,8 @@ import umsgpack
 
 import deplan
 from deplan import cli
-from deplan.plan import write_plan_json
-from deplan.robots import load_known
+from deplan.io.plan_file import write_plan_json
+from deplan.robot.known import load_known
 from deplan.viewer import offline
 from deplan.viewer.scene import (
     PALETTE,

@@ -9,10 +9,10 @@ Typical use::
 """
 
 from deplan.errors import DeplanError, PlanFileError, RobotModelError, ScenarioError
-from deplan.plan import Plan, read_plan, write_plan_csv, write_plan_json
-from deplan.planner import plan
+from deplan.io.plan_file import Plan, read_plan, write_plan_csv, write_plan_json
+from deplan.planning.planner import plan
 from deplan.robot import Robot, load_robot
-from deplan.scenario import Scenario, load_scenario
+from deplan.config.scenario import Scenario, load_scenario
 
 __version__ = "0.1.0"
 

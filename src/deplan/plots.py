@@ -1,7 +1,7 @@
 """Figures of a plan as PNG files: the paper's Fig. 5 and Fig. 6, joints, clearance, energy.
 
-Each ``*_figure`` function takes a plan (a :class:`~deplan.plan.Plan` or a
-:class:`~deplan.plan.PlanFile`) and returns a matplotlib ``Figure`` drawn from
+Each ``*_figure`` function takes a plan (a :class:`~deplan.io.plan_file.Plan` or a
+:class:`~deplan.io.plan_file.PlanFile`) and returns a matplotlib ``Figure`` drawn from
 the plan's data only; :func:`write_plots` saves them all.  No pyplot: figures
 are plain ``matplotlib.figure.Figure`` objects rendered with Agg, so nothing
 global changes and no display is needed.
@@ -27,7 +27,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from deplan.errors import DeplanError
-from deplan.plan import Plan, PlanFile
+from deplan.io.plan_file import Plan, PlanFile
 from deplan.viewer.source import PlanSource, plan_source
 
 log = logging.getLogger(__name__)

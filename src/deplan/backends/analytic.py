@@ -31,9 +31,9 @@ import pinocchio as pin
 from deplan import geometry
 from deplan.backends.base import as_samples
 from deplan.errors import BackendError
-from deplan.obstacles import ObstacleSet
+from deplan.world.obstacles import ObstacleSet
 from deplan.robot import GRAVITY, Robot
-from deplan.sweep import StepFilter, next_sample
+from deplan.collision.sweep import StepFilter, next_sample
 
 #: Agreement required between the closed forms and Pinocchio before the oracle is used.
 MODEL_TOLERANCE = 1e-12
@@ -262,7 +262,7 @@ def _sweep_clearance(
     self_active,
     floor,
 ):
-    """Smallest sampled clearance of each straight motion, sampled as :mod:`deplan.sweep` says."""
+    """Smallest sampled clearance of each straight motion, sampled as :mod:`deplan.collision.sweep` says."""
     N, J = Q.shape[0], centers0.shape[0]
     out = np.empty(N)
     cx, cy, cz = np.empty(J), np.empty(J), np.empty(J)

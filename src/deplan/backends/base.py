@@ -12,7 +12,7 @@ from typing import Protocol
 
 import numpy as np
 
-from deplan.obstacles import ObstacleSet
+from deplan.world.obstacles import ObstacleSet
 from deplan.robot import Robot
 
 
@@ -75,7 +75,7 @@ class Backend(Protocol):
         """Smallest sampled clearance along the straight motion from ``q_prev`` to each ``Q[n]``.
 
         Samples on a ``grid``-interval time grid, skipping what is certified safe
-        (:mod:`deplan.sweep`), from ``start``, the clearance of ``q_prev`` at ``t_prev``;
+        (:mod:`deplan.collision.sweep`), from ``start``, the clearance of ``q_prev`` at ``t_prev``;
         the motion lasts ``dt`` while ``obstacles`` move.  Every sample >= ``margin``
         proves >= ``margin / 2`` along the whole motion, for candidates within the
         step's box (``|Q - q_prev| <= velocity_limit * dt``), which the grid and the

@@ -1,13 +1,13 @@
 """The planners the benchmark compares, each behind one interface: scenario in, plan out.
 
 * ``deplan`` -- deplan as the scenario configures it (its ``[planner] method``);
-* ``greedy``, ``path``, ``rescue`` -- deplan's three methods (:mod:`deplan.planner`),
+* ``greedy``, ``path``, ``rescue`` -- deplan's three methods (:mod:`deplan.planning.planner`),
   all with the sound ``clearance`` obstacle model;
 * ``de-paper``, ``de-paper-basic`` -- the greedy loop with the paper's two
   obstacle models;
 * ``scipy-de``, ``ga``, ``pso``, ``cmaes``, ``random`` -- the greedy loop and cost,
   each waypoint chosen by another optimiser with the same evaluation budget
-  (:mod:`deplan.bench.optimizers`);
+  (:mod:`deplan.optimize.adapters`);
 * ``straight`` -- straight joint interpolation, at the velocity limits, to the
   IK solution nearest the start; ignores obstacles;
 * ``rrt-connect`` -- OMPL's RRT-Connect in joint space, replanned every
@@ -32,12 +32,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends import make_backend
-from deplan.bench import optimizers
+from deplan.optimize import adapters as optimizers
 from deplan.errors import DeplanError
-from deplan.ik import ik_solutions
-from deplan.plan import Plan
-from deplan.planner import Attempt, plan
-from deplan.scenario import Scenario
+from deplan.planning.ik import ik_solutions
+from deplan.io.plan_file import Plan
+from deplan.planning.planner import Attempt, plan
+from deplan.config.scenario import Scenario
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 Families (obstacle count, speeds, radii; all draw a reachable goal, a start clear of
 the obstacles, and one obstacle crossing the straight end-effector route while the
-arm moves -- see :mod:`deplan.scenario_gen`):
+arm moves -- see :mod:`deplan.bench.scenario_gen`):
 
 * ``static``  -- 3 static spheres (the crossing one sits on the route);
 * ``paper``   -- 3 spheres at 5-25 cm/s, the paper's kind;
@@ -19,12 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from deplan import robots
+from deplan.robot import known as robots
 from deplan.errors import DeplanError
-from deplan.options import PlannerOptions
+from deplan.config.planner_options import PlannerOptions
 from deplan.robot import Robot, load_robot
-from deplan.scenario_gen import PAPER, Family, random_scenario
-from deplan.scenario_io import write_scenario
+from deplan.bench.scenario_gen import PAPER, Family, random_scenario
+from deplan.config.scenario_writer import write_scenario
 
 FAMILIES: dict[str, Family] = {
     "static": replace(PAPER, name="static", speed=(0.0, 0.0)),

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from deplan.plan import Plan, PlanFile
+from deplan.io.plan_file import Plan, PlanFile
 from deplan.viewer.offline import make_scene
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.server import ServerProcess
@@ -26,8 +26,8 @@ from deplan.viewer.source import PlanSource, plan_source
 from deplan.viewer.windows import ViewerError, ZmqWindow
 
 if TYPE_CHECKING:
-    from deplan.planner import Waypoint
-    from deplan.scenario import Scenario
+    from deplan.planning.planner import Waypoint
+    from deplan.config.scenario import Scenario
 
 log = logging.getLogger(__name__)
 
@@ -95,7 +95,7 @@ class LiveViewer:
         return self.scene
 
     def watch(self, scenario: Scenario) -> Callable[[Waypoint], None]:
-        """Draw ``scenario`` (a :class:`~deplan.scenario.Scenario`) at its start, and return
+        """Draw ``scenario`` (a :class:`~deplan.config.scenario.Scenario`) at its start, and return
         the ``on_waypoint`` callback for :func:`deplan.plan` that shows each new waypoint."""
         opts = scenario.options
         self.scene = PlanScene(

@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.pinocchio_backend import PinocchioBackend, capsule_geometry
-from deplan.obstacles import ObstacleSet
+from deplan.world.obstacles import ObstacleSet
 from deplan.robot import Robot
 
 with warnings.catch_warnings():

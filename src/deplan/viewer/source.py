@@ -1,5 +1,5 @@
-"""One view of a plan, whether it is in memory (:class:`~deplan.plan.Plan`) or a file
-(:class:`~deplan.plan.PlanFile`): the ``deplan.plan/1`` document, its arrays, and the robot.
+"""One view of a plan, whether it is in memory (:class:`~deplan.io.plan_file.Plan`) or a file
+(:class:`~deplan.io.plan_file.PlanFile`): the ``deplan.plan/1`` document, its arrays, and the robot.
 
 The viewer and the figures read plans only through :class:`PlanSource`, so both
 work the same on a plan just computed and on one read back from disk.  SI units
@@ -16,8 +16,8 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import DeplanError, PlanFileError
-from deplan.obstacles import ObstacleSet
-from deplan.plan import Plan, PlanFile, plan_to_dict
+from deplan.world.obstacles import ObstacleSet
+from deplan.io.plan_file import Plan, PlanFile, plan_to_dict
 from deplan.robot import Robot
 
 log = logging.getLogger(__name__)

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from deplan.robot.model import CapsuleSpec
+
 log = logging.getLogger(__name__)
 
 #: Bump when the fitting or the stored format changes: old entries are then ignored.
@@ -49,7 +51,7 @@ def _path(digest: str) -> Path:
 
 def load(digest: str):
     """``(specs, bare_links)`` stored under ``digest``, or None."""
-    from deplan.robot import CapsuleSpec
+
 
     path = _path(digest)
     try:

@@ -20,7 +20,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from deplan.bench import report as figures
 from deplan.bench import runner, suites
 from deplan.bench.contenders import CONTENDERS
-from deplan.commands import EXIT_OK
+from deplan.cli.common import EXIT_OK
 from deplan.errors import DeplanError
 
 NAME = "bench"

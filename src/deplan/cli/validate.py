@@ -12,8 +12,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from deplan.commands import EXIT_NOT_REACHED, EXIT_OK
-from deplan.plan import read_plan
+from deplan.cli.common import EXIT_NOT_REACHED, EXIT_OK
+from deplan.io.plan_file import read_plan
 from deplan.validate import DEFAULT_SPACING, ValidationReport, validate_plan
 
 NAME = "validate"

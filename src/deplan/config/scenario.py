@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from deplan import robots
-from deplan.cost import OBSTACLE_MODELS, CostOptions
-from deplan.de import DEOptions
+from deplan.robot import known as robots
+from deplan.planning.cost import OBSTACLE_MODELS, CostOptions
+from deplan.optimize.de import DEOptions
 from deplan.errors import DeplanError, ScenarioError
-from deplan.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
-from deplan.options import BACKEND_NAMES, METHODS, PlannerOptions
-from deplan.path_planner import PathOptions
+from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
+from deplan.config.planner_options import BACKEND_NAMES, METHODS, PlannerOptions
+from deplan.planning.whole_path import PathOptions
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 
 if sys.version_info >= (3, 11):

@@ -43,9 +43,9 @@ Obstacle models (``obstacle_model``):
     ``A = n_f (1 + (m - c) / L)`` when ``c < m`` (the safety margin), else 0.
     The slope lets DE climb out of a violation.  Samples lie on a time grid
     fine enough that nothing moves more than ``m`` between grid points, and
-    points certified safe by an earlier sample are skipped (:mod:`deplan.sweep`),
+    points certified safe by an earlier sample are skipped (:mod:`deplan.collision.sweep`),
     so all sampled clearances ``>= m`` prove ``>= m / 2`` over the whole step.
-    ``grid`` is :func:`deplan.sweep.grid_size` of the step.
+    ``grid`` is :func:`deplan.collision.sweep.grid_size` of the step.
 
 Thresholds of the paper models: ``Th_ij = r_i + R_j + m`` (capsule radius,
 obstacle radius, safety margin); the paper leaves them to the user.
@@ -61,7 +61,7 @@ import numpy as np
 from deplan import geometry
 from deplan.backends.base import Backend
 from deplan.errors import ScenarioError
-from deplan.obstacles import ObstacleSet
+from deplan.world.obstacles import ObstacleSet
 from deplan.robot import GRAVITY, Robot
 
 OBSTACLE_MODELS = ("clearance", "paper", "paper-basic")

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deplan import de
+from deplan.optimize import de
 from deplan.backends.base import Backend
 
 SEARCH = de.DEOptions(population=60, generations=150, cr=0.9, f=0.6)

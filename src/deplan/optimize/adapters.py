@@ -1,7 +1,7 @@
 """Per-waypoint optimisers that stand in for deplan's DE, with the same evaluation budget.
 
 Each takes ``(func, lower, upper, rng, de_options)`` -- ``func`` a batched cost
-``(N, D) -> (N,)`` -- and returns a :class:`deplan.de.DEResult` whose ``history``
+``(N, D) -> (N,)`` -- and returns a :class:`deplan.optimize.de.DEResult` whose ``history``
 is the best cost after each batch.  The budget is deplan's:
 ``population * (generations + 1)`` candidate evaluations.  The contender
 libraries (scipy, pymoo, cma) come with ``pip install -e ".[bench]"``.
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deplan import de
+from deplan.optimize import de
 from deplan.errors import DeplanError
 
 

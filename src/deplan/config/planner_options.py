@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from deplan.cost import CostOptions
-from deplan.de import DEOptions
+from deplan.planning.cost import CostOptions
+from deplan.optimize.de import DEOptions
 from deplan.errors import ScenarioError
-from deplan.path_planner import PathOptions
+from deplan.planning.whole_path import PathOptions
 
 BACKEND_NAMES = ("analytic", "pinocchio")
 METHODS = ("greedy", "path", "rescue")

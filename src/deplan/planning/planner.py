@@ -3,7 +3,7 @@
 ``[planner] method`` (:func:`plan`):
 
 * ``greedy`` -- the paper's loop, below;
-* ``path`` -- whole-path DE in joules (:mod:`deplan.path_planner`), seeded with the
+* ``path`` -- whole-path DE in joules (:mod:`deplan.planning.whole_path`), seeded with the
   greedy plan; the cheaper of the two is kept, and when neither reaches the goal the
   greedy loop with rescues (below) is tried last;
 * ``rescue`` -- the greedy loop, handing over to the whole-path search when it stalls
@@ -13,7 +13,7 @@
 
 Greedy loop (the paper's Sec. IV): from the start, for i = 1, 2, ... the
 waypoint ``q_i`` (reached at ``t_i = i dt``) is the DE minimiser of the
-step cost (:mod:`deplan.cost`) over the box
+step cost (:mod:`deplan.planning.cost`) over the box
 
     [max(lower, q_{i-1} - w_max dt), min(upper, q_{i-1} + w_max dt)]
 
@@ -23,10 +23,10 @@ until the end effector is within ``goal_tolerance`` of the goal or
 
 Every method shares :class:`Attempt`: before planning, ``goal_unreachable`` if
 no configuration within the joint limits puts the end effector within
-tolerance of the goal (:mod:`deplan.reach`), ``start_in_collision`` if the
+tolerance of the goal (:mod:`deplan.planning.reach`), ``start_in_collision`` if the
 start overlaps an obstacle (or itself) at t = 0.  After
 planning the whole path is checked for collisions continuously in time
-(:mod:`deplan.path_check`), whatever obstacle model drove the search, and the
+(:mod:`deplan.collision.path_check`), whatever obstacle model drove the search, and the
 status is ``reached`` only when the goal was reached and the check passed;
 ``collision`` when the path collides; ``not_reached`` otherwise.
 """
@@ -41,15 +41,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from deplan import de, reach
+from deplan.optimize import de
+from deplan.planning import reach
 from deplan.backends import Backend, make_backend
-from deplan.cost import StepCost
-from deplan.metrics import motion_metrics
-from deplan.path_check import check_path
-from deplan.path_planner import PathProblem, plan_path
-from deplan.plan import Plan
-from deplan.scenario import Scenario
-from deplan.sweep import grid_size
+from deplan.planning.cost import StepCost
+from deplan.motion.metrics import motion_metrics
+from deplan.collision.path_check import check_path
+from deplan.planning.whole_path import PathProblem, plan_path
+from deplan.io.plan_file import Plan
+from deplan.config.scenario import Scenario
+from deplan.collision.sweep import grid_size
 
 log = logging.getLogger(__name__)
 
@@ -70,7 +71,7 @@ STALL_PROGRESS = 1e-3
 #: Whole-path searches a rescued greedy loop may try (see :func:`_rescue`).
 RESCUE_ATTEMPTS = 3
 #: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> result`` where the
-#: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.de.DEResult`, and
+#: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.optimize.de.DEResult`, and
 #: the DE options give the evaluation budget, ``population * (generations + 1)``.
 WaypointOptimizer = Callable[..., de.DEResult]
 
@@ -232,7 +233,7 @@ def plan(
     """Plan ``scenario`` with its options; ``backend`` overrides the one the options name.
 
     ``[planner] method`` picks the planner: ``greedy`` (the paper's loop), ``path``
-    (whole-path DE, :mod:`deplan.path_planner`, seeded with the greedy plan; the greedy
+    (whole-path DE, :mod:`deplan.planning.whole_path`, seeded with the greedy plan; the greedy
     plan is kept when the whole-path search finds nothing better that is valid) or
     ``rescue`` (greedy, handing over to the whole-path search when it stalls).
     ``optimizer`` picks each greedy waypoint (deplan's DE/rand/1/bin by default); the

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from deplan.energy import EnergyReport, mechanical_energy
+from deplan.motion.energy import EnergyReport, mechanical_energy
 
 
 @dataclass(frozen=True, eq=False)
@@ -15,7 +15,7 @@ class MotionMetrics:
     """``steps`` waypoint intervals over ``duration_s``; path lengths in joint space
     (sum of ``||dq||``, rad) and of the end effector (sum of ``||dx||``, m, waypoint to
     waypoint); final goal error (m); energy of the clamped-spline time law
-    (:mod:`deplan.energy`)."""
+    (:mod:`deplan.motion.energy`)."""
 
     steps: int
     duration_s: float

@@ -8,7 +8,7 @@ import math
 from rich.console import Console
 from rich.table import Table
 
-from deplan import robots
+from deplan.robot import known as robots
 from deplan.errors import DeplanError
 
 NAME = "robots"

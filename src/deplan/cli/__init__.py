@@ -1,6 +1,6 @@
 """The ``deplan`` command line: argument parsing, logging, and one-line errors.
 
-Each subcommand lives in :mod:`deplan.commands`.  Bad input exits 2 with a
+Each subcommand lives in :mod:`deplan.cli.common`.  Bad input exits 2 with a
 one-line ``deplan: error: ...`` on stderr, never a traceback.
 """
 
@@ -14,13 +14,13 @@ from collections.abc import Sequence
 
 from rich.console import Console
 
-from deplan.commands import EXIT_BAD_INPUT
-from deplan.commands import bench as bench_command
-from deplan.commands import plan as plan_command
-from deplan.commands import plot as plot_command
-from deplan.commands import robots as robots_command
-from deplan.commands import validate as validate_command
-from deplan.commands import view as view_command
+from deplan.cli.common import EXIT_BAD_INPUT
+from deplan.cli import bench as bench_command
+from deplan.cli import plan as plan_command
+from deplan.cli import plot as plot_command
+from deplan.cli import robots as robots_command
+from deplan.cli import validate as validate_command
+from deplan.cli import view as view_command
 from deplan.errors import DeplanError
 
 COMMANDS = (

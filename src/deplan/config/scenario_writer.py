@@ -1,4 +1,4 @@
-"""Write a :class:`Scenario` back to a TOML scenario file (what :mod:`deplan.scenario` reads)."""
+"""Write a :class:`Scenario` back to a TOML scenario file (what :mod:`deplan.config.scenario` reads)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from deplan import robots
-from deplan.scenario import Scenario
+from deplan.robot import known as robots
+from deplan.config.scenario import Scenario
 
 
 def _value(v) -> str:

@@ -7,7 +7,7 @@ motions.  A candidate is
     x = [v_1, ..., v_K (via configurations), q_end (final configuration), lam]
 
 and decodes to a motion from ``q0`` (at ``t0``): the clamped cubic spline
-(:mod:`deplan.energy`) through ``q0, v_1, ..., v_K, q_end`` at equally spaced
+(:mod:`deplan.motion.energy`) through ``q0, v_1, ..., v_K, q_end`` at equally spaced
 times over a duration ``T = T_ref + lam (T_cap - T_ref)``, ``lam`` in [0, 1].
 ``T_ref`` is the time to traverse that polyline with every joint at most at
 its velocity limit, times 1.5 (the spline's peak-to-mean speed); ``T_cap`` caps
@@ -18,7 +18,7 @@ candidate so that a goal configuration the long way round, perhaps the only
 one clear of the obstacles, gets the time it needs.  A polyline too long to traverse within
 ``T_cap`` is infeasible.  Waypoints are the spline sampled every ``dt``,
 clipped to the joint limits; ``q_end`` is first pulled onto the goal by IK
-(:mod:`deplan.ik`), a repair that keeps the goal constraint from being a
+(:mod:`deplan.planning.ik`), a repair that keeps the goal constraint from being a
 needle in a haystack for DE.
 
 Objective: the mechanical energy (J) of the validator's time law through the
@@ -36,7 +36,7 @@ DE's initial population is seeded with the cheap good guesses: the greedy
 plan itself, straight joint paths to each IK branch of the goal, and detours
 through a free point beside the obstacle that blocks the straight route;
 random members fill the rest.  The final plan is checked like every other
-(continuously in time, :mod:`deplan.path_check`).
+(continuously in time, :mod:`deplan.collision.path_check`).
 """
 
 from __future__ import annotations
@@ -49,13 +49,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from deplan import de
+from deplan.optimize import de
 from deplan.backends.base import Backend
-from deplan.energy import ClampedSpline, mechanical_energy
+from deplan.motion.energy import ClampedSpline, mechanical_energy
 from deplan.errors import ScenarioError
-from deplan.ik import ik_solutions, solve_ik
-from deplan.metrics import end_effector_path
-from deplan.obstacles import ObstacleSet
+from deplan.planning.ik import ik_solutions, solve_ik
+from deplan.motion.metrics import end_effector_path
+from deplan.world.obstacles import ObstacleSet
 from deplan.robot import Robot
 
 log = logging.getLogger(__name__)

@@ -19,14 +19,14 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from deplan.commands import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK
-from deplan.commands.view import add_viewer_arguments
-from deplan.options import BACKEND_NAMES, METHODS
-from deplan.plan import Plan, write_plan_csv, write_plan_json
+from deplan.cli.common import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK
+from deplan.cli.live_view import add_viewer_arguments
+from deplan.config.planner_options import BACKEND_NAMES, METHODS
+from deplan.io.plan_file import Plan, write_plan_csv, write_plan_json
 
 if TYPE_CHECKING:
-    from deplan.planner import Waypoint
-    from deplan.scenario import Scenario
+    from deplan.planning.planner import Waypoint
+    from deplan.config.scenario import Scenario
     from deplan.viewer import LiveViewer
 
 NAME = "plan"
@@ -104,7 +104,7 @@ def summary_table(plan: Plan) -> Table:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
-    from deplan.scenario import load_scenario
+    from deplan.config.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     overrides = {
@@ -122,7 +122,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
     with ExitStack() as stack:
         viewer, watch = None, None
         if args.view:
-            from deplan.commands.view import announce, start_viewer, stop_on_sigterm
+            from deplan.cli.live_view import announce, start_viewer, stop_on_sigterm
 
             stack.enter_context(stop_on_sigterm())
             viewer = start_viewer(args)
@@ -140,7 +140,7 @@ def _plan(
     watch: Callable[[Waypoint], None] | None,
 ) -> Plan:
     """Run the planner, with a progress bar unless ``--quiet``; ``watch`` sees each waypoint."""
-    from deplan.planner import plan as run_planner
+    from deplan.planning.planner import plan as run_planner
 
     opts = scenario.options
     if args.quiet:
@@ -204,7 +204,7 @@ def _report(
         print(f"deplan: {result.status}: {result.message}")
         code = EXIT_OK if result.reached else EXIT_NOT_REACHED
     if viewer is not None:
-        from deplan.commands.view import serve_until_interrupted
+        from deplan.cli.live_view import serve_until_interrupted
 
         viewer.show_plan(result, margin=margin)
         serve_until_interrupted(viewer, console)

@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 
 from deplan.errors import PlanFileError
-from deplan.metrics import MotionMetrics
-from deplan.obstacles import ObstacleSet
-from deplan.path_check import PathCheck
+from deplan.motion.metrics import MotionMetrics
+from deplan.world.obstacles import ObstacleSet
+from deplan.collision.path_check import PathCheck
 from deplan.robot import Capsule, CapsuleSpec, Robot, load_robot
 
 FORMAT = "deplan.plan/1"

@@ -1,0 +1,7 @@
+"""What the subcommands share: exit statuses.
+
+Each subcommand of ``deplan`` is one module of :mod:`deplan.cli`, with ``NAME``, ``HELP``,
+``add_arguments(parser)`` and ``run(args, console) -> exit status``; commands never
+import each other (shared helpers live in :mod:`deplan.cli.live_view` and here)."""
+
+EXIT_OK, EXIT_NOT_REACHED, EXIT_BAD_INPUT = 0, 1, 2

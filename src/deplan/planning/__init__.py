@@ -1,0 +1,1 @@
+"""Planning: the methods (greedy, whole-path, rescue), their cost, IK and the run."""
