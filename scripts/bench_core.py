@@ -22,12 +22,12 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan.optimize import de
 from deplan.backends import make_backend
-from deplan.optimize import adapters as optimizers
-from deplan.planning.cost import StepCost
-from deplan.planning.planner import step_bounds
 from deplan.collision.sweep import grid_size
+from deplan.optimize import adapters as optimizers
+from deplan.optimize import de
+from deplan.planning.cost import StepCost
+from deplan.planning.greedy import step_bounds
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -32,10 +32,10 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan.planning.cost import OBSTACLE_MODELS
-from deplan.config.planner_options import PlannerOptions
-from deplan.robot import load_robot
 from deplan.bench.scenario_gen import PAPER, random_scenario
+from deplan.config.planner_options import PlannerOptions
+from deplan.planning.cost import OBSTACLE_MODELS
+from deplan.robot import load_robot
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "urdf" / "arm3dof.urdf"

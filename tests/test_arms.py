@@ -9,11 +9,11 @@ from scipy.spatial import ConvexHull
 
 import deplan
 from conftest import EXAMPLES
-from deplan.robot import known as robots
 from deplan.backends import PinocchioBackend, make_backend
-from deplan.robot.capsule_fit import fit_capsule
 from deplan.errors import BackendError, RobotModelError
+from deplan.robot import known as robots
 from deplan.robot import load_robot
+from deplan.robot.capsule_fit import fit_capsule
 
 TOL = 1e-9
 

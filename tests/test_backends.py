@@ -11,11 +11,11 @@ import pytest
 from conftest import ARM_URDF, random_configurations
 from deplan import geometry
 from deplan.backends import AnalyticBackend, PinocchioBackend, make_backend
-from deplan.planning.cost import CostOptions, StepCost
-from deplan.errors import BackendError
-from deplan.world.obstacles import Obstacle, ObstacleSet
-from deplan.robot import load_robot
 from deplan.collision.sweep import grid_size
+from deplan.errors import BackendError
+from deplan.planning.cost import CostOptions, StepCost
+from deplan.robot import load_robot
+from deplan.world.obstacles import Obstacle, ObstacleSet
 
 TOL = 1e-9
 

@@ -14,8 +14,7 @@ from deplan.bench import runner, suites
 from deplan.bench.contenders import CONTENDERS, follow
 from deplan.cli import bench as bench_command
 from deplan.errors import DeplanError
-from deplan.planning.ik import ik_solutions
-from deplan.planning.reach import closest_configuration
+from deplan.planning.ik import closest_configuration, ik_solutions
 
 
 def run_command(*argv: str) -> int:

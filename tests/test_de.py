@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from deplan.optimize.de import DEOptions, make_trials, minimize
 from deplan.errors import ScenarioError
+from deplan.optimize.de import DEOptions, make_trials, minimize
 
 
 def sphere(X):

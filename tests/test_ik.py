@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from deplan.planning.ik import ik_solutions, solve_ik
 from deplan.motion.metrics import end_effector_path
+from deplan.planning.ik import ik_solutions, solve_ik
 
 
 def test_ik_reaches_reachable_goals(arm):

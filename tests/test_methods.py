@@ -9,10 +9,10 @@ import pytest
 
 import deplan
 from deplan.backends import make_backend
+from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.motion.energy import mechanical_energy
 from deplan.motion.metrics import end_effector_path
 from deplan.planning.whole_path import PathOptions, PathProblem
-from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.validate import validate_plan
 
 BLOCKER = """

@@ -9,9 +9,9 @@ import pytest
 
 import deplan
 from conftest import ARM_URDF, BASE_SCENARIO
-from deplan.robot.capsule_fit import capsule_excess
 from deplan.errors import RobotModelError, ScenarioError
 from deplan.robot import load_robot
+from deplan.robot.capsule_fit import capsule_excess
 
 
 def replace(text: str, old: str, new: str) -> str:

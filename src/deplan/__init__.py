@@ -8,11 +8,12 @@ Typical use::
     deplan.write_plan_json(plan, "plan.json")
 """
 
-from deplan.errors import DeplanError, PlanFileError, RobotModelError, ScenarioError
-from deplan.io.plan_file import Plan, read_plan, write_plan_csv, write_plan_json
-from deplan.planning.planner import plan
-from deplan.robot import Robot, load_robot
 from deplan.config.scenario import Scenario, load_scenario
+from deplan.errors import DeplanError, PlanFileError, RobotModelError, ScenarioError
+from deplan.io.plan_file import read_plan, write_plan_csv, write_plan_json
+from deplan.planning import plan
+from deplan.planning.result import Plan
+from deplan.robot import Robot, load_robot
 
 __version__ = "0.1.0"
 

@@ -25,3 +25,45 @@ class BackendError(DeplanError):
 
 class PlanFileError(DeplanError):
     """A plan JSON file is missing, malformed, or not a ``deplan.plan/1`` document."""
+
+
+class OptionError(ScenarioError, ValueError):
+    """An option holds a value it does not accept (raised on construction of any options
+    class, :mod:`deplan.schema`); ``where`` names the table it was read from, if any."""
+
+    def __init__(
+        self, key: str | None, value: object, expected: str, where: str = "", hint: str = ""
+    ) -> None:
+        self.key, self.value, self.expected, self.where, self.hint = (
+            key,
+            value,
+            expected,
+            where,
+            hint,
+        )
+        prefix = f"{where} " if where else ""
+        tail = f" {hint}" if hint else ""
+        if key is None:
+            text = f"{prefix}must be {expected}"
+        else:
+            text = f"{prefix}{key} = {value!r}: expected {expected}{tail}"
+        super().__init__(text)
+
+    @classmethod
+    def unknown(cls, where: str, unknown: list[str], known: list[str]) -> OptionError:
+        """The error for keys ``unknown`` in the table ``where`` that accepts ``known``."""
+        from deplan.schema import did_you_mean
+
+        error = cls(None, None, "")
+        hint = did_you_mean(unknown[0], known) if len(unknown) == 1 else ""
+        error.args = (
+            f"{where} has unknown key(s) {', '.join(repr(k) for k in unknown)}; "
+            f"expected some of: {', '.join(sorted(known))}{hint}",
+        )
+        return error
+
+    def within(self, where: str) -> OptionError:
+        """The same error, said of the table ``where`` (unless it already names one)."""
+        if self.where or self.key is None:
+            return self
+        return OptionError(self.key, self.value, self.expected, where, self.hint)

@@ -27,7 +27,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from deplan.errors import DeplanError
-from deplan.io.plan_file import Plan, PlanFile
+from deplan.io.plan_file import PlanFile
+from deplan.planning.result import Plan
 from deplan.viewer.source import PlanSource, plan_source
 
 log = logging.getLogger(__name__)

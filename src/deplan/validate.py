@@ -27,8 +27,8 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import PlanFileError
-from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.io.plan_file import PlanFile
+from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
 
 DEFAULT_SPACING = 0.005  # m

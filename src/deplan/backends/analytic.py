@@ -30,10 +30,10 @@ import pinocchio as pin
 
 from deplan import geometry
 from deplan.backends.base import as_samples
-from deplan.errors import BackendError
-from deplan.world.obstacles import ObstacleSet
-from deplan.robot import GRAVITY, Robot
 from deplan.collision.sweep import StepFilter, next_sample
+from deplan.errors import BackendError
+from deplan.robot import GRAVITY, Robot
+from deplan.world.obstacles import ObstacleSet
 
 #: Agreement required between the closed forms and Pinocchio before the oracle is used.
 MODEL_TOLERANCE = 1e-12

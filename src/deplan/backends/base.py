@@ -12,8 +12,8 @@ from typing import Protocol
 
 import numpy as np
 
-from deplan.world.obstacles import ObstacleSet
 from deplan.robot import Robot
+from deplan.world.obstacles import ObstacleSet
 
 
 class Backend(Protocol):

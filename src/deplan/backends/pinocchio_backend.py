@@ -19,9 +19,9 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.base import as_samples
-from deplan.world.obstacles import ObstacleSet
-from deplan.robot import Capsule, Robot
 from deplan.collision.sweep import StepFilter, next_samples
+from deplan.robot import Capsule, Robot
+from deplan.world.obstacles import ObstacleSet
 
 
 def capsule_geometry(cap: Capsule) -> tuple[coal.CollisionGeometry, pin.SE3]:

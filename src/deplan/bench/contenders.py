@@ -32,12 +32,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends import make_backend
-from deplan.optimize import adapters as optimizers
-from deplan.errors import DeplanError
-from deplan.planning.ik import ik_solutions
-from deplan.io.plan_file import Plan
-from deplan.planning.planner import Attempt, plan
 from deplan.config.scenario import Scenario
+from deplan.errors import DeplanError
+from deplan.optimize import adapters as optimizers
+from deplan.planning import plan
+from deplan.planning.ik import ik_solutions
+from deplan.planning.result import Plan
+from deplan.planning.run import Run
 
 
 @dataclass(frozen=True)
@@ -70,7 +71,7 @@ def _with_optimizer(optimizer) -> Callable[[Scenario], Plan]:
     return run
 
 
-def _goal_configuration(attempt: Attempt, rng: np.random.Generator) -> np.ndarray | None:
+def _goal_configuration(attempt: Run, rng: np.random.Generator) -> np.ndarray | None:
     scenario = attempt.scenario
     solutions = ik_solutions(scenario.robot, scenario.goal, scenario.start, rng)
     return solutions[0] if solutions else None
@@ -95,7 +96,7 @@ def follow(
 
 
 def straight_line(scenario: Scenario) -> Plan:
-    attempt = Attempt.start(scenario)
+    attempt = Run.start(scenario)
     rng = np.random.default_rng(scenario.options.seed)
     stopped = attempt.precheck(rng)
     if stopped is not None:
@@ -115,7 +116,7 @@ def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.
     except ImportError:
         raise DeplanError('rrt-connect needs OMPL: pip install -e ".[bench]"') from None
     ou.setLogLevel(ou.LOG_NONE)
-    attempt = Attempt.start(scenario)
+    attempt = Run.start(scenario)
     opts, robot = scenario.options, scenario.robot
     rng = np.random.default_rng(opts.seed)
     stopped = attempt.precheck(rng)

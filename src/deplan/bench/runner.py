@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from deplan.bench.contenders import contender
-from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.config.scenario import load_scenario
+from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.validate import validate_plan
 
 log = logging.getLogger(__name__)

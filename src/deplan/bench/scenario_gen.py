@@ -29,11 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends import make_backend
-from deplan.planning.ik import ik_solutions
-from deplan.world.obstacles import Obstacle, ObstacleSet
 from deplan.config.planner_options import PlannerOptions
-from deplan.robot import Robot
 from deplan.config.scenario import Scenario
+from deplan.planning.ik import ik_solutions
+from deplan.robot import Robot
+from deplan.world.obstacles import Obstacle, ObstacleSet
 
 
 @dataclass(frozen=True)

@@ -19,12 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from deplan.robot import known as robots
-from deplan.errors import DeplanError
-from deplan.config.planner_options import PlannerOptions
-from deplan.robot import Robot, load_robot
 from deplan.bench.scenario_gen import PAPER, Family, random_scenario
+from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import write_scenario
+from deplan.errors import DeplanError
+from deplan.robot import Robot, load_robot
+from deplan.robot import known as robots
 
 FAMILIES: dict[str, Family] = {
     "static": replace(PAPER, name="static", speed=(0.0, 0.0)),

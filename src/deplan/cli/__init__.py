@@ -14,13 +14,13 @@ from collections.abc import Sequence
 
 from rich.console import Console
 
-from deplan.cli.common import EXIT_BAD_INPUT
 from deplan.cli import bench as bench_command
 from deplan.cli import plan as plan_command
 from deplan.cli import plot as plot_command
 from deplan.cli import robots as robots_command
 from deplan.cli import validate as validate_command
 from deplan.cli import view as view_command
+from deplan.cli.common import EXIT_BAD_INPUT
 from deplan.errors import DeplanError
 
 COMMANDS = (

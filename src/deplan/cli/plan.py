@@ -22,11 +22,12 @@ from rich.table import Table
 from deplan.cli.common import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK
 from deplan.cli.live_view import add_viewer_arguments
 from deplan.config.planner_options import BACKEND_NAMES, METHODS
-from deplan.io.plan_file import Plan, write_plan_csv, write_plan_json
+from deplan.io.plan_file import write_plan_csv, write_plan_json
+from deplan.planning.result import Plan
 
 if TYPE_CHECKING:
-    from deplan.planning.planner import Waypoint
     from deplan.config.scenario import Scenario
+    from deplan.planning.greedy import Waypoint
     from deplan.viewer import LiveViewer
 
 NAME = "plan"
@@ -140,7 +141,7 @@ def _plan(
     watch: Callable[[Waypoint], None] | None,
 ) -> Plan:
     """Run the planner, with a progress bar unless ``--quiet``; ``watch`` sees each waypoint."""
-    from deplan.planning.planner import plan as run_planner
+    from deplan.planning import plan as run_planner
 
     opts = scenario.options
     if args.quiet:

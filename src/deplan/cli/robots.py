@@ -8,8 +8,8 @@ import math
 from rich.console import Console
 from rich.table import Table
 
-from deplan.robot import known as robots
 from deplan.errors import DeplanError
+from deplan.robot import known as robots
 
 NAME = "robots"
 HELP = "list the arms known by name, or show one"

@@ -15,14 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from deplan.robot import known as robots
-from deplan.planning.cost import OBSTACLE_MODELS, CostOptions
-from deplan.optimize.de import DEOptions
-from deplan.errors import DeplanError, ScenarioError
-from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
-from deplan.config.planner_options import BACKEND_NAMES, METHODS, PlannerOptions
-from deplan.planning.whole_path import PathOptions
+from deplan import schema
+from deplan.config.planner_options import PlannerOptions
+from deplan.errors import DeplanError, OptionError, ScenarioError
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
+from deplan.robot import known as robots
+from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -46,44 +44,6 @@ CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
 GOAL_KEYS = {"position"}
 OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
-PLANNER_KEYS = {
-    "method",
-    "stall_steps",
-    "path",
-    "backend",
-    "dt",
-    "max_steps",
-    "goal_tolerance",
-    "seed",
-    "check_resolution",
-    "de",
-    "cost",
-}
-DE_KEYS = {"population", "generations", "cr", "f"}
-PATH_KEYS = {
-    "via_points",
-    "restarts",
-    "population",
-    "generations",
-    "cr",
-    "f",
-    "max_stretch",
-    "samples_per_step",
-    "energy_samples",
-}
-COST_KEYS = {
-    "obstacle_model",
-    "w_potential",
-    "w_kinetic",
-    "w_distance",
-    "normalize",
-    "penalty",
-    "safety_margin",
-    "energy_scale",
-    "length_scale",
-}
-
-
 @dataclass(frozen=True, eq=False)
 class Scenario:
     """A planning problem: robot, start configuration (rad), goal (m), obstacles, options."""
@@ -315,77 +275,10 @@ def _read_toml(path: Path) -> dict[str, Any]:
 
 
 def _planner_options(src: str, data: Any) -> PlannerOptions:
-    planner = _Reader(src, "planner", data, PLANNER_KEYS)
-    de_table = _Reader(src, "planner.de", planner.data.get("de", {}), DE_KEYS)
-    cost_table = _Reader(src, "planner.cost", planner.data.get("cost", {}), COST_KEYS)
-    path_table = _Reader(src, "planner.path", planner.data.get("path", {}), PATH_KEYS)
-    base, base_de, base_cost, base_path = (
-        PlannerOptions(),
-        DEOptions(),
-        CostOptions(),
-        PathOptions(),
-    )
+    """The ``[planner]`` table and its sub-tables, read from the options' own declarations."""
     try:
-        path_options = PathOptions(
-            via_points=path_table.integer("via_points", base_path.via_points, 1),
-            population=path_table.integer("population", base_path.population, 4),
-            generations=path_table.integer("generations", base_path.generations, 1),
-            cr=path_table.number("cr", base_path.cr),
-            f=path_table.number("f", base_path.f),
-            max_stretch=path_table.number("max_stretch", base_path.max_stretch, positive=True),
-            samples_per_step=path_table.integer("samples_per_step", base_path.samples_per_step, 1),
-            energy_samples=path_table.integer("energy_samples", base_path.energy_samples, 2),
-            restarts=path_table.integer("restarts", base_path.restarts, 0),
-        )
-        de_options = DEOptions(
-            population=de_table.integer("population", base_de.population, 4),
-            generations=de_table.integer("generations", base_de.generations, 1),
-            cr=de_table.number("cr", base_de.cr),
-            f=de_table.number("f", base_de.f),
-        )
-        cost_options = CostOptions(
-            obstacle_model=cost_table.choice(
-                "obstacle_model", base_cost.obstacle_model, OBSTACLE_MODELS
-            ),
-            w_potential=cost_table.number("w_potential", base_cost.w_potential, nonnegative=True),
-            w_kinetic=cost_table.number("w_kinetic", base_cost.w_kinetic, nonnegative=True),
-            w_distance=cost_table.number("w_distance", base_cost.w_distance, nonnegative=True),
-            normalize=cost_table.boolean("normalize", base_cost.normalize),
-            penalty=cost_table.number("penalty", base_cost.penalty, nonnegative=True),
-            safety_margin=cost_table.number(
-                "safety_margin", base_cost.safety_margin, positive=True, unit="m"
-            ),
-            energy_scale=(
-                cost_table.number("energy_scale", positive=True, unit="J")
-                if cost_table.has("energy_scale")
-                else None
-            ),
-            length_scale=(
-                cost_table.number("length_scale", positive=True, unit="m")
-                if cost_table.has("length_scale")
-                else None
-            ),
-        )
-        return PlannerOptions(
-            backend=planner.choice("backend", base.backend, BACKEND_NAMES),
-            dt=planner.number("dt", base.dt, positive=True, unit="s"),
-            max_steps=planner.integer("max_steps", base.max_steps, 1),
-            goal_tolerance=planner.number(
-                "goal_tolerance", base.goal_tolerance, positive=True, unit="m"
-            ),
-            seed=planner.integer("seed", base.seed, 0),
-            check_resolution=planner.number(
-                "check_resolution", base.check_resolution, positive=True, unit="m"
-            ),
-            de=de_options,
-            cost=cost_options,
-            method=planner.choice("method", base.method, METHODS),
-            path=path_options,
-            stall_steps=planner.integer("stall_steps", base.stall_steps, 1),
-        )
-    except ScenarioError as exc:
-        if str(exc).startswith(src):
-            raise
+        return schema.from_table(PlannerOptions, data, "[planner]")
+    except OptionError as exc:
         raise ScenarioError(f"{src}: {exc}") from None
 
 

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from pathlib import Path
 
 import numpy as np
 
-from deplan.robot import known as robots
+from deplan import schema
 from deplan.config.scenario import Scenario
+from deplan.robot import known as robots
 
 
 def _value(v) -> str:
@@ -92,24 +92,13 @@ def scenario_to_toml(scenario: Scenario, path: str | Path, description: str = ""
             f"velocity = {_value(obstacle.velocity)}",
             f"radius = {_value(obstacle.radius)}",
         ]
-    opts = scenario.options
-    lines += [
-        "\n[planner]",
-        f"backend = {_value(opts.backend)}",
-        f"dt = {_value(opts.dt)}",
-        f"max_steps = {_value(opts.max_steps)}",
-        f"goal_tolerance = {_value(opts.goal_tolerance)}",
-        f"seed = {_value(opts.seed)}",
-        f"check_resolution = {_value(opts.check_resolution)}",
-    ]
-    lines += [f"method = {_value(opts.method)}", f"stall_steps = {_value(opts.stall_steps)}"]
-    for table, section in (("de", opts.de), ("cost", opts.cost), ("path", opts.path)):
-        lines.append(f"\n[planner.{table}]")
-        lines += [
-            f"{f.name} = {_value(getattr(section, f.name))}"
-            for f in dataclasses.fields(section)
-            if getattr(section, f.name) is not None
-        ]
+    planner = schema.to_table(scenario.options)
+    tables = {k: planner.pop(k) for k in [k for k, v in planner.items() if isinstance(v, dict)]}
+    lines.append("\n[planner]")
+    lines += [f"{key} = {_value(value)}" for key, value in planner.items()]
+    for name, values in tables.items():
+        lines.append(f"\n[planner.{name}]")
+        lines += [f"{key} = {_value(value)}" for key, value in values.items()]
     return "\n".join(lines) + "\n"
 
 

@@ -1,8 +1,8 @@
-"""The result of planning, and its files: plan JSON (``deplan.plan/1``) and CSV.
+"""Plan files: plan JSON (``deplan.plan/1``) and CSV, written from a
+:class:`~deplan.planning.result.Plan` and read back as a :class:`PlanFile`.
 
-The JSON keys listed in DESIGN.md ("Plan JSON") are a contract read by the
-validator, the viewer and outside tools; other keys may be added, those never
-renamed.
+The contract keys (``docs/plan-format.md``) are read by the validator, the viewer
+and outside tools; other keys may be added, those never renamed.
 """
 
 from __future__ import annotations
@@ -17,88 +17,11 @@ from typing import Any
 import numpy as np
 
 from deplan.errors import PlanFileError
-from deplan.motion.metrics import MotionMetrics
+from deplan.planning.result import STATUSES, Plan  # noqa: F401  (STATUSES: the contract)
+from deplan.robot import CapsuleSpec, Robot, load_robot
 from deplan.world.obstacles import ObstacleSet
-from deplan.collision.path_check import PathCheck
-from deplan.robot import Capsule, CapsuleSpec, Robot, load_robot
 
 FORMAT = "deplan.plan/1"
-STATUSES = ("reached", "not_reached", "collision", "start_in_collision", "goal_unreachable")
-
-
-@dataclass(frozen=True, eq=False)
-class Plan:
-    """A planned path and how it was found; SI units (rad, m, s, J).
-
-    ``q[i]`` is waypoint i at ``t[i] = i dt`` (``q[0]`` the start).  Per-step
-    arrays (``potential_change``, ``kinetic``, ``obstacle_term``, ``cost``,
-    ``history``) have one entry per step i >= 1; ``goal_distance`` and
-    ``ee`` have one per waypoint.
-    """
-
-    status: str
-    message: str
-    robot: Robot
-    dt: float
-    q: np.ndarray
-    ee: np.ndarray
-    goal: np.ndarray
-    goal_tolerance: float
-    obstacles: ObstacleSet
-    goal_error: float
-    planning_time_s: float
-    evaluations: int
-    backend: str
-    obstacle_model: str
-    seed: int
-    potential_change: np.ndarray
-    kinetic: np.ndarray
-    goal_distance: np.ndarray
-    obstacle_term: np.ndarray
-    cost: np.ndarray
-    history: tuple[np.ndarray, ...]
-    path_check: PathCheck | None
-    start: np.ndarray | None = None
-    safety_margin: float | None = None
-    metrics: MotionMetrics | None = None
-    method: str = "greedy"
-    greedy_energy: float | None = None
-    rescued_at_step: int | None = None
-    #: best energy (J) after each generation of the whole-path search whose motion the plan
-    #: uses (NaN while nothing feasible was found); None when no such search was used
-    search_history: np.ndarray | None = None
-
-    @property
-    def t(self) -> np.ndarray:
-        return np.arange(len(self.q)) * self.dt
-
-    @property
-    def urdf(self) -> Path:
-        return self.robot.urdf_path
-
-    @property
-    def ee_frame(self) -> str:
-        return self.robot.ee_frame
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        return self.robot.joint_names
-
-    @property
-    def capsules(self) -> tuple[Capsule, ...]:
-        return self.robot.capsules
-
-    @property
-    def steps(self) -> int:
-        return len(self.q) - 1
-
-    @property
-    def reached(self) -> bool:
-        return self.status == "reached"
-
-    @property
-    def evaluations_per_second(self) -> float:
-        return self.evaluations / self.planning_time_s if self.planning_time_s > 0 else math.nan
 
 
 def _floats(array: np.ndarray) -> Any:

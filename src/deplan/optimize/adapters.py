@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from deplan.optimize import de
 from deplan.errors import DeplanError
+from deplan.optimize import de
 
 
 def _budget(options: de.DEOptions) -> int:

@@ -26,34 +26,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from deplan.errors import ScenarioError
+from deplan.optimize.options import DEOptions
+
+__all__ = ["DEOptions", "DEResult", "minimize"]
 
 BatchedFunction = Callable[[np.ndarray], np.ndarray]
-
-
-@dataclass(frozen=True)
-class DEOptions:
-    """DE/rand/1/bin settings; defaults are the paper's Table II (and F = 0.5)."""
-
-    population: int = 150
-    generations: int = 100
-    cr: float = 0.96
-    f: float = 0.5
-
-    def __post_init__(self) -> None:
-        if not (isinstance(self.population, int) and self.population >= 4):
-            raise ScenarioError(
-                f"[planner.de] population = {self.population!r}: expected an integer >= 4 "
-                f"(DE/rand/1 needs three other members)"
-            )
-        if not (isinstance(self.generations, int) and self.generations >= 1):
-            raise ScenarioError(
-                f"[planner.de] generations = {self.generations!r}: expected an integer >= 1"
-            )
-        if not 0.0 <= self.cr <= 1.0:
-            raise ScenarioError(f"[planner.de] cr = {self.cr!r}: expected 0 <= cr <= 1")
-        if not 0.0 < self.f <= 2.0:
-            raise ScenarioError(f"[planner.de] f = {self.f!r}: expected 0 < f <= 2")
 
 
 @dataclass(frozen=True, eq=False)

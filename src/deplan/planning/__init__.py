@@ -1,1 +1,47 @@
-"""Planning: the methods (greedy, whole-path, rescue), their cost, IK and the run."""
+"""Planning: a scenario in, a :class:`~deplan.planning.result.Plan` out.
+
+* :mod:`~deplan.planning.registry` -- the methods (``greedy``, ``path``, ``rescue``);
+* :mod:`~deplan.planning.greedy`, :mod:`~deplan.planning.path_method`,
+  :mod:`~deplan.planning.rescue` -- one module per method;
+* :mod:`~deplan.planning.whole_path` -- the whole-path search they share;
+* :mod:`~deplan.planning.cost` -- the paper's per-waypoint cost;
+* :mod:`~deplan.planning.ik` -- inverse kinematics and the reachability check;
+* :mod:`~deplan.planning.run` -- pre-checks, final check and the plan of a run.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from deplan.planning.registry import METHODS
+
+if TYPE_CHECKING:
+    from deplan.backends import Backend
+    from deplan.config.scenario import Scenario
+    from deplan.planning.greedy import WaypointCallback, WaypointOptimizer
+    from deplan.planning.result import Plan
+
+
+def plan(
+    scenario: Scenario,
+    backend: Backend | None = None,
+    on_waypoint: WaypointCallback | None = None,
+    optimizer: WaypointOptimizer | None = None,
+) -> Plan:
+    """Plan ``scenario`` with its options; ``backend`` overrides the one the options name.
+
+    ``[planner] method`` picks the method (:data:`~deplan.planning.registry.METHODS`):
+    ``path`` (the default), ``rescue`` or ``greedy``.  ``on_waypoint`` is called after
+    each greedy waypoint; ``optimizer`` picks each greedy waypoint (deplan's
+    DE/rand/1/bin by default) -- the benchmark swaps in other optimisers with the same
+    evaluation budget.
+    """
+    from deplan.backends import make_backend
+    from deplan.optimize import de
+
+    if backend is None:
+        backend = make_backend(
+            scenario.options.backend, scenario.robot, scenario.obstacle_set.radii
+        )
+    method = METHODS[scenario.options.method].load()
+    return method(scenario, backend, on_waypoint, optimizer or de.minimize)

@@ -53,67 +53,14 @@ obstacle radius, safety margin); the paper leaves them to the user.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from deplan import geometry
 from deplan.backends.base import Backend
-from deplan.errors import ScenarioError
+from deplan.planning.options import OBSTACLE_MODELS, CostOptions  # noqa: F401
 from deplan.world.obstacles import ObstacleSet
-from deplan.robot import GRAVITY, Robot
-
-OBSTACLE_MODELS = ("clearance", "paper", "paper-basic")
-
-
-@dataclass(frozen=True)
-class CostOptions:
-    """Weights and obstacle model of the per-waypoint cost (``[planner.cost]``)."""
-
-    obstacle_model: str = "clearance"
-    w_potential: float = 1.0
-    w_kinetic: float = 1.0
-    w_distance: float = 1.0
-    normalize: bool = True
-    #: The paper's n_f: the constant added for a (threatened) collision.
-    penalty: float = 1.0e4
-    #: Safety margin m (m) of the clearance model and of the paper's thresholds.
-    safety_margin: float = 0.05
-    #: Energy scale E (J); None: m g L when normalising, 1 J otherwise.
-    energy_scale: float | None = None
-    #: Length scale L (m); None: the arm length when normalising, 1 m otherwise.
-    length_scale: float | None = None
-
-    def __post_init__(self) -> None:
-        where = "[planner.cost]"
-        if self.obstacle_model not in OBSTACLE_MODELS:
-            raise ScenarioError(
-                f"{where} obstacle_model = {self.obstacle_model!r}: expected one of "
-                f"{', '.join(repr(m) for m in OBSTACLE_MODELS)}"
-            )
-        for key in ("w_potential", "w_kinetic", "w_distance", "penalty"):
-            value = getattr(self, key)
-            if not (math.isfinite(value) and value >= 0):
-                raise ScenarioError(f"{where} {key} = {value!r}: expected a finite number >= 0")
-        if not (math.isfinite(self.safety_margin) and self.safety_margin > 0):
-            raise ScenarioError(
-                f"{where} safety_margin = {self.safety_margin!r}: expected a number > 0 (m)"
-            )
-        for key in ("energy_scale", "length_scale"):
-            value = getattr(self, key)
-            if value is not None and not (math.isfinite(value) and value > 0):
-                raise ScenarioError(f"{where} {key} = {value!r}: expected a number > 0")
-
-    def scales(self, robot: Robot) -> tuple[float, float]:
-        """``(E, L)``: the energy (J) and length (m) that divide the cost's terms."""
-        if self.normalize:
-            length = self.length_scale or robot.arm_length
-            energy = self.energy_scale or robot.moving_mass * GRAVITY * length
-        else:
-            length = self.length_scale or 1.0
-            energy = self.energy_scale or 1.0
-        return energy, length
 
 
 @dataclass(frozen=True, eq=False)

@@ -49,58 +49,20 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from deplan.optimize import de
 from deplan.backends.base import Backend
+from deplan.config.scenario import Scenario
 from deplan.motion.energy import ClampedSpline, mechanical_energy
-from deplan.errors import ScenarioError
-from deplan.planning.ik import ik_solutions, solve_ik
 from deplan.motion.metrics import end_effector_path
-from deplan.world.obstacles import ObstacleSet
+from deplan.optimize import de
+from deplan.planning.ik import ik_solutions, solve_ik
+from deplan.planning.options import PathOptions
 from deplan.robot import Robot
+from deplan.world.obstacles import ObstacleSet
 
 log = logging.getLogger(__name__)
 
 INFEASIBLE = 1e9
 PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
-
-
-@dataclass(frozen=True)
-class PathOptions:
-    """Settings of the whole-path search (``[planner.path]``)."""
-
-    via_points: int = 3
-    population: int = 60
-    generations: int = 120
-    cr: float = 0.9
-    f: float = 0.6
-    max_stretch: float = 2.0
-    samples_per_step: int = 3
-    energy_samples: int = 8
-    #: Searches after the first when it finds no valid motion (fresh random members).
-    restarts: int = 1
-
-    def __post_init__(self) -> None:
-        where = "[planner.path]"
-        for key, minimum in (
-            ("via_points", 1),
-            ("population", 4),
-            ("generations", 1),
-            ("samples_per_step", 1),
-            ("energy_samples", 2),
-            ("restarts", 0),
-        ):
-            value = getattr(self, key)
-            if not (isinstance(value, int) and value >= minimum):
-                raise ScenarioError(f"{where} {key} = {value!r}: expected an integer >= {minimum}")
-        if not 0.0 <= self.cr <= 1.0:
-            raise ScenarioError(f"{where} cr = {self.cr!r}: expected 0 <= cr <= 1")
-        if not 0.0 < self.f <= 2.0:
-            raise ScenarioError(f"{where} f = {self.f!r}: expected 0 < f <= 2")
-        if not (math.isfinite(self.max_stretch) and self.max_stretch >= 1.0):
-            raise ScenarioError(f"{where} max_stretch = {self.max_stretch!r}: expected >= 1")
-
-    def de_options(self) -> de.DEOptions:
-        return de.DEOptions(self.population, self.generations, self.cr, self.f)
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,6 +114,27 @@ class PathProblem:
         self.greedy_duration = 0.0
         self._data = robot.model.createData()
         self._pool = pin.ModelPool(robot.model, 1)
+
+    @classmethod
+    def for_scenario(
+        cls, scenario: Scenario, backend: Backend, q0: np.ndarray, step: int
+    ) -> PathProblem:
+        """The search of ``scenario``'s motion from ``q0``, reached at waypoint ``step``."""
+        opts = scenario.options
+        return cls(
+            scenario.robot,
+            backend,
+            scenario.obstacle_set,
+            scenario.goal,
+            q0,
+            step * opts.dt,
+            opts.dt,
+            opts.max_steps - step,
+            opts.goal_tolerance,
+            opts.cost.safety_margin,
+            scenario.robot.arm_length,
+            opts.path,
+        )
 
     def duration_cap(self, end: np.ndarray) -> float:
         """``T_cap`` of a motion ending at ``end`` (s): ``max_stretch`` times the fastest

@@ -8,7 +8,7 @@
 * :mod:`~deplan.robot.known` -- arms known by name (example-robot-data).
 """
 
-from deplan.robot.model import GRAVITY, Capsule, CapsuleSpec, LimitOverrides, Robot, frame_id
 from deplan.robot.loading import load_robot  # noqa: E402  (after the data it builds)
+from deplan.robot.model import GRAVITY, Capsule, CapsuleSpec, LimitOverrides, Robot, frame_id
 
 __all__ = ["GRAVITY", "Capsule", "CapsuleSpec", "LimitOverrides", "Robot", "frame_id", "load_robot"]

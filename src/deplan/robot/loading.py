@@ -22,9 +22,9 @@ from deplan.robot import capsule_cache
 from deplan.robot.capsules import (
     ALWAYS_TOUCHING,
     always_touching,
+    candidate_self_pairs,
     link_capsules,
     place_capsules,
-    candidate_self_pairs,
 )
 from deplan.robot.model import REVOLUTE_JOINTS, CapsuleSpec, LimitOverrides, Robot, frame_id
 from deplan.robot.urdf_checks import (

@@ -18,7 +18,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from deplan.io.plan_file import Plan, PlanFile
+from deplan.io.plan_file import PlanFile
+from deplan.planning.result import Plan
 from deplan.viewer.offline import make_scene
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.server import ServerProcess
@@ -26,8 +27,8 @@ from deplan.viewer.source import PlanSource, plan_source
 from deplan.viewer.windows import ViewerError, ZmqWindow
 
 if TYPE_CHECKING:
-    from deplan.planning.planner import Waypoint
     from deplan.config.scenario import Scenario
+    from deplan.planning.greedy import Waypoint
 
 log = logging.getLogger(__name__)
 

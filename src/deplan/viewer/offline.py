@@ -6,7 +6,8 @@ import logging
 import math
 from pathlib import Path
 
-from deplan.io.plan_file import Plan, PlanFile
+from deplan.io.plan_file import PlanFile
+from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.source import PlanSource, plan_source

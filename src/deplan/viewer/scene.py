@@ -30,8 +30,8 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.pinocchio_backend import PinocchioBackend, capsule_geometry
-from deplan.world.obstacles import ObstacleSet
 from deplan.robot import Robot
+from deplan.world.obstacles import ObstacleSet
 
 with warnings.catch_warnings():
     # meshcat 0.3.2 imports zmq.eventloop.ioloop, deprecated since pyzmq 17: not ours to fix.

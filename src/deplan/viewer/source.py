@@ -16,9 +16,10 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import DeplanError, PlanFileError
-from deplan.world.obstacles import ObstacleSet
-from deplan.io.plan_file import Plan, PlanFile, plan_to_dict
+from deplan.io.plan_file import PlanFile, plan_to_dict
+from deplan.planning.result import Plan
 from deplan.robot import Robot
+from deplan.world.obstacles import ObstacleSet
 
 log = logging.getLogger(__name__)
 

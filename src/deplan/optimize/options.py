@@ -1,0 +1,25 @@
+"""Settings of DE/rand/1/bin (:mod:`deplan.optimize.de`), validated on construction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from deplan import schema
+from deplan.schema import option
+
+
+@dataclass(frozen=True)
+class DEOptions:
+    """DE/rand/1/bin settings; defaults are the paper's Table II (and F = 0.5, which the paper
+    does not give: Storn and Price's usual choice)."""
+
+    population: int = option(
+        150, "integer", minimum=4, hint="(DE/rand/1 needs three other members)",
+        doc="members per generation (the paper's N)",
+    )
+    generations: int = option(100, "integer", minimum=1, doc="generations per solve (Maxit)")
+    cr: float = option(0.96, "number", minimum=0.0, maximum=1.0, doc="crossover probability CR")
+    f: float = option(0.5, "number", above=0.0, maximum=2.0, doc="mutation scale factor F")
+
+    def __post_init__(self) -> None:
+        schema.check(self)

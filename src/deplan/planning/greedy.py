@@ -1,0 +1,143 @@
+"""The paper's greedy loop (``method = "greedy"``, Sec. IV), one DE solve per waypoint.
+
+From the start, for i = 1, 2, ... the waypoint ``q_i`` (reached at ``t_i = i dt``)
+is the DE minimiser of the step cost (:mod:`deplan.planning.cost`) over the box
+
+    [max(lower, q_{i-1} - w_max dt), min(upper, q_{i-1} + w_max dt)]
+
+(joint limits intersected with what the velocity limits allow in one step),
+until the end effector is within ``goal_tolerance`` of the goal or ``max_steps``
+waypoints were placed.  A *rescuer* (:mod:`deplan.planning.rescue`) may take over
+when the loop stalls (``stall_steps`` steps without 1 mm of progress) or is
+cornered (its best step comes closer than the safety margin to a collision).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from deplan.backends import Backend
+from deplan.collision.sweep import grid_size
+from deplan.config.scenario import Scenario
+from deplan.optimize import de
+from deplan.planning.cost import StepCost
+from deplan.planning.result import Plan
+from deplan.planning.run import Run
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """What a greedy loop reports after each DE solve (for progress bars and live viewers)."""
+
+    index: int
+    q: np.ndarray
+    goal_error: float
+    cost: float
+
+
+WaypointCallback = Callable[[Waypoint], None]
+#: A greedy step closer to the goal by less than this (m) is no progress (see stall_steps).
+STALL_PROGRESS = 1e-3
+#: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> result`` where the
+#: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.optimize.de.DEResult`,
+#: and the DE options give the evaluation budget, ``population * (generations + 1)``.
+WaypointOptimizer = Callable[..., de.DEResult]
+
+
+class Rescuer(Protocol):
+    """Takes over a greedy run that is ``why`` ("stalled" or "cornered"), for the
+    ``number``-th time (1, 2, ...; at most ``attempts``); returns the step from which it
+    replaced the run's path, or None when it found nothing."""
+
+    attempts: int
+
+    def __call__(self, run: Run, number: int, why: str) -> int | None: ...
+
+
+def step_bounds(backend: Backend, q_prev: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The DE box of one step: joint limits intersected with ``q_prev +- w_max dt``."""
+    robot = backend.robot
+    reach_ = robot.velocity_limit * dt
+    return np.maximum(robot.lower, q_prev - reach_), np.minimum(robot.upper, q_prev + reach_)
+
+
+def plan_greedy(
+    scenario: Scenario,
+    backend: Backend,
+    on_waypoint: WaypointCallback | None = None,
+    optimizer: WaypointOptimizer = de.minimize,
+) -> Plan:
+    """``method = "greedy"``: the paper's loop, as it is."""
+    return run_greedy(scenario, backend, on_waypoint, optimizer)
+
+
+def run_greedy(
+    scenario: Scenario,
+    backend: Backend,
+    on_waypoint: WaypointCallback | None,
+    optimizer: WaypointOptimizer,
+    rescuer: Rescuer | None = None,
+    stop_on_stall: bool = False,
+) -> Plan:
+    """The greedy loop (module docstring); ``rescuer`` is called when it is cornered or
+    stalled (:mod:`deplan.planning.rescue`), ``stop_on_stall`` ends it at a stall."""
+    run = Run.start(scenario, backend)
+    opts, obstacles, goal = scenario.options, scenario.obstacle_set, scenario.goal
+    rng = np.random.default_rng(opts.seed)
+    stopped = run.precheck(rng)
+    if stopped is not None:
+        return dataclasses.replace(stopped, method=opts.method)
+    grid = grid_size(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
+    log.debug("collision sweep: %d grid intervals per step", grid)
+    q, records = run.q, run.records
+    error = float(np.linalg.norm(backend.ee_position(q[0][None])[0] - goal))
+    best_error, progress_at, rescued_at, rescues = error, 0, None, 0
+    i = 0
+    while len(q) - 1 < opts.max_steps and error > opts.goal_tolerance:
+        i = len(q)
+        q_prev = q[-1]
+        cost = StepCost(
+            backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid
+        )
+        lower, upper = step_bounds(backend, q_prev, opts.dt)
+        result = optimizer(cost, lower, upper, rng, opts.de)
+        run.evaluations += result.nfev
+        terms = cost.terms(result.x[None])
+        # no step keeps the margin (an obstacle is overtaking the arm): rescue before the
+        # step is taken
+        cornered = float(terms.clearance[0]) < min(opts.cost.safety_margin, cost.start_clearance)
+        if rescuer is not None and cornered and rescues < rescuer.attempts:
+            rescues += 1
+            rescued_at = rescuer(run, rescues, "cornered")
+            if rescued_at is not None:
+                break
+        q.append(result.x)
+        error = float(terms.distance[0])
+        records["dP"].append(float(terms.potential_change[0]))
+        records["K"].append(float(terms.kinetic[0]))
+        records["A"].append(float(terms.obstacle[0]))
+        records["F"].append(float(terms.cost[0]))
+        records["history"].append(result.history)
+        if on_waypoint is not None:
+            on_waypoint(Waypoint(i, result.x, error, result.fun))
+        if error < best_error - STALL_PROGRESS:
+            best_error, progress_at = error, i
+        if stop_on_stall and i - progress_at >= opts.stall_steps:
+            break
+        stalled = i - progress_at >= opts.stall_steps and error > opts.goal_tolerance
+        if rescuer is not None and stalled and rescues < rescuer.attempts:
+            rescues += 1
+            rescued_at = rescuer(run, rescues, "stalled")
+            if rescued_at is not None:
+                break
+            progress_at = i  # give the greedy loop another stall period
+    result = run.conclude()
+    return dataclasses.replace(result, method=opts.method, rescued_at_step=rescued_at)

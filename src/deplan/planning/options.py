@@ -1,0 +1,82 @@
+"""Options of the planning methods: the cost (``[planner.cost]``) and the whole-path search
+(``[planner.path]``), validated on construction from one declaration per field
+(:mod:`deplan.schema`).  Data only: nothing here imports an algorithm."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from deplan import schema
+from deplan.optimize.options import DEOptions
+from deplan.robot import GRAVITY, Robot
+from deplan.schema import option
+
+OBSTACLE_MODELS = ("clearance", "paper", "paper-basic")
+
+
+@dataclass(frozen=True)
+class CostOptions:
+    """Weights and obstacle model of the per-waypoint cost (:mod:`deplan.planning.cost`)."""
+
+    obstacle_model: str = option(
+        "clearance", "choice", choices=OBSTACLE_MODELS,
+        doc="obstacle term: sound signed clearance, or the paper's two models",
+    )
+    w_potential: float = option(1.0, "number", minimum=0.0, doc="weight of |dP|")
+    w_kinetic: float = option(1.0, "number", minimum=0.0, doc="weight of K")
+    w_distance: float = option(1.0, "number", minimum=0.0, doc="weight of the goal distance")
+    normalize: bool = option(True, "boolean", doc="divide energies by E = m g L, lengths by L")
+    penalty: float = option(
+        1.0e4, "number", minimum=0.0, doc="the paper's n_f, added for a (threatened) collision"
+    )
+    safety_margin: float = option(
+        0.05, "number", above=0.0, unit="m",
+        doc="margin m of the clearance model and of the paper's thresholds",
+    )
+    energy_scale: float | None = option(
+        None, "number", above=0.0, unit="J", optional=True,
+        doc="E; derived: m g L when normalising, 1 J otherwise",
+    )
+    length_scale: float | None = option(
+        None, "number", above=0.0, unit="m", optional=True,
+        doc="L; derived: the arm length when normalising, 1 m otherwise",
+    )
+
+    def __post_init__(self) -> None:
+        schema.check(self)
+
+    def scales(self, robot: Robot) -> tuple[float, float]:
+        """``(E, L)``: the energy (J) and length (m) that divide the cost's terms."""
+        if self.normalize:
+            length = self.length_scale or robot.arm_length
+            energy = self.energy_scale or robot.moving_mass * GRAVITY * length
+        else:
+            length = self.length_scale or 1.0
+            energy = self.energy_scale or 1.0
+        return energy, length
+
+
+@dataclass(frozen=True)
+class PathOptions:
+    """Settings of the whole-path search (:mod:`deplan.planning.whole_path`)."""
+
+    via_points: int = option(3, "integer", minimum=1, doc="via configurations K of a motion")
+    population: int = option(60, "integer", minimum=4, doc="DE members")
+    generations: int = option(120, "integer", minimum=1, doc="DE generations")
+    cr: float = option(0.9, "number", minimum=0.0, maximum=1.0, doc="DE crossover probability")
+    f: float = option(0.6, "number", above=0.0, maximum=2.0, doc="DE scale factor")
+    max_stretch: float = option(
+        2.0, "number", minimum=1.0,
+        doc="duration cap, in multiples of the fastest straight motion to the end",
+    )
+    samples_per_step: int = option(3, "integer", minimum=1, doc="clearance samples per step")
+    energy_samples: int = option(8, "integer", minimum=2, doc="RNEA samples per step")
+    restarts: int = option(
+        1, "integer", minimum=0, doc="searches after the first when it finds no valid motion"
+    )
+
+    def __post_init__(self) -> None:
+        schema.check(self)
+
+    def de_options(self) -> DEOptions:
+        return DEOptions(self.population, self.generations, self.cr, self.f)

@@ -1,0 +1,45 @@
+"""The planning methods deplan knows: ``[planner] method``, ``deplan plan --method`` and the
+bench all read this table.
+
+A method is a function ``(scenario, backend, on_waypoint, optimizer) -> Plan``; adding
+one is a new module in :mod:`deplan.planning` and one entry here.  Entries name their
+module as text, so that configuration can list the methods without importing them.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Method:
+    """A planning method: its name, where its function lives, and what it does."""
+
+    name: str
+    target: str  # "module:function"
+    summary: str
+
+    def load(self) -> Callable:
+        module, function = self.target.split(":")
+        return getattr(importlib.import_module(module), function)
+
+
+METHODS: dict[str, Method] = {
+    m.name: m
+    for m in (
+        Method("greedy", "deplan.planning.greedy:plan_greedy", "the paper's per-waypoint loop"),
+        Method(
+            "path",
+            "deplan.planning.path_method:plan_whole_path",
+            "whole-path DE in joules, seeded with the greedy plan (the default)",
+        ),
+        Method(
+            "rescue",
+            "deplan.planning.rescue:plan_rescue",
+            "greedy, handing over to the whole-path search when it stalls or is cornered",
+        ),
+    )
+}
+METHOD_NAMES = tuple(METHODS)

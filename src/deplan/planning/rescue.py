@@ -1,0 +1,68 @@
+"""Greedy with rescue (``method = "rescue"``): the paper's loop, handing over to the
+whole-path search (:mod:`deplan.planning.whole_path`) when it stalls or is cornered --
+from its last waypoint, then from half-way back, then from the start (at most
+``RESCUE_ATTEMPTS`` searches)."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from deplan.backends import Backend
+from deplan.config.scenario import Scenario
+from deplan.optimize import de
+from deplan.planning.greedy import WaypointCallback, WaypointOptimizer, run_greedy
+from deplan.planning.result import Plan
+from deplan.planning.run import Run
+from deplan.planning.whole_path import PathProblem, plan_path
+
+log = logging.getLogger(__name__)
+
+#: Whole-path searches a rescued greedy loop may try.
+RESCUE_ATTEMPTS = 3
+
+
+@dataclass(frozen=True, eq=False)
+class WholePathRescue:
+    """The :class:`~deplan.planning.greedy.Rescuer` of ``method = "rescue"``."""
+
+    scenario: Scenario
+    backend: Backend
+    attempts: int = RESCUE_ATTEMPTS
+
+    def __call__(self, run: Run, number: int, why: str) -> int | None:
+        """Rescue ``number`` (1, 2, ...) of a greedy loop that is ``why``: the whole-path search
+        from its last waypoint, then (when that fails) from half-way back, then from the start
+        -- the loop's last steps may be what trapped it.  On success the run's path is
+        cut there and the motion found appended; returns the step it starts from, or None."""
+        scenario, backend = self.scenario, self.backend
+        q, records = run.q, run.records
+        last = len(q) - 1
+        step = round(last * (1.0 - (number - 1) / max(self.attempts - 1, 1)))
+        log.info("greedy loop %s at step %d: whole-path search from step %d", why, last, step)
+        problem = PathProblem.for_scenario(scenario, backend, q[step], step)
+        rng = np.random.default_rng([scenario.options.seed, last, step])
+        found, evaluations = plan_path(problem, rng)
+        run.evaluations += evaluations
+        if found is None:
+            return None
+        del q[step + 1 :]
+        for key in records:
+            del records[key][step:]
+        q.extend(found.q[1:])
+        run.search_history = found.history
+        return step
+
+
+def plan_rescue(
+    scenario: Scenario,
+    backend: Backend,
+    on_waypoint: WaypointCallback | None = None,
+    optimizer: WaypointOptimizer = de.minimize,
+) -> Plan:
+    """``method = "rescue"``: the greedy loop with :class:`WholePathRescue`."""
+    return run_greedy(
+        scenario, backend, on_waypoint, optimizer, rescuer=WholePathRescue(scenario, backend)
+    )

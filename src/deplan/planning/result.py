@@ -1,0 +1,92 @@
+"""The result of planning: :class:`Plan`, a path and how it was found (its files are
+:mod:`deplan.io.plan_file`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from deplan.collision.path_check import PathCheck
+from deplan.motion.metrics import MotionMetrics
+from deplan.robot import Capsule, Robot
+from deplan.world import ObstacleSet
+
+STATUSES = ("reached", "not_reached", "collision", "start_in_collision", "goal_unreachable")
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A planned path and how it was found; SI units (rad, m, s, J).
+
+    ``q[i]`` is waypoint i at ``t[i] = i dt`` (``q[0]`` the start).  Per-step
+    arrays (``potential_change``, ``kinetic``, ``obstacle_term``, ``cost``,
+    ``history``) have one entry per step i >= 1; ``goal_distance`` and
+    ``ee`` have one per waypoint.
+    """
+
+    status: str
+    message: str
+    robot: Robot
+    dt: float
+    q: np.ndarray
+    ee: np.ndarray
+    goal: np.ndarray
+    goal_tolerance: float
+    obstacles: ObstacleSet
+    goal_error: float
+    planning_time_s: float
+    evaluations: int
+    backend: str
+    obstacle_model: str
+    seed: int
+    potential_change: np.ndarray
+    kinetic: np.ndarray
+    goal_distance: np.ndarray
+    obstacle_term: np.ndarray
+    cost: np.ndarray
+    history: tuple[np.ndarray, ...]
+    path_check: PathCheck | None
+    start: np.ndarray | None = None
+    safety_margin: float | None = None
+    metrics: MotionMetrics | None = None
+    method: str = "greedy"
+    greedy_energy: float | None = None
+    rescued_at_step: int | None = None
+    #: best energy (J) after each generation of the whole-path search whose motion the plan
+    #: uses (NaN while nothing feasible was found); None when no such search was used
+    search_history: np.ndarray | None = None
+
+    @property
+    def t(self) -> np.ndarray:
+        return np.arange(len(self.q)) * self.dt
+
+    @property
+    def urdf(self) -> Path:
+        return self.robot.urdf_path
+
+    @property
+    def ee_frame(self) -> str:
+        return self.robot.ee_frame
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.robot.joint_names
+
+    @property
+    def capsules(self) -> tuple[Capsule, ...]:
+        return self.robot.capsules
+
+    @property
+    def steps(self) -> int:
+        return len(self.q) - 1
+
+    @property
+    def reached(self) -> bool:
+        return self.status == "reached"
+
+    @property
+    def evaluations_per_second(self) -> float:
+        return self.evaluations / self.planning_time_s if self.planning_time_s > 0 else math.nan

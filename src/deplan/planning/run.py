@@ -1,0 +1,169 @@
+"""A planning run: the pre-checks, the waypoints so far, the final check and the plan.
+
+Before planning, ``goal_unreachable`` if no configuration within the joint limits
+puts the end effector within tolerance of the goal (:func:`deplan.planning.ik.closest_configuration`),
+``start_in_collision`` if the start overlaps an obstacle (or itself) at t = 0.  After
+planning the whole path is checked for collisions continuously in time
+(:mod:`deplan.collision.path_check`), whatever obstacle model drove the search, and
+the status is ``reached`` only when the goal was reached and the check passed;
+``collision`` when the path collides; ``not_reached`` otherwise.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from deplan.backends import Backend, make_backend
+from deplan.collision.path_check import check_path
+from deplan.config.scenario import Scenario
+from deplan.motion.metrics import motion_metrics
+from deplan.planning import ik
+from deplan.planning.result import Plan
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Run:
+    """A planning run in progress: its problem (the scenario), backend, waypoints and
+    bookkeeping.
+
+    Shared by every method and by the benchmark's contenders, so that all of them get
+    the same pre-checks, final check and :class:`~deplan.planning.result.Plan`.
+    """
+
+    scenario: Scenario
+    backend: Backend
+    began: float
+    q: list[np.ndarray]
+    evaluations: int = 0
+    #: the whole-path search's history when its motion is used (Plan.search_history)
+    search_history: np.ndarray | None = None
+    records: dict[str, list] = field(
+        default_factory=lambda: {k: [] for k in ("dP", "K", "A", "F", "history")}
+    )
+
+    @classmethod
+    def start(cls, scenario: Scenario, backend: Backend | None = None) -> Run:
+        opts = scenario.options
+        if backend is None:
+            backend = make_backend(opts.backend, scenario.robot, scenario.obstacle_set.radii)
+        return cls(scenario, backend, time.perf_counter(), [scenario.start.copy()])
+
+    def precheck(self, rng: np.random.Generator) -> Plan | None:
+        """The plan of a scenario that cannot be planned (goal out of reach, start in
+        collision), or None."""
+        opts, goal = self.scenario.options, self.scenario.goal
+        _, closest = ik.closest_configuration(self.backend, goal, rng)
+        self.evaluations += ik.SEARCH.population * (ik.SEARCH.generations + 1)
+        if closest > opts.goal_tolerance:
+            return self.finish(
+                "goal_unreachable",
+                f"goal {np.round(goal, 4).tolist()} m is out of reach: the closest the end "
+                f"effector gets within its joint limits is {closest:.4f} m (tolerance "
+                f"{opts.goal_tolerance} m)",
+            )
+        check = check_path(
+            self.backend,
+            self.q[0][None],
+            opts.dt,
+            self.scenario.obstacle_set,
+            opts.check_resolution,
+        )
+        if check.min_clearance < 0:
+            return self.finish(
+                "start_in_collision",
+                f"the start configuration is in collision at t = 0 (with an obstacle or itself), "
+                f"by {-check.min_clearance:.4f} m",
+                check,
+            )
+        if check.min_clearance < opts.cost.safety_margin:
+            log.warning(
+                "start is %.4f m from a collision, inside the safety margin", check.min_clearance
+            )
+        return None
+
+    def conclude(self) -> Plan:
+        """Check the whole path continuously in time and give it its status."""
+        opts = self.scenario.options
+        Q = np.array(self.q)
+        error = float(np.linalg.norm(self.backend.ee_position(Q[-1:])[0] - self.scenario.goal))
+        check = check_path(
+            self.backend, Q, opts.dt, self.scenario.obstacle_set, opts.check_resolution
+        )
+        steps = len(Q) - 1
+        if not check.collision_free:
+            return self.finish(
+                "collision",
+                f"the path collides: clearance {check.min_clearance:.4f} m at t = "
+                f"{check.time_of_min:.3f} s (checked every {check.resolution} m of motion)",
+                check,
+            )
+        if error > opts.goal_tolerance:
+            return self.finish(
+                "not_reached",
+                f"goal not reached after {steps} steps: {error:.4f} m from the goal "
+                f"(tolerance {opts.goal_tolerance} m)",
+                check,
+            )
+        return self.finish(
+            "reached",
+            f"goal reached in {steps} steps ({steps * opts.dt:.2f} s), {error * 1000:.2f} mm "
+            f"from it, collision-free (min clearance {check.min_clearance:.4f} m)",
+            check,
+        )
+
+    def finish(self, status: str, message: str, path_check=None) -> Plan:
+        scenario, backend, opts = self.scenario, self.backend, self.scenario.options
+        robot, goal = scenario.robot, scenario.goal
+        Q = np.array(self.q)
+        ee = backend.ee_position(Q)
+        distances = np.linalg.norm(ee - goal, axis=1)
+        records = self.records
+        missing = len(Q) - 1 - len(records["dP"])
+        if missing > 0:  # steps a planner took without the greedy cost's terms
+            records["dP"], records["K"] = (list(x) for x in step_energies(backend, Q, opts.dt))
+            records["A"] = records["A"] + [float("nan")] * missing
+            records["F"] = records["F"] + [float("nan")] * missing
+        return Plan(
+            status=status,
+            message=message,
+            robot=robot,
+            dt=opts.dt,
+            q=Q,
+            ee=ee,
+            goal=goal.copy(),
+            goal_tolerance=opts.goal_tolerance,
+            obstacles=scenario.obstacle_set,
+            goal_error=float(distances[-1]),
+            planning_time_s=time.perf_counter() - self.began,
+            evaluations=self.evaluations,
+            backend=backend.name,
+            obstacle_model=opts.cost.obstacle_model,
+            seed=opts.seed,
+            potential_change=np.array(records["dP"]),
+            kinetic=np.array(records["K"]),
+            goal_distance=distances,
+            obstacle_term=np.array(records["A"]),
+            cost=np.array(records["F"]),
+            history=tuple(records["history"]),
+            path_check=path_check,
+            start=scenario.start.copy(),
+            safety_margin=opts.cost.safety_margin,
+            search_history=self.search_history,
+            metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal),
+        )
+
+
+def step_energies(backend: Backend, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per step i >= 1: ``|P(q_i) - P(q_{i-1})|`` and ``K(q_i, (q_i - q_{i-1}) / dt)`` (J)."""
+    Q = np.atleast_2d(Q)
+    if len(Q) < 2:
+        return np.zeros(0), np.zeros(0)
+    potential = backend.potential_energy(Q)
+    kinetic = backend.kinetic_energy(Q[1:], np.diff(Q, axis=0) / dt)
+    return np.abs(np.diff(potential)), kinetic
