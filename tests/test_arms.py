@@ -333,7 +333,7 @@ def test_fitted_capsules_are_cached(tmp_path, monkeypatch):
     def no_fitting(*args, **kwargs):
         raise AssertionError("fitted again despite the cache")
 
-    monkeypatch.setattr("deplan.robot.fit_capsule", no_fitting)
+    monkeypatch.setattr("deplan.robot.capsules.fit_capsule", no_fitting)
     second = load_robot(urdf, "tool0", [robots.package_dir()])
     for a, b in zip(first.capsules, second.capsules):
         np.testing.assert_array_equal(a.a, b.a)
