@@ -79,7 +79,7 @@ def test_arm_length_and_mass(arm):
 
 def test_motion_radius_bounds_point_speeds(arm):
     """No capsule point moves faster than sum_j |qdot_j| rho_j (checked by finite differences)."""
-    from deplan.backends import PinocchioBackend
+    from deplan.backends.pinocchio_backend import PinocchioBackend
 
     backend = PinocchioBackend(arm, np.zeros(0))
     rho = arm.motion_radius()
@@ -94,7 +94,7 @@ def test_motion_radius_bounds_point_speeds(arm):
 
 def test_reach_near_a_configuration_bounds_point_speeds(arm):
     """Within a step of q, no capsule point moves faster than capsule_reach_near allows."""
-    from deplan.backends import PinocchioBackend
+    from deplan.backends.pinocchio_backend import PinocchioBackend
 
     backend = PinocchioBackend(arm, np.zeros(0))
     step = arm.velocity_limit * 0.1

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from deplan.backends import AnalyticBackend
+from deplan.backends.analytic import AnalyticBackend
 from deplan.motion.energy import ClampedSpline, mechanical_energy
 
 

@@ -15,7 +15,7 @@ from deplan.planning import plan
 from deplan.planning.result import Plan
 from deplan.robot import Robot, load_robot
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "DeplanError",

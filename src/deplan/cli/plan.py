@@ -36,7 +36,13 @@ BAD_INPUT_STATUSES = ("start_in_collision", "goal_unreachable")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", type=Path, help="scenario TOML file")
+    p.add_argument("scenario", type=Path, nargs="?", help="scenario TOML file")
+    p.add_argument(
+        "--replay",
+        type=Path,
+        metavar="PLAN",
+        help="plan again the scenario and options a plan JSON records (instead of SCENARIO)",
+    )
     p.add_argument("--backend", choices=BACKEND_NAMES, help="override [planner] backend")
     p.add_argument("--method", choices=METHODS, help="override [planner] method")
     p.add_argument("--out", type=Path, help="write the plan JSON here")
@@ -105,9 +111,7 @@ def summary_table(plan: Plan) -> Table:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
-    from deplan.config.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario)
+    scenario = _scenario(args)
     overrides = {
         key: value
         for key, value in (
@@ -132,6 +136,20 @@ def run(args: argparse.Namespace, console: Console) -> int:
             announce(viewer, args, console)
         result = _plan(scenario, args, console, watch)
         return _report(scenario, result, args, console, viewer)
+
+
+def _scenario(args: argparse.Namespace) -> Scenario:
+    """The scenario file given, or the scenario a plan file records (``--replay``)."""
+    from deplan.config.scenario import load_scenario, scenario_of_plan
+    from deplan.errors import ScenarioError
+    from deplan.io.plan_file import read_plan
+
+    if (args.scenario is None) == (args.replay is None):
+        raise ScenarioError("give a scenario file or --replay PLAN (one of them)")
+    if args.replay is not None:
+        plan_file = read_plan(args.replay)
+        return scenario_of_plan(plan_file.document, plan_file.path)
+    return load_scenario(args.scenario)
 
 
 def _plan(
@@ -184,7 +202,7 @@ def _report(
     if args.html:
         from deplan.viewer import write_html
 
-        name = scenario.name or args.scenario.stem
+        name = scenario.name or (args.scenario or args.replay).stem
         write_html(result, args.html, collision=args.collision, margin=margin, name=name)
     figures = {}
     if args.plots:

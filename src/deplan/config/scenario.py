@@ -60,6 +60,18 @@ class Scenario:
     def obstacle_set(self) -> ObstacleSet:
         return ObstacleSet.of(self.obstacles)
 
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        """Read and validate a scenario file (:func:`load_scenario`)."""
+        return load_scenario(path)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], base_dir: str | Path = ".") -> Scenario:
+        """A scenario from the tables of a scenario file given as a dict (the same schema
+        and checks as TOML); relative paths are from ``base_dir``."""
+        base = Path(base_dir).expanduser().resolve()
+        return parse_scenario(data, "scenario", base)
+
     def with_options(self, **changes: Any) -> Scenario:
         """A copy whose planner options have ``changes`` (validated)."""
         return replace(self, options=replace(self.options, **changes))
@@ -335,3 +347,31 @@ def load_scenario(path: str | Path) -> Scenario:
     data = _read_toml(path)
     scenario = parse_scenario(data, str(path), path.parent)
     return replace(scenario, source=path)
+
+
+def scenario_of_plan(doc: dict[str, Any], path: str | Path) -> Scenario:
+    """The scenario a plan document (read from ``path``) records in its ``scenario`` and
+    ``planner`` blocks, to plan it again.
+
+    The robot is found by name when it is a known arm; otherwise by its URDF path
+    relative to the plan file, and when that is missing (the plan was copied
+    elsewhere) by the absolute paths in the plan's ``robot`` block.
+    """
+    path = Path(path).expanduser().resolve()
+    block, planner = doc.get("scenario"), doc.get("planner")
+    if not isinstance(block, dict) or not isinstance(planner, dict):
+        raise ScenarioError(
+            f"{path}: the plan has no 'scenario' and 'planner' blocks to replay (plans record "
+            f"them since deplan 0.2); plan its scenario file instead"
+        )
+    data = {**block, "planner": {k: v for k, v in planner.items() if k != "deplan_version"}}
+    robot = data.get("robot")
+    recorded = doc.get("robot", {})
+    if isinstance(robot, dict) and "urdf" in robot and isinstance(recorded, dict):
+        if not (path.parent / str(robot["urdf"])).is_file() and "urdf" in recorded:
+            robot = {**robot, "urdf": recorded["urdf"]}
+            for key in ("package_dirs", "srdf"):
+                if key in robot and recorded.get(key) is not None:
+                    robot[key] = recorded[key]
+            data["robot"] = robot
+    return parse_scenario(data, f"{path} (scenario block)", path.parent)

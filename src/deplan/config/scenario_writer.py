@@ -1,9 +1,17 @@
-"""Write a :class:`Scenario` back to a TOML scenario file (what :mod:`deplan.config.scenario` reads)."""
+"""Write a :class:`Scenario` back as a scenario: a dict of the TOML schema, or TOML text.
+
+:func:`scenario_to_dict` gives the same tables and keys a scenario file holds (what
+:func:`deplan.config.scenario.parse_scenario` reads); the plan JSON's ``scenario`` and
+``planner`` blocks are made from it, and :func:`scenario_to_toml` prints it as TOML.
+The robot is referred to by name where it is a known arm loaded as such, else by its
+URDF path relative to the target folder.
+"""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -35,30 +43,28 @@ def _path(target: Path, folder: Path) -> str:
         return str(target)
 
 
-def scenario_to_toml(scenario: Scenario, path: str | Path, description: str = "") -> str:
-    """The TOML text of ``scenario`` as a file at ``path`` (relative paths are from its folder)."""
-    folder = Path(path).resolve().parent
-    robot = scenario.robot
-    lines = []
-    if scenario.name:
-        lines.append(f"name = {_value(scenario.name)}")
-    if description:
-        lines.append(f"description = {_value(description)}")
-    lines.append("\n[robot]")
+def robot_table(robot, folder: Path) -> dict[str, Any]:
+    """The ``[robot]`` table of ``robot``, paths relative to ``folder``."""
+    out: dict[str, Any] = {}
     known = robots.KNOWN_ARMS.get(robot.name)
     if known is not None and robots.resolve(robot.name)[1] == robot.urdf_path:
-        lines.append(f"name = {_value(robot.name)}")
+        out["name"] = robot.name
         if robot.ee_frame != known.ee_frame:
-            lines.append(f"ee_frame = {_value(robot.ee_frame)}")
+            out["ee_frame"] = robot.ee_frame
+        extra_locks = {k: v for k, v in robot.locked_joints.items() if k not in known.locked_joints}
+        if extra_locks:
+            out["locked_joints"] = extra_locks
     else:
-        lines.append(f"urdf = {_value(_path(robot.urdf_path, folder))}")
-        lines.append(f"ee_frame = {_value(robot.ee_frame)}")
+        out["urdf"] = _path(robot.urdf_path, folder)
+        out["ee_frame"] = robot.ee_frame
         if robot.package_dirs:
-            lines.append(f"package_dirs = {_value([_path(d, folder) for d in robot.package_dirs])}")
+            out["package_dirs"] = [_path(d, folder) for d in robot.package_dirs]
         if robot.srdf_path is not None:
-            lines.append(f"srdf = {_value(_path(robot.srdf_path, folder))}")
+            out["srdf"] = _path(robot.srdf_path, folder)
         if robot.locked_joints:
-            lines.append(f"locked_joints = {_value(dict(robot.locked_joints))}")
+            out["locked_joints"] = dict(robot.locked_joints)
+    if not robot.self_collision:
+        out["self_collision"] = False
     model = robot.model
     limits = {}
     for key, used, urdf in (
@@ -69,36 +75,69 @@ def scenario_to_toml(scenario: Scenario, path: str | Path, description: str = ""
         if not np.array_equal(used, urdf):
             limits[key] = used.tolist()
     if limits:
-        lines.append(f"limits = {_value(limits)}")
-    for cap in robot.capsules:
-        if cap.source == "scenario":
-            lines += [
-                "\n[[robot.capsule]]",
-                f"link = {_value(cap.link)}",
-                f"a = {_value(cap.a)}",
-                f"b = {_value(cap.b)}",
-                f"radius = {_value(cap.radius)}",
-            ]
-    lines += [
-        "\n[start]",
-        f"q = {_value(scenario.start)}  # rad",
-        "\n[goal]",
-        f"position = {_value(scenario.goal)}  # m",
+        out["limits"] = limits
+    capsules = [
+        {"link": c.link, "a": c.a.tolist(), "b": c.b.tolist(), "radius": c.radius}
+        for c in robot.capsules
+        if c.source == "scenario"
     ]
-    for obstacle in scenario.obstacles:
-        lines += [
-            "\n[[obstacle]]",
-            f"center = {_value(obstacle.center)}",
-            f"velocity = {_value(obstacle.velocity)}",
-            f"radius = {_value(obstacle.radius)}",
-        ]
-    planner = schema.to_table(scenario.options)
-    tables = {k: planner.pop(k) for k in [k for k, v in planner.items() if isinstance(v, dict)]}
-    lines.append("\n[planner]")
-    lines += [f"{key} = {_value(value)}" for key, value in planner.items()]
-    for name, values in tables.items():
-        lines.append(f"\n[planner.{name}]")
-        lines += [f"{key} = {_value(value)}" for key, value in values.items()]
+    if capsules:
+        out["capsule"] = capsules
+    return out
+
+
+def scenario_to_dict(scenario: Scenario, folder: str | Path) -> dict[str, Any]:
+    """``scenario`` as the tables of a scenario file kept in ``folder``."""
+    folder = Path(folder).resolve()
+    doc: dict[str, Any] = {}
+    if scenario.name:
+        doc["name"] = scenario.name
+    doc["robot"] = robot_table(scenario.robot, folder)
+    doc["start"] = {"q": scenario.start.tolist()}
+    doc["goal"] = {"position": scenario.goal.tolist()}
+    doc["obstacle"] = [
+        {"center": o.center.tolist(), "velocity": o.velocity.tolist(), "radius": o.radius}
+        for o in scenario.obstacles
+    ]
+    doc["planner"] = schema.to_table(scenario.options)
+    return doc
+
+
+def _table_lines(name: str, table: dict[str, Any]) -> list[str]:
+    """``[name]`` with its plain keys, then its sub-tables (and arrays of tables)."""
+    lines = [f"\n[{name}]"] if name else []
+    nested = []
+    for key, value in table.items():
+        if isinstance(value, dict) and key != "limits" and key != "locked_joints":
+            nested.append((f"{name}.{key}", value))
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            nested += [(f"[{name}.{key}]", item) for item in value]
+        else:
+            lines.append(f"{key} = {_value(value)}")
+    for sub, value in nested:
+        if sub.startswith("["):
+            lines.append(f"\n[{sub}]")
+            lines += [f"{k} = {_value(v)}" for k, v in value.items()]
+        else:
+            lines += _table_lines(sub, value)
+    return lines
+
+
+def scenario_to_toml(scenario: Scenario, path: str | Path, description: str = "") -> str:
+    """The TOML text of ``scenario`` as a file at ``path`` (relative paths are from its folder)."""
+    doc = scenario_to_dict(scenario, Path(path).resolve().parent)
+    lines = []
+    if "name" in doc:
+        lines.append(f"name = {_value(doc.pop('name'))}")
+    if description:
+        lines.append(f"description = {_value(description)}")
+    obstacles = doc.pop("obstacle")
+    for table in ("robot", "start", "goal"):
+        lines += _table_lines(table, doc[table])
+    for obstacle in obstacles:
+        lines.append("\n[[obstacle]]")
+        lines += [f"{k} = {_value(v)}" for k, v in obstacle.items()]
+    lines += _table_lines("planner", doc["planner"])
     return "\n".join(lines) + "\n"
 
 

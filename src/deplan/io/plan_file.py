@@ -11,11 +11,14 @@ import csv
 import json
 import math
 from dataclasses import dataclass
+from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from deplan.config.scenario import Scenario
+from deplan.config.scenario_writer import scenario_to_dict
 from deplan.errors import PlanFileError
 from deplan.planning.result import STATUSES, Plan  # noqa: F401  (STATUSES: the contract)
 from deplan.robot import CapsuleSpec, Robot, load_robot
@@ -40,8 +43,9 @@ def _number(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
-def plan_to_dict(plan: Plan) -> dict[str, Any]:
-    """The ``deplan.plan/1`` document of ``plan``."""
+def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
+    """The ``deplan.plan/1`` document of ``plan``, as a file in ``folder`` (relative paths in
+    its ``scenario`` block are from there)."""
     check = plan.path_check
     doc: dict[str, Any] = {
         "format": FORMAT,
@@ -117,12 +121,24 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "collision_free": check.collision_free,
             "step_clearance_m": _floats(check.step_clearance),
         }
+    if plan.scenario is not None:
+        doc.update(provenance_blocks(plan.scenario, folder))
     return doc
+
+
+def provenance_blocks(scenario: Scenario, folder: str | Path) -> dict[str, Any]:
+    """The ``scenario`` block (robot, start, goal, obstacles as a scenario file holds them;
+    paths relative to ``folder``) and the ``planner`` block (every option, and the deplan
+    version) of a plan made from ``scenario``: what ``deplan plan --replay`` re-plans."""
+    tables = scenario_to_dict(scenario, folder)
+    planner = tables.pop("planner")
+    planner["deplan_version"] = version("deplan")
+    return {"scenario": tables, "planner": planner}
 
 
 def write_plan_json(plan: Plan, path: str | Path) -> Path:
     path = Path(path)
-    path.write_text(json.dumps(plan_to_dict(plan), indent=1) + "\n")
+    path.write_text(json.dumps(plan_to_dict(plan, path.resolve().parent), indent=1) + "\n")
     return path
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from deplan.collision.path_check import PathCheck
+from deplan.config.scenario import Scenario
 from deplan.motion.metrics import MotionMetrics
 from deplan.robot import Capsule, Robot
 from deplan.world import ObstacleSet
@@ -58,6 +59,8 @@ class Plan:
     #: best energy (J) after each generation of the whole-path search whose motion the plan
     #: uses (NaN while nothing feasible was found); None when no such search was used
     search_history: np.ndarray | None = None
+    #: the scenario that was planned (options included): what the plan file records
+    scenario: Scenario | None = None
 
     @property
     def t(self) -> np.ndarray:

@@ -155,6 +155,7 @@ class Run:
             start=scenario.start.copy(),
             safety_margin=opts.cost.safety_margin,
             search_history=self.search_history,
+            scenario=scenario,
             metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal),
         )
 

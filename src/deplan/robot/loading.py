@@ -204,6 +204,7 @@ def load_robot(
         srdf_path=srdf_path,
         locked_joints=locked,
         bare_links=tuple(bare),
+        self_collision=self_collision,
     )
     log.debug(
         "loaded %s: %d joints, %d capsules, %d self-collision pairs",

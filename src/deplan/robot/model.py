@@ -96,6 +96,8 @@ class Robot:
     srdf_path: Path | None = None
     locked_joints: Mapping[str, float] = field(default_factory=dict)
     bare_links: tuple[str, ...] = field(default=())
+    #: whether self-collision is checked at all (``[robot] self_collision``)
+    self_collision: bool = True
 
     @property
     def nq(self) -> int:
