@@ -9,7 +9,8 @@ from scipy.spatial import ConvexHull
 
 import deplan
 from conftest import EXAMPLES
-from deplan.backends.pinocchio_backend import PinocchioBackend, make_backend
+from deplan.backends import make_backend
+from deplan.backends.pinocchio_backend import PinocchioBackend
 from deplan.errors import BackendError, RobotModelError
 from deplan.robot import known as robots
 from deplan.robot import load_robot

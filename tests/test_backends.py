@@ -10,7 +10,9 @@ import pytest
 
 from conftest import ARM_URDF, random_configurations
 from deplan import geometry
-from deplan.backends.analytic import AnalyticBackend, PinocchioBackend, make_backend
+from deplan.backends import make_backend
+from deplan.backends.analytic import AnalyticBackend
+from deplan.backends.pinocchio_backend import PinocchioBackend
 from deplan.collision.sweep import grid_size
 from deplan.errors import BackendError
 from deplan.planning.cost import CostOptions, StepCost
