@@ -50,6 +50,7 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.base import Backend
+from deplan.collision.clearance import min_clearance_along
 from deplan.config.scenario import Scenario
 from deplan.motion.energy import ClampedSpline, mechanical_energy
 from deplan.motion.metrics import end_effector_path
@@ -198,12 +199,9 @@ class PathProblem:
 
     def _clearance(self, q: np.ndarray) -> float:
         """Smallest clearance at ``samples_per_step`` points of each step (joints linear)."""
-        S = self.options.samples_per_step
-        tau = np.arange(1, S + 1) / S
-        samples = q[:-1, None, :] + tau[None, :, None] * np.diff(q, axis=0)[:, None, :]
-        times = self.t0 + (np.arange(len(q) - 1)[:, None] + tau[None, :]) * self.dt
-        configs = samples.reshape(-1, 1, self.nq)
-        return float(self.backend.min_clearance(configs, self.obstacles.at(times.ravel())).min())
+        return min_clearance_along(
+            self.backend, q, self.t0, self.dt, self.obstacles, self.options.samples_per_step
+        )
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         self.evaluations += len(X)

@@ -1,0 +1,67 @@
+"""Clearances sampled along a path of waypoints, joints moving linearly between them.
+
+The time law of collision checking (until a smooth executed motion replaces it) is:
+waypoint i at ``t0 + i dt``, joints linear in between, obstacles on their lines.
+Everything that samples clearance along a path at fixed points -- the whole-path
+search's constraint, the clearance figure, the viewer's warning colours -- uses these
+functions; the certified step sweep (:mod:`deplan.collision.sweep`) and the final path
+check (:mod:`deplan.collision.path_check`) choose their samples adaptively on the same
+time law.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from deplan.backends.base import Backend
+from deplan.world.obstacles import ObstacleSet
+
+
+def interpolate_path(t: np.ndarray, q: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Configurations (rad) at ``times`` (s), joints moving linearly between waypoints
+    ``q`` at ``t``; held at the ends outside ``[t[0], t[-1]]``."""
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    times = np.clip(np.asarray(times, dtype=float), t[0], t[-1])
+    if len(t) < 2:
+        return np.repeat(q[:1], len(times), axis=0)
+    i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 2)
+    w = ((times - t[i]) / (t[i + 1] - t[i]))[:, None]
+    return q[i] + w * (q[i + 1] - q[i])
+
+
+def step_samples(
+    q: np.ndarray, t0: float, dt: float, per_step: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """``per_step`` samples of each step of the waypoints ``q`` (the step's end included,
+    its start not): configurations ``(M, nq)`` and times ``(M,)``, M = steps x per_step."""
+    q = np.asarray(q, dtype=float)
+    tau = np.arange(1, per_step + 1) / per_step
+    samples = q[:-1, None, :] + tau[None, :, None] * np.diff(q, axis=0)[:, None, :]
+    times = t0 + (np.arange(len(q) - 1)[:, None] + tau[None, :]) * dt
+    return samples.reshape(-1, q.shape[1]), times.ravel()
+
+
+def min_clearance_along(
+    backend: Backend, q: np.ndarray, t0: float, dt: float, obstacles: ObstacleSet, per_step: int
+) -> float:
+    """Smallest signed clearance (m, obstacles and self-collision) over :func:`step_samples`."""
+    configs, times = step_samples(q, t0, dt, per_step)
+    return float(backend.min_clearance(configs[:, None, :], obstacles.at(times)).min())
+
+
+def obstacle_clearances(
+    backend: Backend, Q: np.ndarray, times: np.ndarray, obstacles: ObstacleSet
+) -> np.ndarray:
+    """Signed distance (m) from the arm at ``Q[s]`` to each obstacle at ``times[s]``: ``(S, J)``;
+    +inf without obstacles or capsules."""
+    Q = np.asarray(Q, dtype=float)
+    if len(obstacles) == 0 or len(backend.robot.capsules) == 0:
+        return np.full((len(Q), len(obstacles)), np.inf)
+    return backend.clearances(Q[:, None, :], obstacles.at(times))[:, 0].min(axis=1)
+
+
+def self_clearance(backend: Backend, Q: np.ndarray) -> np.ndarray:
+    """Smallest self-collision clearance (m) at each configuration: ``(S,)``, +inf without pairs."""
+    own = backend.self_clearances(np.asarray(Q, dtype=float)[:, None, :])[:, 0]
+    return own.min(axis=1) if own.shape[1] else np.full(len(Q), np.inf)
