@@ -109,3 +109,11 @@ def test_reach_near_a_configuration_bounds_point_speeds(arm):
             A1, B1 = backend.segments((q1 + dq)[None])
             moved = np.maximum(np.linalg.norm(A1 - A0, axis=-1), np.linalg.norm(B1 - B0, axis=-1))
             assert np.all(moved[0, 0] <= reach @ np.abs(dq) * (1 + 1e-5) + 1e-15)
+
+
+def test_the_package_ships_the_same_paper_arm():
+    """The installed package's copy of the paper's arm (used by the bench suites) is the
+    repository's ``urdf/arm3dof.urdf``, byte for byte."""
+    from deplan.robot.model import PAPER_ARM_URDF
+
+    assert PAPER_ARM_URDF.read_bytes() == ARM_URDF.read_bytes()

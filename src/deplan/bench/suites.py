@@ -24,6 +24,7 @@ from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import write_scenario
 from deplan.errors import DeplanError
 from deplan.robot import Robot, load_robot
+from deplan.robot.model import PAPER_ARM_URDF
 from deplan.robot import known as robots
 
 FAMILIES: dict[str, Family] = {
@@ -35,17 +36,12 @@ FAMILIES: dict[str, Family] = {
 }
 #: Arms of the suites: the paper's (analytic backend) and the known ones (Pinocchio).
 SUITE_ROBOTS = ("arm3dof", "ur5", "panda")
-PAPER_ARM = Path(__file__).resolve().parents[3] / "urdf" / "arm3dof.urdf"
 
 
 def suite_robot(name: str) -> tuple[Robot, str]:
     """``(robot, backend)`` of a suite arm."""
     if name == "arm3dof":
-        if not PAPER_ARM.is_file():
-            raise DeplanError(
-                f"the paper's arm is not at {PAPER_ARM} (a source checkout is needed)"
-            )
-        return load_robot(PAPER_ARM, "ee", name="arm3dof"), "analytic"
+        return load_robot(PAPER_ARM_URDF, "ee", name="arm3dof"), "analytic"
     return robots.load_known(name)[1], "pinocchio"
 
 

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from deplan.collision.path_check import PathCheck
 from deplan.config.scenario import Scenario
 from deplan.config.scenario_writer import scenario_to_dict
 from deplan.errors import PlanFileError
@@ -112,18 +113,23 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
     if plan.search_history is not None:
         doc["search_history_J"] = _floats(plan.search_history)
     if check is not None:
-        doc["collision_check"] = {
-            "min_clearance_m": _number(check.min_clearance),
-            "time_of_min_s": check.time_of_min,
-            "lower_bound_m": _number(check.lower_bound),
-            "resolution_m": check.resolution,
-            "samples": check.samples,
-            "collision_free": check.collision_free,
-            "step_clearance_m": _floats(check.step_clearance),
-        }
+        doc["collision_check"] = _check_block(check)
     if plan.scenario is not None:
         doc.update(provenance_blocks(plan.scenario, folder))
     return doc
+
+
+def _check_block(check: PathCheck) -> dict[str, Any]:
+    """The ``collision_check`` block: the final path check's figures."""
+    return {
+        "min_clearance_m": _number(check.min_clearance),
+        "time_of_min_s": check.time_of_min,
+        "lower_bound_m": _number(check.lower_bound),
+        "resolution_m": check.resolution,
+        "samples": check.samples,
+        "collision_free": check.collision_free,
+        "step_clearance_m": _floats(check.step_clearance),
+    }
 
 
 def provenance_blocks(scenario: Scenario, folder: str | Path) -> dict[str, Any]:

@@ -27,6 +27,9 @@ from deplan.errors import RobotModelError
 #: Pinocchio joint models deplan plans for: one revolute degree of freedom with limits.
 REVOLUTE_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
 GRAVITY = 9.81  # m/s^2, Pinocchio's default |model.gravity|
+#: The paper's 3-DOF arm, shipped with the package (a copy of the repository's
+#: ``urdf/arm3dof.urdf``, kept identical by a test).
+PAPER_ARM_URDF = Path(__file__).resolve().parent / "data" / "arm3dof.urdf"
 
 
 @dataclass(frozen=True, eq=False)
