@@ -107,7 +107,10 @@ def main() -> None:
             f"| {name} | {n / t_cost:,.0f} | {t_solve * 1e3:.1f} | {t_plan:.2f} | {plan.steps} | "
             f"{plan.status} |"
         )
-    print("\n(clearance model: each evaluation checks the whole motion step, deplan.collision.sweep)\n")
+    print(
+        "\n(clearance model: each evaluation checks the whole motion step, "
+        "deplan.collision.sweep)\n"
+    )
 
     print("## Other arms (Pinocchio backend)\n")
     print(

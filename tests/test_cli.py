@@ -106,7 +106,7 @@ def test_start_in_collision_exits_2(capsys, write_scenario):
 @pytest.mark.parametrize(
     "argv",
     [
-        ["plan"],
+        ["plan", "--replay"],
         ["plan", "x.toml", "--backend", "gpu"],
         ["fly"],
         ["plan", "x.toml", "--seed", "abc"],
@@ -135,7 +135,7 @@ def test_robots_shows_capsules(capsys):
 
 def test_robots_unknown_name_exits_2(capsys):
     assert main(["robots", "kinova"]) == 2
-    assert "known names: ur3" in one_line_error(capsys)
+    assert "expected one of: ur3" in one_line_error(capsys)
 
 
 def test_validate_exit_codes(tmp_path, capsys):

@@ -67,3 +67,20 @@ class OptionError(ScenarioError, ValueError):
         if self.where or self.key is None:
             return self
         return OptionError(self.key, self.value, self.expected, where, self.hint)
+
+
+def lookup(
+    table: dict, name: str, what: str, error: type[DeplanError] = DeplanError, hint: str = ""
+):
+    """``table[name]``, or ``error`` saying ``unknown {what} 'name'`` with the known names (and
+    a near miss, if any)."""
+    try:
+        return table[name]
+    except KeyError:
+        from deplan.schema import did_you_mean
+
+        known = list(table)
+        raise error(
+            f"unknown {what} '{name}'{did_you_mean(str(name), known)}; expected one of: "
+            f"{', '.join(known)}{hint}"
+        ) from None

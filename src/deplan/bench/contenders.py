@@ -33,7 +33,7 @@ import numpy as np
 
 from deplan.backends import make_backend
 from deplan.config.scenario import Scenario
-from deplan.errors import DeplanError
+from deplan.errors import DeplanError, lookup
 from deplan.optimize import adapters as optimizers
 from deplan.planning import plan
 from deplan.planning.ik import ik_solutions
@@ -222,9 +222,4 @@ CONTENDERS: dict[str, Contender] = {
 
 
 def contender(name: str) -> Contender:
-    try:
-        return CONTENDERS[name]
-    except KeyError:
-        raise DeplanError(
-            f"unknown planner '{name}'; expected some of: {', '.join(CONTENDERS)}"
-        ) from None
+    return lookup(CONTENDERS, name, "planner")

@@ -22,10 +22,10 @@ import numpy as np
 from deplan.bench.scenario_gen import PAPER, Family, random_scenario
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import write_scenario
-from deplan.errors import DeplanError
+from deplan.errors import DeplanError, lookup
 from deplan.robot import Robot, load_robot
-from deplan.robot.model import PAPER_ARM_URDF
 from deplan.robot import known as robots
+from deplan.robot.model import PAPER_ARM_URDF
 
 FAMILIES: dict[str, Family] = {
     "static": replace(PAPER, name="static", speed=(0.0, 0.0)),
@@ -46,12 +46,7 @@ def suite_robot(name: str) -> tuple[Robot, str]:
 
 
 def family(name: str) -> Family:
-    try:
-        return FAMILIES[name]
-    except KeyError:
-        raise DeplanError(
-            f"unknown scenario family '{name}'; expected some of: {', '.join(FAMILIES)}"
-        ) from None
+    return lookup(FAMILIES, name, "scenario family")
 
 
 def generate(

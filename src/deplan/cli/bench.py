@@ -15,12 +15,11 @@ import json
 from pathlib import Path
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from deplan.bench import report as figures
 from deplan.bench import runner, suites
 from deplan.bench.contenders import CONTENDERS
-from deplan.cli.common import EXIT_OK
+from deplan.cli.common import EXIT_OK, progress_bar
 from deplan.errors import DeplanError
 
 NAME = "bench"
@@ -89,15 +88,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
             raise DeplanError(f"no scenario files in {', '.join(map(str, args.suite))}")
         planners, seed_list = _names(args.planners), seeds(args.seeds)
         total = len(files) * len(planners) * len(seed_list)
-        with Progress(
-            TextColumn("bench"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.description}"),
-            TimeElapsedColumn(),
-            console=console,
-            transient=True,
-        ) as progress:
+        with progress_bar("bench", console, counted=True) as progress:
             task = progress.add_task("", total=total)
             partial = args.out.with_suffix(args.out.suffix + ".partial")
             partial.write_text("")

@@ -16,10 +16,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from deplan.cli.common import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK
+from deplan.cli.common import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK, progress_bar
 from deplan.cli.live_view import add_viewer_arguments
 from deplan.config.planner_options import BACKEND_NAMES, METHODS
 from deplan.io.plan_file import write_plan_csv, write_plan_json
@@ -164,14 +163,7 @@ def _plan(
     opts = scenario.options
     if args.quiet:
         return run_planner(scenario, on_waypoint=watch)
-    with Progress(
-        TextColumn("planning"),
-        BarColumn(),
-        TextColumn("{task.description}"),
-        TimeElapsedColumn(),
-        console=console,
-        transient=True,
-    ) as progress:
+    with progress_bar("planning", console) as progress:
         task = progress.add_task("", total=opts.max_steps)
 
         def report(wp) -> None:

@@ -100,7 +100,7 @@ def minimize(
     lower: np.ndarray,
     upper: np.ndarray,
     rng: np.random.Generator,
-    options: DEOptions = DEOptions(),
+    options: DEOptions | None = None,
     initial: np.ndarray | None = None,
 ) -> DEResult:
     """Minimise ``func`` over the box ``[lower, upper]`` with DE/rand/1/bin.
@@ -109,6 +109,7 @@ def minimize(
     optionally replaces the first members of the random initial population.
     The same ``rng`` state gives the same result, bit for bit.
     """
+    options = options or DEOptions()
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
     if lower.shape != upper.shape or lower.ndim != 1 or np.any(upper < lower):

@@ -38,10 +38,11 @@ def plan(
     """
     from deplan.backends import make_backend
     from deplan.optimize import de
+    from deplan.planning.run import Request
 
     if backend is None:
         backend = make_backend(
             scenario.options.backend, scenario.robot, scenario.obstacle_set.radii
         )
     method = METHODS[scenario.options.method].load()
-    return method(scenario, backend, on_waypoint, optimizer or de.minimize)
+    return method(Request(scenario, backend, on_waypoint, optimizer or de.minimize))

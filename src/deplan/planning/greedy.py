@@ -28,7 +28,7 @@ from deplan.config.scenario import Scenario
 from deplan.optimize import de
 from deplan.planning.cost import StepCost
 from deplan.planning.result import Plan
-from deplan.planning.run import Run
+from deplan.planning.run import Request, Run
 
 log = logging.getLogger(__name__)
 
@@ -69,14 +69,9 @@ def step_bounds(backend: Backend, q_prev: np.ndarray, dt: float) -> tuple[np.nda
     return np.maximum(robot.lower, q_prev - reach_), np.minimum(robot.upper, q_prev + reach_)
 
 
-def plan_greedy(
-    scenario: Scenario,
-    backend: Backend,
-    on_waypoint: WaypointCallback | None = None,
-    optimizer: WaypointOptimizer = de.minimize,
-) -> Plan:
+def plan_greedy(request: Request) -> Plan:
     """``method = "greedy"``: the paper's loop, as it is."""
-    return run_greedy(scenario, backend, on_waypoint, optimizer)
+    return run_greedy(request.scenario, request.backend, request.on_waypoint, request.optimizer)
 
 
 def run_greedy(

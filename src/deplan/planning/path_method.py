@@ -14,23 +14,17 @@ import time
 
 import numpy as np
 
-from deplan.backends import Backend
-from deplan.config.scenario import Scenario
-from deplan.optimize import de
-from deplan.planning.greedy import WaypointCallback, WaypointOptimizer, run_greedy
+from deplan.planning.greedy import run_greedy
 from deplan.planning.rescue import plan_rescue
 from deplan.planning.result import Plan
-from deplan.planning.run import Run
+from deplan.planning.run import Request, Run
 from deplan.planning.whole_path import PathProblem, plan_path
 
 
-def plan_whole_path(
-    scenario: Scenario,
-    backend: Backend,
-    on_waypoint: WaypointCallback | None = None,
-    optimizer: WaypointOptimizer = de.minimize,
-) -> Plan:
+def plan_whole_path(request: Request) -> Plan:
     """``method = "path"`` (module docstring)."""
+    scenario, backend = request.scenario, request.backend
+    on_waypoint, optimizer = request.on_waypoint, request.optimizer
     run = Run.start(scenario, backend)
     # the greedy plan seeds the search (and stays the answer when nothing better is found);
     # a stalled one is cut short, its first steps are what help
@@ -59,7 +53,7 @@ def plan_whole_path(
     if not greedy.reached:
         # last resort: the greedy loop with rescues, which may search from further on
         # (its greedy steps replay those already shown: no callback for them)
-        rescued = plan_rescue(scenario, backend, None, optimizer)
+        rescued = plan_rescue(Request(scenario, backend, None, optimizer))
         if rescued.reached:
             return dataclasses.replace(
                 rescued,

@@ -1,7 +1,7 @@
 """The planning methods deplan knows: ``[planner] method``, ``deplan plan --method`` and the
 bench all read this table.
 
-A method is a function ``(scenario, backend, on_waypoint, optimizer) -> Plan``; adding
+A method is a function ``(request: deplan.planning.run.Request) -> Plan``; adding
 one is a new module in :mod:`deplan.planning` and one entry here.  Entries name their
 module as text, so that configuration can list the methods without importing them.
 """

@@ -12,10 +12,9 @@ import numpy as np
 
 from deplan.backends import Backend
 from deplan.config.scenario import Scenario
-from deplan.optimize import de
-from deplan.planning.greedy import WaypointCallback, WaypointOptimizer, run_greedy
+from deplan.planning.greedy import run_greedy
 from deplan.planning.result import Plan
-from deplan.planning.run import Run
+from deplan.planning.run import Request, Run
 from deplan.planning.whole_path import PathProblem, plan_path
 
 log = logging.getLogger(__name__)
@@ -56,13 +55,8 @@ class WholePathRescue:
         return step
 
 
-def plan_rescue(
-    scenario: Scenario,
-    backend: Backend,
-    on_waypoint: WaypointCallback | None = None,
-    optimizer: WaypointOptimizer = de.minimize,
-) -> Plan:
+def plan_rescue(request: Request) -> Plan:
     """``method = "rescue"``: the greedy loop with :class:`WholePathRescue`."""
-    return run_greedy(
-        scenario, backend, on_waypoint, optimizer, rescuer=WholePathRescue(scenario, backend)
-    )
+    scenario, backend = request.scenario, request.backend
+    rescuer = WholePathRescue(scenario, backend)
+    return run_greedy(scenario, backend, request.on_waypoint, request.optimizer, rescuer=rescuer)

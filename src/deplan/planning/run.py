@@ -1,11 +1,11 @@
 """A planning run: the pre-checks, the waypoints so far, the final check and the plan.
 
 Before planning, ``goal_unreachable`` if no configuration within the joint limits
-puts the end effector within tolerance of the goal (:func:`deplan.planning.ik.closest_configuration`),
-``start_in_collision`` if the start overlaps an obstacle (or itself) at t = 0.  After
-planning the whole path is checked for collisions continuously in time
-(:mod:`deplan.collision.path_check`), whatever obstacle model drove the search, and
-the status is ``reached`` only when the goal was reached and the check passed;
+puts the end effector within tolerance of the goal
+(:func:`deplan.planning.ik.closest_configuration`), ``start_in_collision`` if the
+start overlaps an obstacle (or itself) at t = 0.  After planning the whole path is
+checked for collisions continuously in time (:mod:`deplan.collision.path_check`),
+whatever obstacle model drove the search, and the status is ``reached`` only when the goal was reached and the check passed;
 ``collision`` when the path collides; ``not_reached`` otherwise.
 """
 
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,6 +26,17 @@ from deplan.planning import ik
 from deplan.planning.result import Plan
 
 log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, eq=False)
+class Request:
+    """What a planning method is given: the scenario, the backend to plan with, a callback
+    for each greedy waypoint (or None), and the per-waypoint optimiser."""
+
+    scenario: Scenario
+    backend: Backend
+    on_waypoint: Callable | None
+    optimizer: Callable
 
 
 @dataclass

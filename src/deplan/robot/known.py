@@ -13,7 +13,7 @@ import importlib.metadata
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from deplan.errors import RobotModelError
+from deplan.errors import RobotModelError, lookup
 
 DISTRIBUTION = "example-robot-data"
 ROBOTS_SUBDIR = "cmeel.prefix/share/example-robot-data/robots"
@@ -122,13 +122,8 @@ def package_dir() -> Path:
 
 
 def known_arm(name: str) -> KnownArm:
-    try:
-        return KNOWN_ARMS[name]
-    except KeyError:
-        raise RobotModelError(
-            f"unknown robot name '{name}'; known names: {', '.join(KNOWN_ARMS)} "
-            f'(or give [robot] urdf = "path/to/arm.urdf")'
-        ) from None
+    hint = ' (or give [robot] urdf = "path/to/arm.urdf")'
+    return lookup(KNOWN_ARMS, name, "robot name", RobotModelError, hint)
 
 
 def resolve(name: str) -> tuple[KnownArm, Path, Path | None]:

@@ -1,0 +1,5 @@
+"""``python -m deplan.cli``: the ``deplan`` command."""
+
+from deplan.cli import main
+
+raise SystemExit(main())
