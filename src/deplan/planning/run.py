@@ -5,8 +5,9 @@ puts the end effector within tolerance of the goal
 (:func:`deplan.planning.ik.closest_configuration`), ``start_in_collision`` if the
 start overlaps an obstacle (or itself) at t = 0.  After planning the whole path is
 checked for collisions continuously in time (:mod:`deplan.collision.path_check`),
-whatever obstacle model drove the search, and the status is ``reached`` only when the goal was reached and the check passed;
-``collision`` when the path collides; ``not_reached`` otherwise.
+whatever obstacle model drove the search, and the status is ``reached`` only when the
+goal was reached and the check passed; ``collision`` when the path collides;
+``not_reached`` otherwise.
 """
 
 from __future__ import annotations
