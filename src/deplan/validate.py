@@ -47,6 +47,8 @@ class CollisionInterval:
 
 @dataclass(frozen=True, eq=False)
 class ValidationReport:
+    """What :func:`validate_plan` found: the verdict, each problem in words, the measurements."""
+
     valid: bool
     problems: tuple[str, ...]
     goal_error_m: float
@@ -98,24 +100,66 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
     if not (math.isfinite(spacing) and spacing > 0):
         raise PlanFileError(f"spacing = {spacing}: expected a number > 0 (m)")
     robot = plan.load_robot()
-    doc = plan.document
-    Q, dt = plan.q, plan.dt
     problems: list[str] = []
     checks: dict[str, bool] = {}
+    _check_start(plan, problems, checks)
+    _check_limits(robot, plan, problems, checks)
 
-    start = doc.get("start")
-    if start is not None:
-        start = np.asarray(start, dtype=float)
-        checks["start"] = start.shape == Q[0].shape and bool(
-            np.allclose(Q[0], start, atol=LIMIT_TOLERANCE, rtol=0)
+    collisions, low, low_t, low_pair, samples = _continuous_check(robot, plan, spacing)
+    checks["collision_free"] = not collisions
+    for c in collisions:
+        problems.append(
+            f"collision from t = {c.start_s:.3f} s to {c.end_s:.3f} s, "
+            f"{-c.depth_m * 1000:.1f} mm deep ({', '.join(c.pairs)})"
         )
-        if not checks["start"]:
-            problems.append(
-                f"the first waypoint {Q[0].round(6).tolist()} is not the start "
-                f"{start.round(6).tolist()}"
-            )
 
-    limits = doc.get("limits", {})
+    metrics = motion_metrics(robot.model, robot.ee_frame_id, plan.q, plan.dt, plan.goal)
+    checks["goal"] = metrics.goal_error_m <= plan.goal_tolerance + 1e-12
+    if not checks["goal"]:
+        problems.append(
+            f"final goal error {metrics.goal_error_m * 1000:.2f} mm exceeds the "
+            f"tolerance {plan.goal_tolerance * 1000:.2f} mm"
+        )
+    return ValidationReport(
+        valid=not problems,
+        problems=tuple(problems),
+        goal_error_m=metrics.goal_error_m,
+        goal_tolerance_m=plan.goal_tolerance,
+        min_clearance_m=low,
+        min_clearance_time_s=low_t,
+        min_clearance_pair=low_pair,
+        collisions=tuple(collisions),
+        samples=samples,
+        spacing_m=spacing,
+        metrics=metrics,
+        checks=checks,
+    )
+
+
+def _check_start(plan: PlanFile, problems: list[str], checks: dict[str, bool]) -> None:
+    """``checks["start"]``: the first waypoint equals the recorded start (when one is)."""
+    Q = plan.q
+    start = plan.document.get("start")
+    if start is None:
+        return
+    start = np.asarray(start, dtype=float)
+    checks["start"] = start.shape == Q[0].shape and bool(
+        np.allclose(Q[0], start, atol=LIMIT_TOLERANCE, rtol=0)
+    )
+    if not checks["start"]:
+        problems.append(
+            f"the first waypoint {Q[0].round(6).tolist()} is not the start "
+            f"{start.round(6).tolist()}"
+        )
+
+
+def _check_limits(
+    robot: Robot, plan: PlanFile, problems: list[str], checks: dict[str, bool]
+) -> None:
+    """The plan's limits within the URDF's, and ``checks["position_limits"]`` and
+    ``checks["velocity_limits"]``: every waypoint and step within the plan's limits."""
+    Q, dt = plan.q, plan.dt
+    limits = plan.document.get("limits", {})
     lower = np.asarray(limits.get("lower", robot.lower), dtype=float)
     upper = np.asarray(limits.get("upper", robot.upper), dtype=float)
     velocity = np.asarray(limits.get("velocity", robot.velocity_limit), dtype=float)
@@ -148,38 +192,12 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
             f"{speed[i, j]:.6f} rad/s, above its limit {velocity[j]:.6f}"
         )
 
-    collisions, low, low_t, low_pair, samples = _continuous_check(robot, plan, spacing)
-    checks["collision_free"] = not collisions
-    for c in collisions:
-        problems.append(
-            f"collision from t = {c.start_s:.3f} s to {c.end_s:.3f} s, "
-            f"{-c.depth_m * 1000:.1f} mm deep ({', '.join(c.pairs)})"
-        )
 
-    metrics = motion_metrics(robot.model, robot.ee_frame_id, Q, dt, plan.goal)
-    checks["goal"] = metrics.goal_error_m <= plan.goal_tolerance + 1e-12
-    if not checks["goal"]:
-        problems.append(
-            f"final goal error {metrics.goal_error_m * 1000:.2f} mm exceeds the "
-            f"tolerance {plan.goal_tolerance * 1000:.2f} mm"
-        )
-    return ValidationReport(
-        valid=not problems,
-        problems=tuple(problems),
-        goal_error_m=metrics.goal_error_m,
-        goal_tolerance_m=plan.goal_tolerance,
-        min_clearance_m=low,
-        min_clearance_time_s=low_t,
-        min_clearance_pair=low_pair,
-        collisions=tuple(collisions),
-        samples=samples,
-        spacing_m=spacing,
-        metrics=metrics,
-        checks=checks,
-    )
-
-
-def _continuous_check(robot: Robot, plan: PlanFile, spacing: float):
+def _continuous_check(
+    robot: Robot, plan: PlanFile, spacing: float
+) -> tuple[list[CollisionInterval], float, float, str, int]:
+    """Collision intervals, smallest clearance (m), its time (s) and pair, and the number
+    of samples, sampling each step at most ``spacing`` (m) of motion apart."""
     obstacles = plan.obstacles
     geom, labels, spheres = _geometry(robot, obstacles.radii)
     model, data, gdata = robot.model, robot.model.createData(), pin.GeometryData(geom)

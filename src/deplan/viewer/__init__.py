@@ -5,8 +5,9 @@
   is made (:meth:`LiveViewer.watch`);
 * :class:`PlanScene`: what is drawn, for any ``meshcat.Visualizer``.
 
-Names are imported on first use, so ``deplan.viewer.source`` (used by the figures)
-does not load meshcat.
+Names are imported on first use, so importing this package does not load meshcat.
+The plan view (:class:`PlanSource`) lives in :mod:`deplan.io.plan_view`, shared with the
+figures; ``deplan.viewer.source`` re-exports it.
 """
 
 from __future__ import annotations
@@ -17,9 +18,9 @@ from typing import Any
 _EXPORTS = {
     "LiveViewer": "deplan.viewer.live",
     "PlanScene": "deplan.viewer.scene",
-    "Palette": "deplan.viewer.scene",
-    "PlanSource": "deplan.viewer.source",
-    "plan_source": "deplan.viewer.source",
+    "Palette": "deplan.viewer.palette",
+    "PlanSource": "deplan.io.plan_view",
+    "plan_source": "deplan.io.plan_view",
     "ViewerError": "deplan.viewer.windows",
     "plan_html": "deplan.viewer.offline",
     "write_html": "deplan.viewer.offline",

@@ -13,7 +13,7 @@ import html
 from importlib import resources
 from pathlib import Path
 
-from deplan.viewer.scene import Palette
+from deplan.viewer.palette import Palette
 from deplan.viewer.windows import RecordingWindow, ViewerError
 
 _PAGE = """<!DOCTYPE html>

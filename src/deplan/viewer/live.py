@@ -19,11 +19,11 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.io.plan_file import PlanFile
+from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.offline import make_scene
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.server import ServerProcess
-from deplan.viewer.source import PlanSource, plan_source
 from deplan.viewer.windows import ViewerError, ZmqWindow
 
 if TYPE_CHECKING:

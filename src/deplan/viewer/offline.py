@@ -7,10 +7,10 @@ import math
 from pathlib import Path
 
 from deplan.io.plan_file import PlanFile
+from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
 from deplan.viewer.scene import PlanScene, visualizer
-from deplan.viewer.source import PlanSource, plan_source
 from deplan.viewer.windows import RecordingWindow
 
 log = logging.getLogger(__name__)

@@ -1,0 +1,150 @@
+"""Clearance against time: sampled between waypoints, with the plan's own check and the margin.
+
+The samples come from :mod:`deplan.collision.clearance` (joints linear between
+waypoints, obstacles on their lines), measured by the ``pinocchio`` backend, which
+loads any URDF arm.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from deplan.backends import make_backend
+from deplan.collision.clearance import interpolate_path, obstacle_clearances, self_clearance
+from deplan.io.plan_view import PlanSource, plan_source
+from deplan.plots.base import HIGHLIGHT, MARGIN_COLOR, PlanLike, empty_figure, new_figure
+
+#: Clearance samples per step for the clearance figure (between the waypoints).
+CLEARANCE_SAMPLES_PER_STEP = 20
+#: Metres to millimetres, the unit of the figure.
+MM = 1000.0
+
+
+def clearance_series(
+    source: PlanSource, samples_per_step: int = CLEARANCE_SAMPLES_PER_STEP
+) -> dict[str, np.ndarray] | None:
+    """Clearances (m) sampled along the path, joints moving linearly between waypoints.
+
+    Returns ``{"t": (S,), "min": (S,), "obstacles": (S, J), "self": (S,)}`` (``self``
+    is +inf without self-collision pairs), or None when the robot cannot be loaded.
+    """
+    robot = source.robot_or_none()
+    if robot is None:
+        return None
+    t = source.t
+    steps = max(len(t) - 1, 0)
+    times = np.linspace(t[0], t[-1], steps * samples_per_step + 1) if steps else np.array([t[0]])
+    Q = interpolate_path(t, source.q, times)
+    backend = make_backend("pinocchio", robot, source.obstacles.radii)
+    obstacles = obstacle_clearances(backend, Q, times, source.obstacles)
+    self_ = self_clearance(backend, Q)
+    lowest = np.minimum(obstacles.min(axis=1, initial=np.inf), self_)
+    return {"t": times, "min": lowest, "obstacles": obstacles, "self": self_}
+
+
+def clearance_figure(plan: PlanLike, *, margin: float | None = None) -> Figure:
+    """Smallest clearance against time (mm), with the safety margin and contact lines.
+
+    The curves are sampled between waypoints (:data:`CLEARANCE_SAMPLES_PER_STEP` a
+    step): the smallest over everything (wide grey), to each obstacle and to the
+    arm itself.  The plan's own collision check gives the per-step minima (a bar over
+    each step; a dot for the start) and the smallest clearance it found (a cross).
+    """
+    source = plan_source(plan)
+    margin = source.margin if margin is None else margin
+    fig = new_figure()
+    title = "Clearance against time"
+    series = clearance_series(source)
+    check = source.document.get("collision_check")
+    check = check if isinstance(check, dict) else {}
+    step_min = source.series("collision_check", "step_clearance_m")
+    has_pairs = series is not None and np.isfinite(series["min"]).any()
+    has_steps = step_min is not None and np.isfinite(step_min).any()
+    if not has_pairs and not has_steps:
+        return empty_figure(
+            fig, title, "nothing to be clear of: no obstacles and no self-collision pairs"
+        )
+    ax = fig.add_subplot()
+    if series is not None:
+        _draw_samples(ax, series)
+    if has_steps:
+        assert step_min is not None
+        _draw_step_minima(ax, source.t, step_min)
+    _draw_plan_minimum(ax, check)
+    _draw_margin_and_contact(ax, margin)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("clearance (mm)")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="x-small", ncol=2)
+    return fig
+
+
+def _draw_samples(ax: Axes, series: dict[str, np.ndarray]) -> None:
+    """The sampled curves of :func:`clearance_series`: smallest, per obstacle, to itself."""
+    marker = "o" if len(series["t"]) == 1 else None  # a lone sample shows as a dot
+    ax.plot(
+        series["t"],
+        series["min"] * MM,
+        lw=6,
+        marker=marker,
+        color="0.2",
+        alpha=0.25,
+        label="smallest",
+    )
+    for j in range(series["obstacles"].shape[1]):
+        ax.plot(
+            series["t"],
+            series["obstacles"][:, j] * MM,
+            lw=1.0,
+            marker=marker,
+            label=f"to obstacle {j + 1}",
+        )
+    if np.isfinite(series["self"]).any():
+        ax.plot(
+            series["t"],
+            series["self"] * MM,
+            lw=1.0,
+            ls=":",
+            marker=marker,
+            color="0.4",
+            label="to itself",
+        )
+
+
+def _draw_step_minima(ax: Axes, t: np.ndarray, step_min: np.ndarray) -> None:
+    """The plan's check per step: a dot at the start, a bar over each step after."""
+    ax.plot([t[0]], [step_min[0] * MM], marker="o", ms=3.5, color="black", ls="none")
+    if len(t) > 1:
+        ax.hlines(step_min[1:] * MM, t[:-1], t[1:], color="black", lw=1.0, alpha=0.6)
+    ax.plot([], [], color="black", lw=1.0, alpha=0.6, label="per-step minimum (plan's check)")
+
+
+def _draw_plan_minimum(ax: Axes, check: dict[str, Any]) -> None:
+    """A cross at the smallest clearance the plan's check found, when it recorded one."""
+    lowest, when = check.get("min_clearance_m"), check.get("time_of_min_s")
+    if isinstance(lowest, (int, float)) and isinstance(when, (int, float)):
+        ax.plot([when], [lowest * MM], marker="x", ms=9, mew=2, color=HIGHLIGHT[2], ls="none")
+        ax.annotate(
+            f"min {lowest * 1000:.1f} mm at t = {when:.2f} s",
+            xy=(when, lowest * MM),
+            xytext=(12, -16),
+            textcoords="offset points",
+            fontsize="small",
+        )
+
+
+def _draw_margin_and_contact(ax: Axes, margin: float) -> None:
+    """Horizontal lines at the safety ``margin`` (m) and at contact (0)."""
+    ax.axhline(
+        margin * MM,
+        color=MARGIN_COLOR,
+        ls="--",
+        lw=1.4,
+        label=f"safety margin {margin * 1000:.0f} mm",
+    )
+    ax.axhline(0.0, color=HIGHLIGHT[2], lw=1.0, label="contact")

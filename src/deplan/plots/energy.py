@@ -1,0 +1,44 @@
+"""Energy per step: potential-energy change and kinetic energy, and their running sum."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from deplan.io.plan_view import plan_source
+from deplan.plots.base import HIGHLIGHT, PlanLike, empty_figure, new_figure
+
+
+def energy_figure(plan: PlanLike) -> Figure:
+    """Potential-energy change |dP| and kinetic energy K per step (J), and their running sum."""
+    source = plan_source(plan)
+    fig = new_figure(7.0, 5.2)
+    title = "Energy terms per step"
+    dP = source.series("terms", "potential_change_J")
+    K = source.series("terms", "kinetic_J")
+    if dP is None or K is None or len(dP) == 0 or len(dP) != len(K):
+        return empty_figure(fig, title, "no energy terms in this plan (no step was planned)")
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
+    step = np.arange(1, len(dP) + 1)
+    width = 0.4
+    top.bar(
+        step - width / 2, dP, width, color=HIGHLIGHT[0], label=f"|dP|, sum {np.nansum(dP):.2f} J"
+    )
+    top.bar(step + width / 2, K, width, color=HIGHLIGHT[1], label=f"K, sum {np.nansum(K):.2f} J")
+    top.set_ylabel("energy per step (J)")
+    top.set_title(title)
+    top.grid(True, axis="y", alpha=0.3)
+    top.legend(loc="upper right", fontsize="small")
+    total = np.nancumsum(dP + K)
+    bottom.plot(step, total, marker="o", ms=3, color="black", label="sum |dP| + sum K")
+    metrics = source.document.get("metrics")
+    energy = metrics.get("energy_J") if isinstance(metrics, dict) else None
+    if isinstance(energy, (int, float)):
+        bottom.axhline(
+            energy, color="0.5", ls="--", lw=1.0, label=f"mechanical energy (spline) {energy:.2f} J"
+        )
+    bottom.set_xlabel("step i (from waypoint i-1 to i)")
+    bottom.set_ylabel("running sum (J)")
+    bottom.grid(True, alpha=0.3)
+    bottom.legend(loc="lower right", fontsize="small")
+    return fig
