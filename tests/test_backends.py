@@ -13,7 +13,7 @@ from deplan import geometry
 from deplan.backends import make_backend
 from deplan.backends.analytic import AnalyticBackend
 from deplan.backends.pinocchio_backend import PinocchioBackend
-from deplan.collision.sweep import grid_size
+from deplan.collision.sweep import SweepStep, grid_size
 from deplan.errors import BackendError
 from deplan.planning.cost import CostOptions, StepCost
 from deplan.robot import load_robot
@@ -178,8 +178,8 @@ def test_sweep_clearance_agrees_and_is_sound(backends, batch, obstacles, arm, ma
         q_prev + np.random.default_rng(4).uniform(-0.6, 0.6, (80, 3)), arm.lower, arm.upper
     )
     grid = grid_size(arm, dt, obstacles.max_speed, margin)
-    args = (q_prev, targets, start, t_prev, dt, obstacles, margin, grid)
-    sa, sp = analytic.sweep_clearance(*args), pinocchio.sweep_clearance(*args)
+    step = SweepStep(q_prev, start, t_prev, dt, obstacles, margin, grid)
+    sa, sp = analytic.sweep_clearance(step, targets), pinocchio.sweep_clearance(step, targets)
     np.testing.assert_allclose(sa, sp, atol=TOL, rtol=0)
     tau = np.linspace(0.0, 1.0, 801)[1:]
     dense = analytic.min_clearance(
@@ -219,7 +219,8 @@ def test_self_collision_agrees_and_counts(backends, arm):
         empty = ObstacleSet.of([])
         start = float(backend.min_clearance(q_prev[None, None], no_centres)[0, 0])
         assert start > 0.05
-        sweep = backend.sweep_clearance(q_prev, folded[0], start, 0.0, 0.1, empty, 0.05, 8)
+        step = SweepStep(q_prev, start, 0.0, 0.1, empty, 0.05, 8)
+        sweep = backend.sweep_clearance(step, folded[0])
         assert sweep[0] < 0
 
 

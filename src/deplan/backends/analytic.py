@@ -33,9 +33,8 @@ from deplan import geometry
 from deplan.backends import analytic_clearance, analytic_dynamics
 from deplan.backends.analytic_arm import MODEL_TOLERANCE, PaperArm
 from deplan.backends.base import as_samples
-from deplan.collision.sweep import StepFilter
+from deplan.collision.sweep import StepFilter, SweepStep
 from deplan.robot import GRAVITY, Robot
-from deplan.world.obstacles import ObstacleSet
 
 __all__ = ["MODEL_TOLERANCE", "AnalyticBackend", "PaperArm"]
 
@@ -79,17 +78,9 @@ class AnalyticBackend:
         A, B = self.segments(Q)
         return geometry.pair_clearance(A, B, self.segment_radius, centers, self.obstacle_radius)
 
-    def sweep_clearance(
-        self,
-        q_prev: np.ndarray,
-        Q: np.ndarray,
-        start: float,
-        t_prev: float,
-        dt: float,
-        obstacles: ObstacleSet,
-        margin: float,
-        grid: int,
-    ) -> np.ndarray:
+    def sweep_clearance(self, step: SweepStep, Q: np.ndarray) -> np.ndarray:
+        q_prev, start, t_prev, dt = step.q_prev, step.start, step.t_prev, step.dt
+        obstacles, margin, grid = step.obstacles, step.margin, step.grid
         q_prev = np.asarray(q_prev, dtype=float)
         Q = np.asarray(Q, dtype=float)
         C, J = 3, len(self.obstacle_radius)

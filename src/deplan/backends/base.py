@@ -12,8 +12,8 @@ from typing import Protocol
 
 import numpy as np
 
+from deplan.collision.sweep import SweepStep
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
 
 
 class Backend(Protocol):
@@ -61,17 +61,7 @@ class Backend(Protocol):
         """
         ...
 
-    def sweep_clearance(
-        self,
-        q_prev: np.ndarray,
-        Q: np.ndarray,
-        start: float,
-        t_prev: float,
-        dt: float,
-        obstacles: ObstacleSet,
-        margin: float,
-        grid: int,
-    ) -> np.ndarray:
+    def sweep_clearance(self, step: SweepStep, Q: np.ndarray) -> np.ndarray:
         """Smallest sampled clearance along the straight motion from ``q_prev`` to each ``Q[n]``.
 
         Samples on a ``grid``-interval time grid, skipping what is certified safe

@@ -19,9 +19,8 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.base import as_samples
-from deplan.collision.sweep import StepFilter, next_samples
+from deplan.collision.sweep import StepFilter, SweepStep, next_samples
 from deplan.robot import Capsule, Robot
-from deplan.world.obstacles import ObstacleSet
 
 
 def capsule_geometry(cap: Capsule) -> tuple[coal.CollisionGeometry, pin.SE3]:
@@ -148,17 +147,9 @@ class PinocchioBackend:
         self._for_each(Q, None, read)
         return out
 
-    def sweep_clearance(
-        self,
-        q_prev: np.ndarray,
-        Q: np.ndarray,
-        start: float,
-        t_prev: float,
-        dt: float,
-        obstacles: ObstacleSet,
-        margin: float,
-        grid: int,
-    ) -> np.ndarray:
+    def sweep_clearance(self, step: SweepStep, Q: np.ndarray) -> np.ndarray:
+        q_prev, start, t_prev, dt = step.q_prev, step.start, step.t_prev, step.dt
+        obstacles, margin, grid = step.obstacles, step.margin, step.grid
         Q = np.asarray(Q, dtype=float)
         if len(self._results) == 0:
             return np.full(len(Q), np.inf)

@@ -39,6 +39,22 @@ import numba
 import numpy as np
 
 from deplan.robot import Robot
+from deplan.world.obstacles import ObstacleSet
+
+
+@dataclass(frozen=True, eq=False)
+class SweepStep:
+    """One motion step to sweep: from ``q_prev`` at ``t_prev`` (s), whose clearance there
+    is ``start`` (m), lasting ``dt`` (s) while ``obstacles`` move; samples on a
+    ``grid``-interval time grid certify ``margin`` (m)."""
+
+    q_prev: np.ndarray
+    start: float
+    t_prev: float
+    dt: float
+    obstacles: ObstacleSet
+    margin: float
+    grid: int
 
 
 def grid_size(robot: Robot, dt: float, obstacle_speed: float, margin: float) -> int:

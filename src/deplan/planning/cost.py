@@ -59,6 +59,7 @@ import numpy as np
 
 from deplan import geometry
 from deplan.backends.base import Backend
+from deplan.collision.sweep import SweepStep
 from deplan.planning.options import OBSTACLE_MODELS, CostOptions  # noqa: F401
 from deplan.world.obstacles import ObstacleSet
 
@@ -112,6 +113,9 @@ class StepCost:
             backend.min_clearance(self.q_prev[None, None], obstacles.at(t_prev))[0, 0]
         )
         margin = options.safety_margin
+        self.sweep_step = SweepStep(
+            self.q_prev, self.start_clearance, t_prev, dt, obstacles, margin, grid
+        )
         self.threshold = (
             backend.segment_radius[:, None] + obstacles.radii[None, :] + margin
         )  # (C, J)
@@ -140,16 +144,7 @@ class StepCost:
         if opt.obstacle_model == "clearance":
             if not (self.has_obstacles or self.has_self_pairs):
                 return np.zeros(n), np.full(n, np.inf)
-            clearance = self.backend.sweep_clearance(
-                self.q_prev,
-                Q,
-                self.start_clearance,
-                self.t_prev,
-                self.dt,
-                self.obstacles,
-                opt.safety_margin,
-                self.grid,
-            )
+            clearance = self.backend.sweep_clearance(self.sweep_step, Q)
             violation = opt.safety_margin - clearance
             term = np.where(violation > 0, opt.penalty * (1.0 + violation / scale), 0.0)
             return term, clearance
