@@ -48,6 +48,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--csv", type=Path, help="write the joint trajectory CSV here")
     p.add_argument("--seed", type=int, help="override [planner] seed")
     p.add_argument("--max-steps", type=int, help="override [planner] max_steps")
+    p.add_argument(
+        "--time-limit", type=float, metavar="SECONDS", help="override [planner] time_limit (s)"
+    )
     p.add_argument("--quiet", action="store_true", help="print only the one-line result")
     p.add_argument("--html", type=Path, metavar="FILE", help="write the plan as offline HTML")
     p.add_argument("--plots", type=Path, metavar="DIR", help="write the plan's figures (PNG)")
@@ -118,6 +121,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
             ("seed", args.seed),
             ("max_steps", args.max_steps),
             ("method", args.method),
+            ("time_limit", args.time_limit),
         )
         if value is not None
     }

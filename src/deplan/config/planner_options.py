@@ -50,6 +50,10 @@ class PlannerOptions:
         "cornered) or `greedy` (the paper's loop)",
     )
     path: PathOptions = table(PathOptions, doc="the whole-path search")
+    time_limit: float = option(
+        120.0, "number", above=0.0, unit="s",
+        doc="planning stops here with its best motion so far, and says so",
+    )
     stall_steps: int = option(
         10, "integer", minimum=1, doc="greedy steps without 1 mm of progress that are a stall"
     )

@@ -106,6 +106,7 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
     if plan.metrics is not None:
         doc["metrics"] = plan.metrics.as_dict()
     doc["method"] = plan.method
+    doc["time_limit_hit"] = plan.time_limit_hit
     if plan.greedy_energy is not None:
         doc["greedy_energy_J"] = plan.greedy_energy
     if plan.rescued_at_step is not None:

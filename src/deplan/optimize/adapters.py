@@ -1,7 +1,7 @@
 """Per-waypoint optimisers that stand in for deplan's DE, with the same evaluation budget.
 
 Each takes ``(func, lower, upper, rng, de_options)`` -- ``func`` a batched cost
-``(N, D) -> (N,)`` -- and returns a :class:`deplan.optimize.de.DEResult` whose ``history``
+``(N, D) -> (N,)`` -- and returns a :class:`deplan.optimize.result.OptimizeResult` whose ``history``
 is the best cost after each batch.  The budget is deplan's:
 ``population * (generations + 1)`` candidate evaluations.  The contender
 libraries (scipy, pymoo, cma) come with ``pip install -e ".[bench]"``.
@@ -13,21 +13,17 @@ import numpy as np
 
 from deplan.errors import DeplanError
 from deplan.optimize import de
+from deplan.optimize.result import OptimizeResult
 
 
 def _budget(options: de.DEOptions) -> int:
     return options.population * (options.generations + 1)
 
 
-def _result(best_x: np.ndarray, best_f: float, nfev: int, history: list[float]) -> de.DEResult:
+def _result(best_x: np.ndarray, best_f: float, nfev: int, history: list[float]) -> OptimizeResult:
     hist = np.minimum.accumulate(np.asarray(history, dtype=float))
-    return de.DEResult(
-        x=np.asarray(best_x, dtype=float),
-        fun=float(best_f),
-        nfev=nfev,
-        history=hist,
-        population=np.atleast_2d(best_x),
-        costs=np.array([best_f]),
+    return OptimizeResult(
+        x=np.asarray(best_x, dtype=float), fun=float(best_f), nfev=nfev, history=hist
     )
 
 

@@ -27,27 +27,21 @@ import numba
 import numpy as np
 
 from deplan.optimize.options import DEOptions
+from deplan.optimize.result import OptimizeResult
 
-__all__ = ["DEOptions", "DEResult", "minimize"]
+__all__ = ["DEOptions", "DEResult", "OptimizeResult", "minimize"]
 
 BatchedFunction = Callable[[np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True, eq=False)
-class DEResult:
-    """Outcome of one DE run.
+class DEResult(OptimizeResult):
+    """Outcome of one DE run: an :class:`~deplan.optimize.result.OptimizeResult` (``nfev``
+    counts candidate evaluations, ``N * (generations + 1)``) with the final population and
+    its costs."""
 
-    ``history[g]`` is the best cost after generation g (``history[0]``: the
-    initial population), as in the paper's Fig. 5; ``nfev`` counts candidate
-    evaluations, ``N * (generations + 1)``.
-    """
-
-    x: np.ndarray
-    fun: float
-    nfev: int
-    history: np.ndarray
-    population: np.ndarray
-    costs: np.ndarray
+    population: np.ndarray | None = None
+    costs: np.ndarray | None = None
 
 
 @numba.njit(cache=True)
@@ -102,12 +96,15 @@ def minimize(
     rng: np.random.Generator,
     options: DEOptions | None = None,
     initial: np.ndarray | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> DEResult:
     """Minimise ``func`` over the box ``[lower, upper]`` with DE/rand/1/bin.
 
     ``func`` takes an ``(N, D)`` array and returns ``(N,)`` costs.  ``initial``
     optionally replaces the first members of the random initial population.
-    The same ``rng`` state gives the same result, bit for bit.
+    ``stop`` is asked after each generation; when it says True the search ends there
+    (``history`` is then shorter, ``stopped`` True).  The same ``rng`` state gives the
+    same result, bit for bit.
     """
     options = options or DEOptions()
     lower = np.asarray(lower, dtype=float)
@@ -123,6 +120,7 @@ def minimize(
     cost = np.asarray(func(pop), dtype=float)
     history = np.empty(options.generations + 1)
     history[0] = cost.min()
+    done, stopped = options.generations, False
     for g in range(1, options.generations + 1):
         # One draw per generation: 3 donor picks, j_rand, then D crossover draws per member.
         trial = make_trials(pop, rng.random((n, 4 + dim)), options.f, options.cr, lower, upper)
@@ -131,12 +129,16 @@ def minimize(
         pop[better] = trial[better]
         cost[better] = trial_cost[better]
         history[g] = cost.min()
+        if stop is not None and g < options.generations and stop():
+            done, stopped = g, True
+            break
     best = int(np.argmin(cost))
     return DEResult(
         x=pop[best].copy(),
         fun=float(cost[best]),
-        nfev=n * (options.generations + 1),
-        history=history,
+        nfev=n * (done + 1),
+        history=history[: done + 1],
         population=pop,
         costs=cost,
+        stopped=stopped,
     )

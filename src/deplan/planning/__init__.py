@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import TYPE_CHECKING
 
 from deplan.planning.registry import METHODS
@@ -30,7 +31,9 @@ def plan(
 ) -> Plan:
     """Plan ``scenario`` with its options; ``backend`` overrides the one the options name.
 
-    ``[planner] method`` picks the method (:data:`~deplan.planning.registry.METHODS`):
+    Planning stops at ``[planner] time_limit`` (s) with the best motion found so far; the
+    plan then says so (``time_limit_hit``).  ``[planner] method`` picks the method
+    (:data:`~deplan.planning.registry.METHODS`):
     ``path`` (the default), ``rescue`` or ``greedy``.  ``on_waypoint`` is called after
     each greedy waypoint; ``optimizer`` picks each greedy waypoint (deplan's
     DE/rand/1/bin by default) -- the benchmark swaps in other optimisers with the same
@@ -38,6 +41,7 @@ def plan(
     """
     from deplan.backends import make_backend
     from deplan.optimize import de
+    from deplan.planning.budget import Budget
     from deplan.planning.run import Request
 
     if backend is None:
@@ -45,4 +49,9 @@ def plan(
             scenario.options.backend, scenario.robot, scenario.obstacle_set.radii
         )
     method = METHODS[scenario.options.method].load()
-    return method(Request(scenario, backend, on_waypoint, optimizer or de.minimize))
+    budget = Budget.start(scenario.options.time_limit)
+    result = method(Request(scenario, backend, on_waypoint, optimizer or de.minimize, budget))
+    if budget.hit:
+        limit = f"; planning stopped at the time limit ({budget.limit:g} s) with its best so far"
+        result = dataclasses.replace(result, time_limit_hit=True, message=result.message + limit)
+    return result

@@ -25,7 +25,8 @@ import numpy as np
 from deplan.backends import Backend
 from deplan.collision.sweep import grid_size
 from deplan.config.scenario import Scenario
-from deplan.optimize import de
+from deplan.optimize.result import OptimizeResult
+from deplan.planning.budget import Budget
 from deplan.planning.cost import StepCost
 from deplan.planning.result import Plan
 from deplan.planning.run import Request, Run
@@ -46,10 +47,10 @@ class Waypoint:
 WaypointCallback = Callable[[Waypoint], None]
 #: A greedy step closer to the goal by less than this (m) is no progress (see stall_steps).
 STALL_PROGRESS = 1e-3
-#: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> result`` where the
-#: result has ``x``, ``fun``, ``nfev`` and ``history`` like :class:`deplan.optimize.de.DEResult`,
-#: and the DE options give the evaluation budget, ``population * (generations + 1)``.
-WaypointOptimizer = Callable[..., de.DEResult]
+#: A per-waypoint optimiser: ``(cost, lower, upper, rng, de_options) -> OptimizeResult``
+#: (:mod:`deplan.optimize.result`); the DE options give the evaluation budget,
+#: ``population * (generations + 1)``.
+WaypointOptimizer = Callable[..., OptimizeResult]
 
 
 class Rescuer(Protocol):
@@ -71,7 +72,13 @@ def step_bounds(backend: Backend, q_prev: np.ndarray, dt: float) -> tuple[np.nda
 
 def plan_greedy(request: Request) -> Plan:
     """``method = "greedy"``: the paper's loop, as it is."""
-    return run_greedy(request.scenario, request.backend, request.on_waypoint, request.optimizer)
+    return run_greedy(
+        request.scenario,
+        request.backend,
+        request.on_waypoint,
+        request.optimizer,
+        budget=request.budget,
+    )
 
 
 def run_greedy(
@@ -81,9 +88,12 @@ def run_greedy(
     optimizer: WaypointOptimizer,
     rescuer: Rescuer | None = None,
     stop_on_stall: bool = False,
+    budget: Budget | None = None,
 ) -> Plan:
     """The greedy loop (module docstring); ``rescuer`` is called when it is cornered or
-    stalled (:mod:`deplan.planning.rescue`), ``stop_on_stall`` ends it at a stall."""
+    stalled (:mod:`deplan.planning.rescue`), ``stop_on_stall`` ends it at a stall, and
+    it stops when the time ``budget`` runs out."""
+    budget = budget or Budget()
     run = Run.start(scenario, backend)
     opts, obstacles, goal = scenario.options, scenario.obstacle_set, scenario.goal
     rng = np.random.default_rng(opts.seed)
@@ -97,6 +107,8 @@ def run_greedy(
     best_error, progress_at, rescued_at, rescues = error, 0, None, 0
     i = 0
     while len(q) - 1 < opts.max_steps and error > opts.goal_tolerance:
+        if budget.expired():
+            break
         i = len(q)
         q_prev = q[-1]
         cost = StepCost(

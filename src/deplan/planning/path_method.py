@@ -24,16 +24,19 @@ from deplan.planning.whole_path import PathProblem, plan_path
 def plan_whole_path(request: Request) -> Plan:
     """``method = "path"`` (module docstring)."""
     scenario, backend = request.scenario, request.backend
-    on_waypoint, optimizer = request.on_waypoint, request.optimizer
+    on_waypoint, optimizer, budget = request.on_waypoint, request.optimizer, request.budget
     run = Run.start(scenario, backend)
     # the greedy plan seeds the search (and stays the answer when nothing better is found);
     # a stalled one is cut short, its first steps are what help
-    greedy = run_greedy(scenario, backend, on_waypoint, optimizer, stop_on_stall=True)
+    greedy = run_greedy(
+        scenario, backend, on_waypoint, optimizer, stop_on_stall=True, budget=budget
+    )
     if greedy.status in ("goal_unreachable", "start_in_collision"):
         return greedy
     opts = scenario.options
     problem = PathProblem.for_scenario(scenario, backend, scenario.start, 0)
-    found, evaluations = plan_path(problem, np.random.default_rng([opts.seed, 0]), greedy.q)
+    rng = np.random.default_rng([opts.seed, 0])
+    found, evaluations = plan_path(problem, rng, greedy.q, budget)
     run.evaluations = greedy.evaluations + evaluations
     # the saving is only worth showing against a greedy plan that got there
     greedy_energy = greedy.metrics.energy.energy if greedy.reached else None
@@ -50,10 +53,10 @@ def plan_whole_path(request: Request) -> Plan:
             why = f"; the whole-path motion was refused ({result.message}): the greedy plan is kept"
     else:
         why = "; the whole-path search found no valid motion: the greedy plan is kept"
-    if not greedy.reached:
+    if not greedy.reached and not budget.expired():
         # last resort: the greedy loop with rescues, which may search from further on
         # (its greedy steps replay those already shown: no callback for them)
-        rescued = plan_rescue(Request(scenario, backend, None, optimizer))
+        rescued = plan_rescue(Request(scenario, backend, None, optimizer, budget))
         if rescued.reached:
             return dataclasses.replace(
                 rescued,

@@ -6,12 +6,13 @@ from its last waypoint, then from half-way back, then from the start (at most
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from deplan.backends import Backend
 from deplan.config.scenario import Scenario
+from deplan.planning.budget import Budget
 from deplan.planning.greedy import run_greedy
 from deplan.planning.result import Plan
 from deplan.planning.run import Request, Run
@@ -29,6 +30,7 @@ class WholePathRescue:
 
     scenario: Scenario
     backend: Backend
+    budget: Budget = field(default_factory=Budget)
     attempts: int = RESCUE_ATTEMPTS
 
     def __call__(self, run: Run, number: int, why: str) -> int | None:
@@ -43,7 +45,7 @@ class WholePathRescue:
         log.info("greedy loop %s at step %d: whole-path search from step %d", why, last, step)
         problem = PathProblem.for_scenario(scenario, backend, q[step], step)
         rng = np.random.default_rng([scenario.options.seed, last, step])
-        found, evaluations = plan_path(problem, rng)
+        found, evaluations = plan_path(problem, rng, budget=self.budget)
         run.evaluations += evaluations
         if found is None:
             return None
@@ -57,6 +59,8 @@ class WholePathRescue:
 
 def plan_rescue(request: Request) -> Plan:
     """``method = "rescue"``: the greedy loop with :class:`WholePathRescue`."""
-    scenario, backend = request.scenario, request.backend
-    rescuer = WholePathRescue(scenario, backend)
-    return run_greedy(scenario, backend, request.on_waypoint, request.optimizer, rescuer=rescuer)
+    scenario, backend, budget = request.scenario, request.backend, request.budget
+    rescuer = WholePathRescue(scenario, backend, budget)
+    return run_greedy(
+        scenario, backend, request.on_waypoint, request.optimizer, rescuer=rescuer, budget=budget
+    )

@@ -59,6 +59,8 @@ class Plan:
     #: best energy (J) after each generation of the whole-path search whose motion the plan
     #: uses (NaN while nothing feasible was found); None when no such search was used
     search_history: np.ndarray | None = None
+    #: planning stopped at the time limit ([planner] time_limit) with its best so far
+    time_limit_hit: bool = False
     #: the scenario that was planned (options included): what the plan file records
     scenario: Scenario | None = None
 

@@ -24,6 +24,7 @@ from deplan.collision.path_check import check_path
 from deplan.config.scenario import Scenario
 from deplan.motion.metrics import motion_metrics
 from deplan.planning import ik
+from deplan.planning.budget import Budget
 from deplan.planning.result import Plan
 
 log = logging.getLogger(__name__)
@@ -32,12 +33,13 @@ log = logging.getLogger(__name__)
 @dataclass(frozen=True, eq=False)
 class Request:
     """What a planning method is given: the scenario, the backend to plan with, a callback
-    for each greedy waypoint (or None), and the per-waypoint optimiser."""
+    for each greedy waypoint (or None), the per-waypoint optimiser and the time budget."""
 
     scenario: Scenario
     backend: Backend
     on_waypoint: Callable | None
     optimizer: Callable
+    budget: Budget = field(default_factory=Budget)
 
 
 @dataclass

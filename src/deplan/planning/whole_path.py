@@ -55,6 +55,7 @@ from deplan.config.scenario import Scenario
 from deplan.motion.energy import ClampedSpline, mechanical_energy
 from deplan.motion.metrics import end_effector_path
 from deplan.optimize import de
+from deplan.planning.budget import Budget
 from deplan.planning.ik import ik_solutions, solve_ik
 from deplan.planning.options import PathOptions
 from deplan.robot import Robot
@@ -281,15 +282,23 @@ class PathProblem:
 
 
 def plan_path(
-    problem: PathProblem, rng: np.random.Generator, greedy_q: np.ndarray | None = None
+    problem: PathProblem,
+    rng: np.random.Generator,
+    greedy_q: np.ndarray | None = None,
+    budget: Budget | None = None,
 ) -> tuple[Decoded | None, int]:
     """Run the search, and up to ``restarts`` more with fresh random members while nothing
-    feasible was found; ``(best motion or None, evaluations)``."""
+    feasible was found, each stopping when the time ``budget`` runs out; ``(best motion or
+    None, evaluations)``."""
+    budget = budget or Budget()
     seeds = problem.seeds(rng, greedy_q)
     initial = np.array(seeds) if seeds else None
     for search in range(problem.options.restarts + 1):
+        if search > 0 and budget.expired():
+            break
+        options = problem.options.de_options()
         result = de.minimize(
-            problem, problem.lower, problem.upper, rng, problem.options.de_options(), initial
+            problem, problem.lower, problem.upper, rng, options, initial, stop=budget.expired
         )
         best = problem.decode(result.x, energy_samples=40)
         log.debug(
