@@ -6,6 +6,8 @@ Every error a user can cause derives from :class:`DeplanError`, so a caller
 
 from __future__ import annotations
 
+import difflib
+
 
 class DeplanError(Exception):
     """Base class of every user-facing deplan error; the message is one line."""
@@ -52,8 +54,6 @@ class OptionError(ScenarioError, ValueError):
     @classmethod
     def unknown(cls, where: str, unknown: list[str], known: list[str]) -> OptionError:
         """The error for keys ``unknown`` in the table ``where`` that accepts ``known``."""
-        from deplan.schema import did_you_mean
-
         error = cls(None, None, "")
         hint = did_you_mean(unknown[0], known) if len(unknown) == 1 else ""
         error.args = (
@@ -77,10 +77,14 @@ def lookup(
     try:
         return table[name]
     except KeyError:
-        from deplan.schema import did_you_mean
-
         known = list(table)
         raise error(
             f"unknown {what} '{name}'{did_you_mean(str(name), known)}; expected one of: "
             f"{', '.join(known)}{hint}"
         ) from None
+
+
+def did_you_mean(word: str, choices: list[str]) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices``, or an empty string."""
+    close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""

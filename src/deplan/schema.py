@@ -18,13 +18,12 @@ This module knows nothing of TOML files or of the classes that use it.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from deplan.errors import OptionError
+from deplan.errors import OptionError, did_you_mean  # noqa: F401  (re-exported)
 
 KINDS = ("integer", "number", "boolean", "choice", "string", "table")
 META = "deplan.option"
@@ -197,9 +196,3 @@ def doc_rows(cls: type, where: str) -> list[tuple[str, str, str, str, str, str]]
     for name, sub in nested:
         rows += doc_rows(sub, f"{where[:-1]}.{name}]")
     return rows
-
-
-def did_you_mean(word: str, choices: list[str]) -> str:
-    """`` (did you mean 'x'?)`` for the closest of ``choices``, or an empty string."""
-    close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 from deplan import schema
 from deplan.backends.registry import BACKEND_NAMES
+from deplan.config.method_options import CostOptions, PathOptions
+from deplan.config.methods import METHOD_NAMES
 from deplan.optimize.options import DEOptions
-from deplan.planning.options import CostOptions, PathOptions
-from deplan.planning.registry import METHOD_NAMES
 from deplan.schema import option, table
 
 METHODS = METHOD_NAMES

@@ -1,6 +1,6 @@
 """Planning: a scenario in, a :class:`~deplan.planning.result.Plan` out.
 
-* :mod:`~deplan.planning.registry` -- the methods (``greedy``, ``path``, ``rescue``);
+* :mod:`~deplan.config.methods` -- the methods (``greedy``, ``path``, ``rescue``);
 * :mod:`~deplan.planning.greedy`, :mod:`~deplan.planning.path_method`,
   :mod:`~deplan.planning.rescue` -- one module per method;
 * :mod:`~deplan.planning.whole_path` -- the whole-path search they share;
@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING
 
-from deplan.planning.registry import METHODS
+from deplan.config.methods import METHODS
 
 if TYPE_CHECKING:
     from deplan.backends import Backend
@@ -33,7 +33,7 @@ def plan(
 
     Planning stops at ``[planner] time_limit`` (s) with the best motion found so far; the
     plan then says so (``time_limit_hit``).  ``[planner] method`` picks the method
-    (:data:`~deplan.planning.registry.METHODS`):
+    (:data:`~deplan.config.methods.METHODS`):
     ``path`` (the default), ``rescue`` or ``greedy``.  ``on_waypoint`` is called after
     each greedy waypoint; ``optimizer`` picks each greedy waypoint (deplan's
     DE/rand/1/bin by default) -- the benchmark swaps in other optimisers with the same
