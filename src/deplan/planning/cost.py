@@ -60,7 +60,7 @@ import numpy as np
 from deplan import geometry
 from deplan.backends.base import Backend
 from deplan.collision.sweep import SweepStep
-from deplan.planning.options import OBSTACLE_MODELS, CostOptions  # noqa: F401
+from deplan.config.method_options import OBSTACLE_MODELS, CostOptions  # noqa: F401
 from deplan.world.obstacles import ObstacleSet
 
 

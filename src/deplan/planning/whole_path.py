@@ -57,7 +57,7 @@ from deplan.motion.metrics import end_effector_path
 from deplan.optimize import de
 from deplan.planning.budget import Budget
 from deplan.planning.ik import ik_solutions, solve_ik
-from deplan.planning.options import PathOptions
+from deplan.config.method_options import PathOptions
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
 
