@@ -10,5 +10,6 @@ from __future__ import annotations
 BACKENDS: dict[str, str] = {
     "analytic": "deplan.backends.analytic:AnalyticBackend",
     "pinocchio": "deplan.backends.pinocchio_backend:PinocchioBackend",
+    "kernel": "deplan.backends.kernel_backend:KernelBackend",
 }
 BACKEND_NAMES = tuple(BACKENDS)

@@ -35,7 +35,8 @@ collision for joules.
 DE's initial population is seeded with the cheap good guesses: the greedy
 plan itself, straight joint paths to each IK branch of the goal, and detours
 through a free point beside the obstacle that blocks the straight route;
-random members fill the rest.  The final plan is checked like every other
+random members fill the rest.  A population is decoded at once, without a loop over
+candidates (:mod:`deplan.planning.path_decode`).  The final plan is checked like every other
 (continuously in time, :mod:`deplan.collision.path_check`).
 """
 
@@ -43,28 +44,25 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import math
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from deplan.backends.base import Backend
-from deplan.collision.clearance import min_clearance_along
-from deplan.config.scenario import Scenario
-from deplan.motion.energy import ClampedSpline, mechanical_energy
-from deplan.motion.metrics import end_effector_path
-from deplan.optimize import de
-from deplan.planning.budget import Budget
-from deplan.planning.ik import ik_solutions, solve_ik
 from deplan.config.method_options import PathOptions
+from deplan.config.scenario import Scenario
+from deplan.kernel import Kernel
+from deplan.motion.metrics import end_effector_path
+from deplan.optimize import compass, de
+from deplan.planning.budget import Budget
+from deplan.planning.ik import ik_solutions
+from deplan.planning.path_decode import PEAK_TO_MEAN, decode_batch
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
 
 log = logging.getLogger(__name__)
 
 INFEASIBLE = 1e9
-PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,8 +112,7 @@ class PathProblem:
         self.nq = nq
         self.evaluations = 0
         self.greedy_duration = 0.0
-        self._data = robot.model.createData()
-        self._pool = pin.ModelPool(robot.model, 1)
+        self.kinematics = Kernel.for_robot(robot)
 
     @classmethod
     def for_scenario(
@@ -162,55 +159,17 @@ class PathProblem:
         return knots, float(x[-1])
 
     def decode(self, x: np.ndarray, energy_samples: int | None = None) -> Decoded:
-        robot = self.robot
-        vias, stretch = self.knots_of(x)
-        end, ik_error = solve_ik(
-            robot,
-            self.goal,
-            vias[-1],
-            iterations=30,
-            tolerance=self.tolerance * 0.1,
-            data=self._data,
-        )
-        points = np.vstack([self.q0, vias[:-1], end])
-        reference = self.reference_time(points)
-        cap = self.duration_cap(end)
-        wanted = reference + stretch * max(cap - reference, 0.0)
-        steps = min(self.max_steps, max(1, math.ceil(wanted / self.dt - 1e-9)))
-        duration = steps * self.dt
-        spline = ClampedSpline(np.linspace(0.0, duration, len(points)), points)
-        q = np.clip(spline(np.arange(steps + 1) * self.dt)[0], robot.lower, robot.upper)
-        q[0], q[-1] = self.q0, np.clip(end, robot.lower, robot.upper)
-        violation = max(0.0, ik_error - self.tolerance) / self.length
-        violation += max(0.0, reference - cap) / cap
-        too_fast = np.abs(np.diff(q, axis=0)) / (robot.velocity_limit * self.dt) - 1.0
-        violation += float(np.clip(too_fast, 0.0, None).sum())
-        clearance = self._clearance(q)
-        violation += max(0.0, self.margin - clearance) / self.length
-        if violation > 0.0:
-            return Decoded(q, math.inf, violation)
-        report = mechanical_energy(
-            robot.model,
-            np.arange(len(q)) * self.dt,
-            q,
-            energy_samples or self.options.energy_samples,
-            self._pool,
-        )
-        return Decoded(q, report.energy, 0.0)
-
-    def _clearance(self, q: np.ndarray) -> float:
-        """Smallest clearance at ``samples_per_step`` points of each step (joints linear)."""
-        return min_clearance_along(
-            self.backend, q, self.t0, self.dt, self.obstacles, self.options.samples_per_step
-        )
+        """The motion of one candidate (:func:`deplan.planning.path_decode.decode_batch`)."""
+        batch = decode_batch(self, x[None], energy_samples or self.options.energy_samples)
+        return Decoded(batch.motion(0), float(batch.energy[0]), float(batch.violation[0]))
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
+        """Feasibility-ranked costs of a population (the module docstring), decoded at once."""
         self.evaluations += len(X)
-        out = np.empty(len(X))
-        for n, x in enumerate(X):
-            d = self.decode(x)
-            out[n] = d.energy if d.feasible else INFEASIBLE * (1.0 + d.violation)
-        return out
+        batch = decode_batch(self, X, self.options.energy_samples)
+        return np.where(
+            batch.violation == 0.0, batch.energy, INFEASIBLE * (1.0 + batch.violation)
+        )
 
     # --- seeds --------------------------------------------------------------------------
     def line_knots(self, end: np.ndarray, via: np.ndarray | None = None) -> np.ndarray:
@@ -287,9 +246,11 @@ def plan_path(
     greedy_q: np.ndarray | None = None,
     budget: Budget | None = None,
 ) -> tuple[Decoded | None, int]:
-    """Run the search, and up to ``restarts`` more with fresh random members while nothing
-    feasible was found, each stopping when the time ``budget`` runs out; ``(best motion or
-    None, evaluations)``."""
+    """Run the search -- DE, then a compass-search polish of its best
+    (:mod:`deplan.optimize.compass`) -- and up to ``restarts`` more with fresh random
+    members while nothing feasible was found, each stopping when the time ``budget`` runs
+    out; ``(best motion or None, evaluations)``.  The motion's ``history`` is the best
+    energy after each DE generation, then after each polish iteration."""
     budget = budget or Budget()
     seeds = problem.seeds(rng, greedy_q)
     initial = np.array(seeds) if seeds else None
@@ -300,6 +261,12 @@ def plan_path(
         result = de.minimize(
             problem, problem.lower, problem.upper, rng, options, initial, stop=budget.expired
         )
+        history = result.history
+        if result.fun < INFEASIBLE and not budget.expired():
+            polished = compass.refine(
+                problem, result.x, result.fun, problem.lower, problem.upper, stop=budget.expired
+            )
+            result, history = polished, np.concatenate([history, polished.history[1:]])
         best = problem.decode(result.x, energy_samples=40)
         log.debug(
             "path search %d: best %.3f J feasible=%s after %d evaluations",
@@ -309,6 +276,6 @@ def plan_path(
             problem.evaluations,
         )
         if best.feasible:
-            history = np.where(result.history < INFEASIBLE, result.history, np.nan)
+            history = np.where(history < INFEASIBLE, history, np.nan)
             return dataclasses.replace(best, history=history), problem.evaluations
     return None, problem.evaluations

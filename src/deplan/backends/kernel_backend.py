@@ -1,0 +1,112 @@
+"""The kernel backend: any revolute URDF arm, everything compiled (:mod:`deplan.kernel`).
+
+The same quantities as the Pinocchio backend, to rounding (``tests/test_kernel_backend.py``),
+without a Python loop per configuration: forward kinematics, energies, signed capsule-sphere
+and capsule-capsule clearances are numba kernels over the whole population.
+
+:meth:`KernelBackend.sweep_clearance` follows the rules of
+:meth:`~deplan.backends.pinocchio_backend.PinocchioBackend.sweep_clearance`
+(:mod:`deplan.collision.sweep`: the step's pair prefilter and its floor, the shared grid,
+the skip rule) and evaluates each grid time's due candidates in one batched call.  It
+needs no pair deactivation: a pair the prefilter skips stays at or above its bound, which
+is at least the floor, so ``min(all pairs, floor) == min(checked pairs, floor)``.  Spheres
+with no checked pair and self pairs that are not checked are left out of the call anyway,
+which only saves work.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from deplan.backends.base import as_samples
+from deplan.collision.sweep import StepFilter, SweepStep, next_samples
+from deplan.kernel import Kernel
+from deplan.robot import Robot
+
+
+class KernelBackend:
+    """Batched quantities for any revolute :class:`Robot`, from :class:`deplan.kernel.Kernel`."""
+
+    name = "kernel"
+
+    def __init__(self, robot: Robot, obstacle_radius: np.ndarray) -> None:
+        self.robot = robot
+        self.kernel = Kernel.for_robot(robot)
+        self.segment_radius = np.array([c.radius for c in robot.capsules], dtype=float)
+        self.obstacle_radius = np.asarray(obstacle_radius, dtype=float).reshape(-1).copy()
+        self._pairs = self.kernel.pairs
+        self._n_pairs = len(robot.capsules) * len(self.obstacle_radius) + len(self._pairs)
+        self._step_filter = StepFilter(robot, len(self.obstacle_radius))
+
+    @property
+    def nq(self) -> int:
+        return self.kernel.nq
+
+    def ee_position(self, Q: np.ndarray) -> np.ndarray:
+        return self.kernel.ee_position(Q)
+
+    def ee_jacobian(self, Q: np.ndarray) -> np.ndarray:
+        """``d x_ee / d q`` in world axes (m/rad): ``(N, nq) -> (N, 3, nq)``."""
+        return self.kernel.ee_jacobian(Q)
+
+    def kinetic_energy(self, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+        return self.kernel.kinetic_energy(Q, V)
+
+    def potential_energy(self, Q: np.ndarray) -> np.ndarray:
+        return self.kernel.potential_energy(Q)
+
+    def rnea(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+        """Inverse dynamics ``tau = M(q) a + C(q, v) v + g(q)`` (N m): ``(N, nq) -> (N, nq)``."""
+        return self.kernel.rnea(Q, V, A)
+
+    def segments(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.kernel.segments(as_samples(Q, self.nq))
+
+    def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+        Q = as_samples(Q, self.nq)
+        return self.kernel.sphere_clearance(Q, centers, self.obstacle_radius)
+
+    def self_clearances(self, Q: np.ndarray) -> np.ndarray:
+        return self.kernel.self_clearance(as_samples(Q, self.nq))
+
+    def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+        Q = as_samples(Q, self.nq)
+        return self.kernel.min_clearance(Q, centers, self.obstacle_radius)
+
+    def sweep_clearance(self, step: SweepStep, Q: np.ndarray) -> np.ndarray:
+        q_prev, t_prev, dt = np.asarray(step.q_prev, dtype=float), step.t_prev, step.dt
+        obstacles, margin, grid = step.obstacles, step.margin, step.grid
+        Q = np.asarray(Q, dtype=float)
+        if self._n_pairs == 0:
+            return np.full(len(Q), np.inf)
+        pairs = self._step_filter(self, q_prev, t_prev, dt, obstacles, margin)
+        active, floor = pairs.active, pairs.floor
+        out = np.full(len(Q), floor)
+        if not active.any():
+            return out
+        spheres, self_pairs = self._checked(active)
+        radius = self.obstacle_radius[spheres]
+        # the spheres at every grid time k / grid, as obstacles.at(t_prev + k / grid * dt)
+        times = t_prev + (np.arange(1, grid + 1) / grid) * dt
+        centers = np.ascontiguousarray(obstacles.at(times)[:, spheres])  # (grid, J', 3)
+        dQ = Q - q_prev
+        lipschitz = pairs.lipschitz(dQ)
+        due = next_samples(0, grid, np.full(len(Q), step.start), margin, lipschitz)
+        for k in range(1, grid + 1):  # one batched call per grid time, for all due
+            hit = np.flatnonzero(due == k)
+            if len(hit) == 0:
+                continue
+            samples = q_prev + (k / grid) * dQ[hit]
+            found = self.kernel.min_clearance_rows(samples, centers[k - 1 : k], radius, self_pairs)
+            found = np.minimum(found, floor)
+            np.minimum.at(out, hit, found)
+            due[hit] = next_samples(k, grid, found, margin, lipschitz[hit])
+        return out
+
+    def _checked(self, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The spheres with a checked capsule pair, and the checked self pairs (int64,
+        C-contiguous), of a step's ``active`` mask (capsule c with sphere j at ``c * J + j``,
+        then the self pairs)."""
+        C, J = len(self.segment_radius), len(self.obstacle_radius)
+        spheres = np.flatnonzero(active[: C * J].reshape(C, J).any(axis=0))
+        return spheres, np.ascontiguousarray(self._pairs[active[C * J :]])

@@ -1,0 +1,266 @@
+"""Compiled signed clearances of capsules: capsule-sphere, capsule-capsule, and their minimum.
+
+A capsule is every point within ``r`` of a segment ``AB``; a sphere (centre ``x``,
+radius ``R``) is a capsule of zero length.  Signed clearances (m; negative values are
+penetration depths, as Coal's signed distances):
+
+    capsule c - sphere j:   d(x_j, A_c B_c) - r_c - R_j,   d(x, AB) = min_u |A + u (B - A) - x|
+    capsule i - capsule k:  d(A_i B_i, A_k B_k) - r_i - r_k,
+                            d(PQ, RS) = min_{u, v in [0, 1]} |P + u (Q - P) - R - v (S - R)|
+
+with ``u, v`` clamped to the segments.  The segment-segment minimiser is Ericson's
+(Real-Time Collision Detection, 5.1.9) with the cancellation-free line parameter
+``u = (d1 x d2).(d2 x w) / |d1 x d2|^2`` (``d1 = Q - P``, ``d2 = S - R``, ``w = P - R``),
+so nearly parallel segments stay exact.  Segments shorter than ``sqrt(POINT_EPS2)`` are
+points; ``sin^2`` of the angle below ``PARALLEL_EPS`` is parallel.
+
+Row layout: for ``Q (S, N, nq)`` flattened to rows, row ``n`` sees the sphere centres
+``centers[n // N]`` (the obstacles at the time of its sample).  Rows are evaluated by
+``*_rows`` (serial) or ``*_par`` (chunks under ``prange``) kernels, as in
+:mod:`deplan.kernel.fk`.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import prange
+
+from deplan.kernel.fk import fk_one, segments_one
+from deplan.kernel.tree import chunk_bounds
+
+#: Squared length (m^2) below which a segment is treated as a point.
+POINT_EPS2 = 1e-30
+#: ``sin^2`` of the angle between two segments below which they are treated as parallel.
+PARALLEL_EPS = 1e-20
+#: Slack (m) of the self-pair culling bound in :func:`min_rows`, far above rounding.
+CULL_MARGIN = 1e-9
+
+
+@numba.njit(cache=True, inline="always")
+def _clamp01(x: float) -> float:
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+@numba.njit(cache=True, inline="always")
+def point_segment_distance(A: np.ndarray, B: np.ndarray, c: np.ndarray) -> float:
+    """``min_u |A + u (B - A) - c|``, u in [0, 1] (m); a zero-length AB is the point A."""
+    abx, aby, abz = B[0] - A[0], B[1] - A[1], B[2] - A[2]
+    acx, acy, acz = c[0] - A[0], c[1] - A[1], c[2] - A[2]
+    ab2 = abx * abx + aby * aby + abz * abz
+    u = _clamp01((acx * abx + acy * aby + acz * abz) / ab2) if ab2 > POINT_EPS2 else 0.0
+    dx, dy, dz = acx - u * abx, acy - u * aby, acz - u * abz
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True, inline="always")
+def segment_segment_distance(P: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray) -> float:
+    """``min_{u,v in [0,1]} |P + u d1 - R - v d2|``, ``d1 = Q - P``, ``d2 = S - R`` (m).
+
+    Parallel segments start from ``u = 0``; zero-length segments are points (module
+    docstring).  ``a e - b^2 = |d1 x d2|^2`` and ``b f - c e = (d1 x d2).(d2 x w)``
+    (Lagrange's identity) avoid the cancellation of the textbook formula.
+    """
+    d1x, d1y, d1z = Q[0] - P[0], Q[1] - P[1], Q[2] - P[2]
+    d2x, d2y, d2z = S[0] - R[0], S[1] - R[1], S[2] - R[2]
+    wx, wy, wz = P[0] - R[0], P[1] - R[1], P[2] - R[2]
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * wx + d2y * wy + d2z * wz
+    u, v = 0.0, 0.0
+    if a <= POINT_EPS2:
+        if e > POINT_EPS2:
+            v = _clamp01(f / e)
+    else:
+        c = d1x * wx + d1y * wy + d1z * wz
+        if e <= POINT_EPS2:
+            u = _clamp01(-c / a)
+        else:
+            b = d1x * d2x + d1y * d2y + d1z * d2z
+            nx, ny, nz = d1y * d2z - d1z * d2y, d1z * d2x - d1x * d2z, d1x * d2y - d1y * d2x
+            denom = nx * nx + ny * ny + nz * nz
+            if denom > PARALLEL_EPS * a * e:
+                mx, my, mz = d2y * wz - d2z * wy, d2z * wx - d2x * wz, d2x * wy - d2y * wx
+                u = _clamp01((nx * mx + ny * my + nz * mz) / denom)
+            v = (b * u + f) / e
+            if v < 0.0:
+                v = 0.0
+                u = _clamp01(-c / a)
+            elif v > 1.0:
+                v = 1.0
+                u = _clamp01((b - c) / a)
+    dx = wx + u * d1x - v * d2x
+    dy = wy + u * d1y - v * d2y
+    dz = wz + u * d1z - v * d2z
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True)
+def sphere_rows(
+    lo: int,
+    hi: int,
+    kin: tuple,
+    caps: tuple,
+    Q: np.ndarray,
+    per_sample: int,
+    centers: np.ndarray,
+    sphere_radius: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """``out[n, c, j] = d(x_j, A_c B_c) - r_c - R_j`` with ``x = centers[n // per_sample]``."""
+    nj, C, J = kin[0].shape[0], caps[0].shape[0], sphere_radius.shape[0]
+    cap_radius = caps[3]
+    R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    L, E = np.empty((3, 3)), np.empty((3, 3))
+    A, B = np.empty((C, 3)), np.empty((C, 3))
+    for n in range(lo, hi):
+        s = n // per_sample
+        fk_one(kin, Q[n], nj - 1, R, p, L, E)
+        segments_one(R, p, caps, A, B)
+        for c in range(C):
+            for j in range(J):
+                d = point_segment_distance(A[c], B[c], centers[s, j])
+                out[n, c, j] = d - cap_radius[c] - sphere_radius[j]
+
+
+@numba.njit(cache=True, parallel=True)
+def sphere_par(
+    nchunks: int,
+    kin: tuple,
+    caps: tuple,
+    Q: np.ndarray,
+    per_sample: int,
+    centers: np.ndarray,
+    sphere_radius: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    for i in prange(nchunks):
+        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
+        sphere_rows(lo, hi, kin, caps, Q, per_sample, centers, sphere_radius, out)
+
+
+@numba.njit(cache=True)
+def self_rows(
+    lo: int, hi: int, kin: tuple, caps: tuple, Q: np.ndarray, pairs: np.ndarray, out: np.ndarray
+) -> None:
+    """``out[n, k] = d(A_i B_i, A_l B_l) - r_i - r_l`` for ``(i, l) = pairs[k]``."""
+    nj, C = kin[0].shape[0], caps[0].shape[0]
+    cap_radius = caps[3]
+    R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    L, E = np.empty((3, 3)), np.empty((3, 3))
+    A, B = np.empty((C, 3)), np.empty((C, 3))
+    for n in range(lo, hi):
+        fk_one(kin, Q[n], nj - 1, R, p, L, E)
+        segments_one(R, p, caps, A, B)
+        for k in range(pairs.shape[0]):
+            i, m = pairs[k, 0], pairs[k, 1]
+            d = segment_segment_distance(A[i], B[i], A[m], B[m])
+            out[n, k] = d - cap_radius[i] - cap_radius[m]
+
+
+@numba.njit(cache=True, parallel=True)
+def self_par(
+    nchunks: int, kin: tuple, caps: tuple, Q: np.ndarray, pairs: np.ndarray, out: np.ndarray
+) -> None:
+    for i in prange(nchunks):
+        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
+        self_rows(lo, hi, kin, caps, Q, pairs, out)
+
+
+@numba.njit(cache=True, inline="always")
+def _half_lengths(A: np.ndarray, B: np.ndarray, half: np.ndarray) -> None:
+    """``half[c] = |B_c - A_c| / 2`` (m)."""
+    for c in range(A.shape[0]):
+        dx, dy, dz = B[c, 0] - A[c, 0], B[c, 1] - A[c, 1], B[c, 2] - A[c, 2]
+        half[c] = 0.5 * np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True, inline="always")
+def _self_min(
+    A: np.ndarray,
+    B: np.ndarray,
+    cap_radius: np.ndarray,
+    pairs: np.ndarray,
+    half: np.ndarray,
+    best: float,
+) -> float:
+    """``min(best, clearance of each self pair)``, skipping pairs that provably lose.
+
+    With midpoints ``m`` and half-lengths ``h``, a pair's clearance is at least
+    ``|m_i - m_l| - h_i - h_l - r_i - r_l``; a pair whose bound exceeds ``best`` by
+    ``CULL_MARGIN`` cannot change the minimum and is not computed.
+    """
+    for k in range(pairs.shape[0]):
+        i, m = pairs[k, 0], pairs[k, 1]
+        reach = best + half[i] + half[m] + cap_radius[i] + cap_radius[m] + CULL_MARGIN
+        if reach > 0.0:
+            dm2 = 0.0
+            for r in range(3):
+                dr = (A[i, r] + B[i, r]) - (A[m, r] + B[m, r])
+                dm2 += dr * dr
+            if dm2 >= 4.0 * reach * reach:
+                continue
+        d = segment_segment_distance(A[i], B[i], A[m], B[m]) - cap_radius[i] - cap_radius[m]
+        if d < best:
+            best = d
+    return best
+
+
+@numba.njit(cache=True)
+def min_rows(
+    lo: int,
+    hi: int,
+    kin: tuple,
+    caps: tuple,
+    Q: np.ndarray,
+    per_sample: int,
+    centers: np.ndarray,
+    sphere_radius: np.ndarray,
+    pairs: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """``out[n]``: the smallest clearance over every capsule-sphere and self pair (m),
+    ``+inf`` when there is none.
+
+    The same per-pair expressions as :func:`sphere_rows` and :func:`self_rows`, so the
+    result equals the minimum of their arrays bit for bit.  Sphere pairs go first, so
+    that the self-pair cull of :func:`_self_min` starts from a low ``best``.
+    """
+    nj, C, J = kin[0].shape[0], caps[0].shape[0], sphere_radius.shape[0]
+    cap_radius = caps[3]
+    R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    L, E = np.empty((3, 3)), np.empty((3, 3))
+    A, B = np.empty((C, 3)), np.empty((C, 3))
+    half = np.empty(C)
+    for n in range(lo, hi):
+        s = n // per_sample
+        fk_one(kin, Q[n], nj - 1, R, p, L, E)
+        segments_one(R, p, caps, A, B)
+        best = np.inf
+        for c in range(C):
+            for j in range(J):
+                d = point_segment_distance(A[c], B[c], centers[s, j])
+                d = d - cap_radius[c] - sphere_radius[j]
+                if d < best:
+                    best = d
+        if pairs.shape[0]:
+            _half_lengths(A, B, half)
+            best = _self_min(A, B, cap_radius, pairs, half, best)
+        out[n] = best
+
+
+@numba.njit(cache=True, parallel=True)
+def min_par(
+    nchunks: int,
+    kin: tuple,
+    caps: tuple,
+    Q: np.ndarray,
+    per_sample: int,
+    centers: np.ndarray,
+    sphere_radius: np.ndarray,
+    pairs: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    for i in prange(nchunks):
+        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
+        min_rows(lo, hi, kin, caps, Q, per_sample, centers, sphere_radius, pairs, out)

@@ -1,0 +1,120 @@
+"""Decoding a whole population of the whole-path search at once (no loop over candidates).
+
+For candidates ``x = [v_1, ..., v_K, q_end, lam]`` (:mod:`deplan.planning.whole_path`):
+
+1. ``q_end`` is pulled onto the goal by batched damped least squares
+   (:func:`deplan.planning.ik.solve_ik_batch`, 30 iterations);
+2. the duration ``T = T_ref + lam (T_cap - T_ref)`` and the step count follow per
+   candidate from its polyline and its own duration cap;
+3. the clamped spline through ``q0, v_1, ..., v_K, q_end`` is sampled every ``dt``
+   (:func:`deplan.motion.batch.sample_knot_splines`), clipped to the joint limits;
+4. the violations -- goal, duration, velocity per step, clearance at
+   ``samples_per_step`` points of every step (one backend call for all candidates) --
+   are summed, normalised as in the module docstring of the search;
+5. the feasible candidates' mechanical energy comes from one batched RNEA
+   (:func:`deplan.motion.batch.energies`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from deplan.motion.batch import energies, sample_knot_splines
+from deplan.planning.ik import solve_ik_batch
+
+PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
+IK_ITERATIONS = 30
+
+
+@dataclass(frozen=True, eq=False)
+class DecodedBatch:
+    """Motions of a population: waypoints of candidate n are ``q[offsets[n]:offsets[n+1]]``;
+    ``energy`` (J, inf where infeasible) and total normalised ``violation`` per candidate."""
+
+    q: np.ndarray
+    offsets: np.ndarray
+    energy: np.ndarray
+    violation: np.ndarray
+
+    def motion(self, n: int) -> np.ndarray:
+        return self.q[self.offsets[n] : self.offsets[n + 1]]
+
+
+def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
+    """Decode every row of ``X`` for ``problem``
+    (a :class:`~deplan.planning.whole_path.PathProblem`)."""
+    robot, opts = problem.robot, problem.options
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    N, nq, K = len(X), robot.nq, opts.via_points
+    knots = X[:, :-1].reshape(N, K + 1, nq)
+    stretch = X[:, -1]
+    end, ik_error = solve_ik_batch(
+        problem.kinematics,
+        problem.goal,
+        knots[:, -1],
+        robot.lower,
+        robot.upper,
+        IK_ITERATIONS,
+        problem.tolerance * 0.1,
+    )
+    q0 = np.broadcast_to(problem.q0, (N, 1, nq))
+    points = np.concatenate([q0, knots[:, :-1], end[:, None]], axis=1)
+    speed = robot.velocity_limit
+    reference = PEAK_TO_MEAN * (np.abs(np.diff(points, axis=1)) / speed).max(axis=2).sum(axis=1)
+    fastest = PEAK_TO_MEAN * (np.abs(end - problem.q0) / speed).max(axis=1)
+    cap = np.maximum(np.maximum(opts.max_stretch * fastest, problem.greedy_duration), problem.dt)
+    cap = np.minimum(cap, problem.max_steps * problem.dt)
+    wanted = reference + stretch * np.maximum(cap - reference, 0.0)
+    steps = np.ceil(wanted / problem.dt - 1e-9)
+    steps = np.minimum(problem.max_steps, np.maximum(1, steps)).astype(np.int64)
+    q = sample_knot_splines(np.ascontiguousarray(points), steps * problem.dt, problem.dt, steps)
+    q = np.clip(q, robot.lower, robot.upper)
+    offsets = np.concatenate([[0], np.cumsum(steps + 1)])
+    q[offsets[:-1]] = problem.q0
+    q[offsets[1:] - 1] = np.clip(end, robot.lower, robot.upper)
+
+    violation = np.maximum(0.0, ik_error - problem.tolerance) / problem.length
+    violation += np.maximum(0.0, reference - cap) / cap
+    rows, motion_of_row, local = _step_rows(offsets)
+    too_fast = np.abs(q[rows + 1] - q[rows]) / (speed * problem.dt) - 1.0
+    violation += np.bincount(
+        motion_of_row, np.clip(too_fast, 0.0, None).sum(axis=1), minlength=N
+    )
+    clearance = _clearance(problem, q, rows, motion_of_row, local, N)
+    violation += np.maximum(0.0, problem.margin - clearance) / problem.length
+
+    energy = np.full(N, np.inf)
+    feasible = np.flatnonzero(violation == 0.0)
+    if len(feasible):
+        parts = [q[offsets[n] : offsets[n + 1]] for n in feasible]
+        sub_offsets = np.concatenate([[0], np.cumsum([len(p) for p in parts])])
+        energy[feasible] = energies(
+            problem.kinematics.rnea, np.vstack(parts), sub_offsets, problem.dt, energy_samples
+        )
+    return DecodedBatch(q, offsets, energy, violation)
+
+
+def _step_rows(offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For the concatenated waypoints: the first row of every step (``q[r] -> q[r+1]``
+    within one motion), the motion it belongs to, and its step index in that motion."""
+    counts = np.diff(offsets) - 1  # steps per motion
+    motion = np.repeat(np.arange(len(counts)), counts)
+    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    return offsets[:-1][motion] + local, motion, local
+
+
+def _clearance(problem, q, rows, motion_of_row, local, count: int) -> np.ndarray:
+    """Smallest clearance per motion at ``samples_per_step`` points of each step (the
+    step's end included), joints linear, obstacles where they are then."""
+    S = problem.options.samples_per_step
+    tau = np.arange(1, S + 1) / S
+    samples = q[rows][:, None, :] + tau[None, :, None] * (q[rows + 1] - q[rows])[:, None, :]
+    times = problem.t0 + (local[:, None] + tau[None, :]) * problem.dt
+    found = problem.backend.min_clearance(
+        samples.reshape(-1, 1, q.shape[1]), problem.obstacles.at(times.ravel())
+    )[:, 0]
+    # samples are grouped by motion, in order, and every motion has at least one step
+    starts = np.searchsorted(np.repeat(motion_of_row, S), np.arange(count))
+    return np.minimum.reduceat(found, starts)

@@ -1,0 +1,128 @@
+"""The whole-path search decodes a population at once: tied to the one-motion reference
+(ClampedSpline, mechanical_energy, solve_ik), and it converges past its seeds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import deplan
+from deplan.backends import make_backend
+from deplan.collision.clearance import min_clearance_along
+from deplan.kernel import Kernel
+from deplan.motion.batch import energies, sample_knot_splines
+from deplan.motion.energy import ClampedSpline, mechanical_energy
+from deplan.optimize.compass import refine
+from deplan.planning.ik import solve_ik, solve_ik_batch
+from deplan.planning.path_decode import PEAK_TO_MEAN, decode_batch
+from deplan.planning.whole_path import PathProblem
+
+from conftest import EXAMPLES
+
+
+def test_batched_energy_matches_the_one_motion_energy(arm):
+    rng = np.random.default_rng(0)
+    motions = [rng.uniform(arm.lower, arm.upper, (n, arm.nq)) for n in (2, 5, 1, 17)]
+    offsets = np.cumsum([0] + [len(m) for m in motions])
+    kernel = Kernel.for_robot(arm)
+    found = energies(kernel.rnea, np.vstack(motions), offsets, 0.1, 8)
+    for motion, energy in zip(motions, found):
+        expected = mechanical_energy(arm.model, np.arange(len(motion)) * 0.1, motion, 8).energy
+        assert energy == pytest.approx(expected, rel=1e-12, abs=1e-12)
+
+
+def test_batched_knot_splines_match_the_clamped_spline():
+    rng = np.random.default_rng(1)
+    knots = rng.uniform(-1, 1, (3, 5, 3))
+    durations, counts = np.array([1.0, 2.3, 0.7]), np.array([10, 23, 7])
+    q = sample_knot_splines(knots, durations, 0.1, counts)
+    row = 0
+    for c in range(3):
+        spline = ClampedSpline(np.linspace(0, durations[c], 5), knots[c])
+        expected = spline(np.arange(counts[c] + 1) * 0.1)[0]
+        np.testing.assert_allclose(q[row : row + counts[c] + 1], expected, atol=1e-12, rtol=0)
+        row += counts[c] + 1
+
+
+@pytest.mark.parametrize("name", ["arm3dof", "ur5"])
+def test_batched_ik_follows_the_one_start_ik(name, arm, known_arms):
+    robot = arm if name == "arm3dof" else known_arms(name)
+    kernel = Kernel.for_robot(robot)
+    rng = np.random.default_rng(2)
+    starts = rng.uniform(robot.lower, robot.upper, (12, robot.nq))
+    goal = kernel.ee_position(rng.uniform(robot.lower, robot.upper, (1, robot.nq)))[0]
+    Q, errors = solve_ik_batch(kernel, goal, starts, robot.lower, robot.upper, 30, 1e-4)
+    for q0, q, error in zip(starts, Q, errors):
+        q_ref, error_ref = solve_ik(robot, goal, q0, iterations=30, tolerance=1e-4)
+        np.testing.assert_allclose(q, q_ref, atol=1e-8)
+        assert error == pytest.approx(error_ref, abs=1e-9)
+
+
+def _reference_decode(problem, x):
+    """The one-candidate decode the batch replaced (module docstring of the search)."""
+    robot, opts = problem.robot, problem.options
+    knots = x[:-1].reshape(opts.via_points + 1, robot.nq)
+    end, ik_error = solve_ik(
+        robot, problem.goal, knots[-1], iterations=30, tolerance=problem.tolerance * 0.1
+    )
+    points = np.vstack([problem.q0, knots[:-1], end])
+    hops = np.abs(np.diff(points, axis=0)) / robot.velocity_limit
+    reference = PEAK_TO_MEAN * float(hops.max(axis=1).sum())
+    cap = problem.duration_cap(end)
+    wanted = reference + x[-1] * max(cap - reference, 0.0)
+    steps = min(problem.max_steps, max(1, math.ceil(wanted / problem.dt - 1e-9)))
+    spline = ClampedSpline(np.linspace(0.0, steps * problem.dt, len(points)), points)
+    q = np.clip(spline(np.arange(steps + 1) * problem.dt)[0], robot.lower, robot.upper)
+    q[0], q[-1] = problem.q0, np.clip(end, robot.lower, robot.upper)
+    violation = max(0.0, ik_error - problem.tolerance) / problem.length
+    violation += max(0.0, reference - cap) / cap
+    too_fast = np.abs(np.diff(q, axis=0)) / (robot.velocity_limit * problem.dt) - 1.0
+    violation += float(np.clip(too_fast, 0.0, None).sum())
+    clearance = min_clearance_along(
+        problem.backend, q, problem.t0, problem.dt, problem.obstacles, opts.samples_per_step
+    )
+    violation += max(0.0, problem.margin - clearance) / problem.length
+    if violation > 0:
+        return q, math.inf, violation
+    energy = mechanical_energy(robot.model, np.arange(len(q)) * problem.dt, q, 8).energy
+    return q, energy, 0.0
+
+
+@pytest.mark.parametrize("example", ["paper.toml", "ur5.toml"])
+def test_decode_batch_matches_the_one_candidate_decode(example):
+    scenario = deplan.load_scenario(EXAMPLES / example)
+    backend = make_backend(scenario.options.backend, scenario.robot, scenario.obstacle_set.radii)
+    problem = PathProblem.for_scenario(scenario, backend, scenario.start, 0)
+    rng = np.random.default_rng(3)
+    seeds = np.array(problem.seeds(rng, None))
+    random = problem.lower + rng.random((20, len(problem.lower))) * (problem.upper - problem.lower)
+    X = np.vstack([seeds, random])
+    batch = decode_batch(problem, X, 8)
+    assert np.any(batch.violation == 0.0) or example != "paper.toml"
+    for n, x in enumerate(X):
+        q, energy, violation = _reference_decode(problem, x)
+        np.testing.assert_allclose(batch.motion(n), q, atol=1e-9)
+        assert batch.violation[n] == pytest.approx(violation, abs=1e-9)
+        assert batch.energy[n] == pytest.approx(energy, rel=1e-9)
+
+
+def test_compass_search_refines_a_quadratic():
+    def bowl(X):
+        return ((X - 0.3) ** 2).sum(axis=1)
+
+    result = refine(bowl, np.array([0.9, -0.8]), 1.94, -np.ones(2), np.ones(2), min_step=1e-6)
+    np.testing.assert_allclose(result.x, [0.3, 0.3], atol=1e-5)
+    assert np.all(np.diff(result.history) <= 0)
+
+
+def test_the_paper_search_improves_on_its_best_seed(paper_scenario):
+    """The search's history is no longer flat on the paper example: the compass polish
+    of DE's best finds a cheaper valid motion than every seed."""
+    plan = deplan.plan(paper_scenario)
+    assert plan.reached and plan.method == "path"
+    history = plan.search_history
+    assert np.isfinite(history[0])
+    assert history[-1] < 0.99 * history[0]
+    assert np.all(np.diff(history[np.isfinite(history)]) <= 1e-12)
