@@ -7,7 +7,7 @@ and capsule-capsule clearances are numba kernels over the whole population.
 :meth:`KernelBackend.sweep_clearance` follows the rules of
 :meth:`~deplan.backends.pinocchio_backend.PinocchioBackend.sweep_clearance`
 (:mod:`deplan.collision.sweep`: the step's pair prefilter and its floor, the shared grid,
-the skip rule) and evaluates each grid time's due candidates in one batched call.  It
+the skip rule) in one compiled loop over the candidates (:mod:`deplan.backends.kernel_sweep`).  It
 needs no pair deactivation: a pair the prefilter skips stays at or above its bound, which
 is at least the floor, so ``min(all pairs, floor) == min(checked pairs, floor)``.  Spheres
 with no checked pair and self pairs that are not checked are left out of the call anyway,
@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 from deplan.backends.base import as_samples
-from deplan.collision.sweep import StepFilter, SweepStep, next_samples
+from deplan.backends.kernel_sweep import sweep_rows
+from deplan.collision.sweep import StepFilter, SweepStep
 from deplan.kernel import Kernel
 from deplan.robot import Robot
 
@@ -89,18 +90,23 @@ class KernelBackend:
         # the spheres at every grid time k / grid, as obstacles.at(t_prev + k / grid * dt)
         times = t_prev + (np.arange(1, grid + 1) / grid) * dt
         centers = np.ascontiguousarray(obstacles.at(times)[:, spheres])  # (grid, J', 3)
-        dQ = Q - q_prev
-        lipschitz = pairs.lipschitz(dQ)
-        due = next_samples(0, grid, np.full(len(Q), step.start), margin, lipschitz)
-        for k in range(1, grid + 1):  # one batched call per grid time, for all due
-            hit = np.flatnonzero(due == k)
-            if len(hit) == 0:
-                continue
-            samples = q_prev + (k / grid) * dQ[hit]
-            found = self.kernel.min_clearance_rows(samples, centers[k - 1 : k], radius, self_pairs)
-            found = np.minimum(found, floor)
-            np.minimum.at(out, hit, found)
-            due[hit] = next_samples(k, grid, found, margin, lipschitz[hit])
+        dQ = np.ascontiguousarray(Q - q_prev)
+        lipschitz = np.ascontiguousarray(pairs.lipschitz(dQ), dtype=float)
+        sweep_rows(
+            self.kernel.tree.kin,
+            self.kernel.caps,
+            q_prev,
+            dQ,
+            int(grid),
+            float(step.start),
+            float(margin),
+            lipschitz,
+            centers,
+            np.ascontiguousarray(radius),
+            self_pairs,
+            float(floor),
+            out,
+        )
         return out
 
     def _checked(self, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

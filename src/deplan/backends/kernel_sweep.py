@@ -1,0 +1,69 @@
+"""The kernel backend's step sweep, fused into one compiled loop per candidate.
+
+The rules are :mod:`deplan.collision.sweep`'s (the shared grid, the skip rule
+``next_sample``, the floor of the prefiltered pairs); for each candidate the loop visits
+its due grid times, computes forward kinematics and the smallest clearance over the
+checked spheres and self pairs there (the same expressions as
+:func:`deplan.kernel.distance.min_rows`), and jumps on -- no Python between grid times.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from deplan.collision.sweep import next_sample
+from deplan.kernel.distance import _half_lengths, _self_min, point_segment_distance
+from deplan.kernel.fk import fk_one, segments_one
+
+
+@numba.njit(cache=True)
+def sweep_rows(
+    kin: tuple,
+    caps: tuple,
+    q_prev: np.ndarray,
+    dQ: np.ndarray,
+    grid: int,
+    start: float,
+    margin: float,
+    lipschitz: np.ndarray,
+    centers: np.ndarray,
+    sphere_radius: np.ndarray,
+    pairs: np.ndarray,
+    floor: float,
+    out: np.ndarray,
+) -> None:
+    """``out[n]``: the smallest sampled clearance (m, at most ``floor``) along
+    ``q_prev + tau dQ[n]``, sampling grid index k at ``centers[k - 1]`` (``(grid, J, 3)``)."""
+    nj, C, J = kin[0].shape[0], caps[0].shape[0], sphere_radius.shape[0]
+    nq = q_prev.shape[0]
+    cap_radius = caps[3]
+    R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    L, E = np.empty((3, 3)), np.empty((3, 3))
+    A, B = np.empty((C, 3)), np.empty((C, 3))
+    half = np.empty(C)
+    q = np.empty(nq)
+    for n in range(dQ.shape[0]):
+        best_n = floor
+        k = next_sample(0, grid, start, margin, lipschitz[n])
+        while k <= grid:
+            tau = k / grid
+            for j in range(nq):
+                q[j] = q_prev[j] + tau * dQ[n, j]
+            fk_one(kin, q, nj - 1, R, p, L, E)
+            segments_one(R, p, caps, A, B)
+            best = np.inf
+            for c in range(C):
+                for s in range(J):
+                    d = point_segment_distance(A[c], B[c], centers[k - 1, s])
+                    d = d - cap_radius[c] - sphere_radius[s]
+                    if d < best:
+                        best = d
+            if pairs.shape[0]:
+                _half_lengths(A, B, half)
+                best = _self_min(A, B, cap_radius, pairs, half, best)
+            found = min(best, floor)
+            if found < best_n:
+                best_n = found
+            k = next_sample(k, grid, found, margin, lipschitz[n])
+        out[n] = best_n
