@@ -95,32 +95,12 @@ def solve_ik_batch(
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`solve_ik` from every row of ``Q0`` at once: ``(Q, errors)``, errors in m.
 
-    ``kinematics`` gives ``ee_position(Q) -> (N, 3)`` and ``ee_jacobian(Q) -> (N, 3, nq)``
-    (:class:`deplan.kernel.Kernel`).  Each row follows the same iteration as
-    :func:`solve_ik` -- the damped least-squares step, at most 0.5 rad per joint, clipped
-    to the limits -- and stops once within ``tolerance``.
+    ``kinematics`` is a :class:`deplan.kernel.Kernel`; each row follows the same
+    iteration as :func:`solve_ik` -- the damped least-squares step, at most 0.5 rad per
+    joint, clipped to the limits -- compiled (:mod:`deplan.kernel.ik`), and stops once
+    within ``tolerance``.
     """
-    Q = np.clip(np.array(Q0, dtype=float), lower, upper)
-    goal = np.asarray(goal, dtype=float)
-    errors = np.full(len(Q), np.inf)
-    active = np.arange(len(Q))
-    damping = DAMPING * DAMPING * np.eye(3)
-    for _ in range(iterations):
-        e = goal - kinematics.ee_position(Q[active])
-        error = np.sqrt((e * e).sum(axis=1))
-        errors[active] = error
-        moving = error >= tolerance
-        active, e = active[moving], e[moving]
-        if len(active) == 0:
-            break
-        J = kinematics.ee_jacobian(Q[active])
-        JT = J.transpose(0, 2, 1)
-        y = np.linalg.solve(J @ JT + damping, e[:, :, None])
-        dq = (JT @ y)[:, :, 0]
-        step = np.abs(dq).max(axis=1)
-        dq *= np.where(step > 0.5, 0.5 / np.maximum(step, 1e-300), 1.0)[:, None]
-        Q[active] = np.minimum(np.maximum(Q[active] + dq, lower), upper)
-    return Q, errors
+    return kinematics.solve_ik(goal, Q0, lower, upper, iterations, tolerance, DAMPING)
 
 
 def ik_solutions(
