@@ -135,7 +135,7 @@ def test_robots_shows_capsules(capsys):
 
 def test_robots_unknown_name_exits_2(capsys):
     assert main(["robots", "kinova"]) == 2
-    assert "expected one of: ur3" in one_line_error(capsys)
+    assert "expected one of: arm3dof, ur3" in one_line_error(capsys)
 
 
 def test_validate_exit_codes(tmp_path, capsys):

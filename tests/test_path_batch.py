@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import deplan
+from conftest import EXAMPLES
 from deplan.backends import make_backend
 from deplan.collision.clearance import min_clearance_along
 from deplan.kernel import Kernel
@@ -18,8 +19,6 @@ from deplan.optimize.compass import refine
 from deplan.planning.ik import solve_ik, solve_ik_batch
 from deplan.planning.path_decode import PEAK_TO_MEAN, decode_batch
 from deplan.planning.whole_path import PathProblem
-
-from conftest import EXAMPLES
 
 
 def test_batched_energy_matches_the_one_motion_energy(arm):

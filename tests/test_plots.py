@@ -189,4 +189,4 @@ def test_plot_command_bad_input_is_one_line_exit_2(plan_path, tmp_path, capsys):
     blocker.write_text("")
     assert cli.main(["plot", str(plan_path), str(blocker / "sub")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "cannot make the figure folder" in err[0]
+    assert len(err) == 1 and "is not a folder" in err[0]  # checked before any work

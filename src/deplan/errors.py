@@ -7,10 +7,34 @@ Every error a user can cause derives from :class:`DeplanError`, so a caller
 from __future__ import annotations
 
 import difflib
+import os
+from pathlib import Path
+
+#: longest value (characters) a message shows before cutting it short
+SHOWN_LIMIT = 200
+
+
+def shown(value: object, limit: int = SHOWN_LIMIT) -> str:
+    """``repr(value)`` for a one-line message: at most ``limit`` characters (cut with
+    ``...``), and something even for values Python refuses to print (huge integers)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int beyond sys.get_int_max_str_digits()
+        text = f"<a {type(value).__name__} too large to print>"
+    text = " ".join(text.splitlines())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class DeplanError(Exception):
-    """Base class of every user-facing deplan error; the message is one line."""
+    """Base class of every user-facing deplan error; the message is one line.
+
+    Line breaks inside a message (a file name holding one, a library's own text) are
+    shown escaped, as ``\\n``, so that the message stays one line whoever raised it.
+    """
+
+    def __str__(self) -> str:
+        text = super().__str__()
+        return text.replace("\r", "\\r").replace("\n", "\\n")
 
 
 class ScenarioError(DeplanError):
@@ -48,7 +72,7 @@ class OptionError(ScenarioError, ValueError):
         if key is None:
             text = f"{prefix}must be {expected}"
         else:
-            text = f"{prefix}{key} = {value!r}: expected {expected}{tail}"
+            text = f"{prefix}{key} = {shown(value)}: expected {expected}{tail}"
         super().__init__(text)
 
     @classmethod
@@ -67,6 +91,14 @@ class OptionError(ScenarioError, ValueError):
         if self.where or self.key is None:
             return self
         return OptionError(self.key, self.value, self.expected, where, self.hint)
+
+
+def path_of(value: str | os.PathLike, what: str, error: type[DeplanError] = DeplanError) -> Path:
+    """``value`` as an absolute, resolved Path; ``error`` naming ``what`` when it holds a NUL
+    character, which no file system accepts (``Path.resolve`` would raise ValueError)."""
+    if "\x00" in os.fspath(value):
+        raise error(f"{what} {shown(os.fspath(value))}: a path may not hold a NUL character")
+    return Path(value).expanduser().resolve()
 
 
 def lookup(

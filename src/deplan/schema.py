@@ -81,7 +81,7 @@ class Spec:
             return "kind"
         if self.kind == "integer" and not isinstance(value, int):
             return "kind"
-        if not math.isfinite(value):
+        if self.kind == "number" and not is_finite(value):  # nan, inf, an int beyond float
             return "kind"
         if self.above is not None and not value > self.above:
             return "bounds"
@@ -90,6 +90,14 @@ class Spec:
         if self.maximum is not None and value > self.maximum:
             return "bounds"
         return None
+
+
+def is_finite(value: int | float) -> bool:
+    """Whether ``value`` is a finite float, or an int that converts to one."""
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
 
 
 def _fmt(x: float) -> str:

@@ -15,21 +15,33 @@ planner's cost, backends or collision sweep:
   when, and every interval of samples in collision.  Between two samples the
   clearance can dip at most ``spacing`` below the smaller of them;
 * the final goal error against the tolerance.
+
+The module is callable: ``deplan.validate(plan_or_path)`` (:func:`validate`) checks a
+:class:`~deplan.planning.result.Plan` just planned, a plan file read with
+``deplan.read_plan`` or the path of one, and returns a :class:`ValidationReport` whose
+``valid`` is the verdict and ``problems`` says what is wrong, one sentence each.
 """
 
 from __future__ import annotations
 
 import math
+import sys
+import types
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import coal
 import numpy as np
 import pinocchio as pin
 
 from deplan.errors import PlanFileError
-from deplan.io.plan_file import PlanFile
+from deplan.io.plan_file import PlanFile, parse_plan, plan_to_dict, read_plan
 from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
+
+if TYPE_CHECKING:
+    from deplan.planning.result import Plan
 
 DEFAULT_SPACING = 0.005  # m
 LIMIT_TOLERANCE = 1e-9  # rad, rad/s
@@ -47,7 +59,12 @@ class CollisionInterval:
 
 @dataclass(frozen=True, eq=False)
 class ValidationReport:
-    """What :func:`validate_plan` found: the verdict, each problem in words, the measurements."""
+    """What :func:`validate_plan` found: the verdict (``valid``), each problem in words
+    (``problems``, empty when valid) and the measurements, in SI units (m, s).
+
+    ``checks`` names each check made (``start``, ``position_limits``,
+    ``velocity_limits``, ``collision_free``, ``goal``) with whether it passed.
+    """
 
     valid: bool
     problems: tuple[str, ...]
@@ -239,3 +256,47 @@ def _continuous_check(
         n = m + 1
     worst = int(np.argmin(clearance))
     return collisions, float(clearance[worst]), times[worst], labels[closest[worst]], len(times)
+
+
+def validate(
+    plan_or_path: Plan | PlanFile | str | Path, spacing: float = DEFAULT_SPACING
+) -> ValidationReport:
+    """Check a plan independently of the planner (see the module docstring).
+
+    ``plan_or_path`` is a :class:`~deplan.planning.result.Plan` (checked in memory, as
+    the file ``Plan.to_json`` would write), a :class:`~deplan.io.plan_file.PlanFile` or
+    the path of a plan JSON; ``spacing`` (m) is the largest motion of any point between
+    two collision samples.  Returns a :class:`ValidationReport`; raises
+    :class:`~deplan.errors.PlanFileError` when the file is missing or malformed, or its
+    robot no longer loads.
+    """
+    from deplan.planning.result import Plan  # the data class only, no planner code
+
+    if isinstance(plan_or_path, PlanFile):
+        plan_file = plan_or_path
+    elif isinstance(plan_or_path, (str, Path)):
+        plan_file = read_plan(plan_or_path)
+    elif isinstance(plan_or_path, Plan):
+        folder = Path.cwd()
+        plan_file = parse_plan(plan_to_dict(plan_or_path, folder), folder / "(in memory)")
+    else:
+        raise PlanFileError(
+            f"validate({type(plan_or_path).__name__}): expected a Plan, a PlanFile or the "
+            f"path of a plan JSON"
+        )
+    return validate_plan(plan_file, spacing=spacing)
+
+
+class _CallableModule(types.ModuleType):
+    """This module, callable: ``deplan.validate(plan_or_path)`` is :func:`validate`.
+
+    ``deplan.validate`` names this module (``from deplan.validate import validate_plan``
+    keeps working), so the public function of the same name is the module's call."""
+
+    def __call__(
+        self, plan_or_path: Plan | PlanFile | str | Path, spacing: float = DEFAULT_SPACING
+    ) -> ValidationReport:
+        return validate(plan_or_path, spacing)
+
+
+sys.modules[__name__].__class__ = _CallableModule

@@ -16,10 +16,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from deplan.bench import report as figures
-from deplan.bench import runner, suites
-from deplan.bench.contenders import CONTENDERS
-from deplan.cli.common import EXIT_OK, progress_bar
+from deplan.cli.common import EXIT_OK, check_output_dir, check_output_file, progress_bar
 from deplan.errors import DeplanError
 
 NAME = "bench"
@@ -53,17 +50,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="bench_command", required=True, parser_class=type(p))
     g = sub.add_parser("generate", help="write seeded scenario files")
     g.add_argument("out", type=Path, help="folder for the scenario files")
-    g.add_argument("--robots", default="arm3dof", help=f"of {', '.join(suites.SUITE_ROBOTS)}")
     g.add_argument(
-        "--families", default=",".join(suites.FAMILIES), help=f"of {', '.join(suites.FAMILIES)}"
+        "--robots", default="arm3dof", help="comma-separated, e.g. arm3dof,ur5,panda"
+    )
+    g.add_argument(
+        "--families",
+        help="comma-separated, e.g. static,paper,fast,crowded (default: every family)",
     )
     g.add_argument("--count", type=int, default=10, help="scenarios per robot and family")
     g.add_argument("--seed", type=int, default=0)
     r = sub.add_parser("run", help="run planners on scenario files and validate every plan")
     r.add_argument("suite", nargs="+", type=Path, help="scenario files or folders of them")
-    r.add_argument("--planners", default="deplan,straight", help=f"of {', '.join(CONTENDERS)}")
+    r.add_argument(
+        "--planners",
+        default="deplan,straight",
+        help="comma-separated contenders (an unknown name lists them)",
+    )
     r.add_argument("--seeds", default="0-9", help="a count, a range 0-9 or a list 1,5,7")
-    r.add_argument("--jobs", type=int, default=runner.default_jobs())
+    r.add_argument("--jobs", type=int, help="worker processes (default: one per CPU)")
     r.add_argument("--max-steps", type=int, help="override every scenario's [planner] max_steps")
     r.add_argument("--out", type=Path, default=Path("bench-rows.jsonl"), help="rows (JSONL)")
     o = sub.add_parser("report", help="markdown table and PNG plots from rows")
@@ -76,17 +80,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
+    from deplan.bench import report as figures
+    from deplan.bench import runner, suites
+
     if args.bench_command == "generate":
-        paths = suites.generate(
-            args.out, _names(args.robots), _names(args.families), args.count, args.seed
-        )
+        check_output_dir("out", args.out)
+        families = list(suites.FAMILIES) if args.families is None else _names(args.families)
+        paths = suites.generate(args.out, _names(args.robots), families, args.count, args.seed)
         console.print(f"wrote {len(paths)} scenarios to {args.out}")
         return EXIT_OK
     if args.bench_command == "run":
+        check_output_file("--out", args.out)
         files = runner.scenario_files(args.suite)
         if not files:
             raise DeplanError(f"no scenario files in {', '.join(map(str, args.suite))}")
         planners, seed_list = _names(args.planners), seeds(args.seeds)
+        jobs = runner.default_jobs() if args.jobs is None else args.jobs
         total = len(files) * len(planners) * len(seed_list)
         with progress_bar("bench", console, counted=True) as progress:
             task = progress.add_task("", total=total)
@@ -103,7 +112,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
                 )
 
             rows = runner.run_suite(
-                files, planners, seed_list, args.jobs, on_row=tick, max_steps=args.max_steps
+                files, planners, seed_list, jobs, on_row=tick, max_steps=args.max_steps
             )
         runner.write_rows(rows, args.out)
         partial.unlink()
@@ -118,6 +127,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
     if not rows:
         raise DeplanError(f"no rows in {', '.join(map(str, args.rows))}")
     names = list(dict.fromkeys(r["planner"] for r in rows))
+    check_output_dir("--out", args.out)
     if args.reference is not None and args.reference not in names:
         raise DeplanError(
             f"--reference {args.reference!r}: no rows of that planner (the rows have "

@@ -3,34 +3,50 @@
 Exit status 0 when the goal was reached collision-free, 1 when planning ran but
 did not reach it (``not_reached``, ``collision``), 2 when the scenario cannot be
 planned (``start_in_collision``, ``goal_unreachable``) or is bad input.
+
+Output paths are checked before planning.  ``--json`` prints one JSON object on stdout
+(:func:`json_result`) instead of the summary; ``-q``/``--quiet`` only the one-line
+result.  On a terminal a progress bar shows the greedy waypoints; otherwise a short line
+goes to stderr every few seconds.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from collections.abc import Callable
 from contextlib import ExitStack
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
-from rich.table import Table
 
-from deplan.cli.common import EXIT_BAD_INPUT, EXIT_NOT_REACHED, EXIT_OK, progress_bar
+from deplan.cli import common
+from deplan.cli.common import (
+    EXIT_BAD_INPUT,
+    EXIT_NOT_REACHED,
+    EXIT_OK,
+    backend_names,
+    check_output_dir,
+    check_output_file,
+    method_names,
+    progress_bar,
+)
 from deplan.cli.live_view import add_viewer_arguments
-from deplan.config.planner_options import BACKEND_NAMES, METHODS
-from deplan.io.plan_file import write_plan_csv, write_plan_json
-from deplan.planning.result import Plan
 
 if TYPE_CHECKING:
+    from rich.table import Table
+
     from deplan.config.scenario import Scenario
     from deplan.planning.greedy import Waypoint
+    from deplan.planning.result import Plan
     from deplan.viewer import LiveViewer
 
 NAME = "plan"
 HELP = "plan a scenario file"
+QUIET_HELP = "print only the one-line result (and log errors only)"
 BAD_INPUT_STATUSES = ("start_in_collision", "goal_unreachable")
 
 
@@ -42,8 +58,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="PLAN",
         help="plan again the scenario and options a plan JSON records (instead of SCENARIO)",
     )
-    p.add_argument("--backend", choices=BACKEND_NAMES, help="override [planner] backend")
-    p.add_argument("--method", choices=METHODS, help="override [planner] method")
+    p.add_argument("--backend", choices=backend_names(), help="override [planner] backend")
+    p.add_argument("--method", choices=method_names(), help="override [planner] method")
     p.add_argument("--out", type=Path, help="write the plan JSON here")
     p.add_argument("--csv", type=Path, help="write the joint trajectory CSV here")
     p.add_argument("--seed", type=int, help="override [planner] seed")
@@ -51,7 +67,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--time-limit", type=float, metavar="SECONDS", help="override [planner] time_limit (s)"
     )
-    p.add_argument("--quiet", action="store_true", help="print only the one-line result")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the result as one JSON object on stdout (status, steps, goal_error_m, "
+        "energy_J, planning_time_s, plan_file, ...) instead of the summary",
+    )
     p.add_argument("--html", type=Path, metavar="FILE", help="write the plan as offline HTML")
     p.add_argument("--plots", type=Path, metavar="DIR", help="write the plan's figures (PNG)")
     p.add_argument(
@@ -62,8 +83,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_viewer_arguments(p)
 
 
+def check_outputs(args: argparse.Namespace) -> None:
+    """Refuse output paths that cannot be written, before any planning."""
+    check_output_file("--out", args.out)
+    check_output_file("--csv", args.csv)
+    check_output_file("--html", args.html)
+    check_output_dir("--plots", args.plots)
+
+
 def summary_table(plan: Plan) -> Table:
     """The human summary of a plan (SI units, labelled)."""
+    from rich.table import Table
+
     table = Table(title=f"deplan: {plan.status}", show_header=False, title_justify="left")
     table.add_column("quantity", style="bold")
     table.add_column("value")
@@ -112,7 +143,39 @@ def summary_table(plan: Plan) -> Table:
     return table
 
 
+def _finite(value: float | None) -> float | None:
+    return None if value is None or not math.isfinite(value) else float(value)
+
+
+def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
+    """What ``--json`` prints: the plan's result in SI units, and the files written
+    (None when not asked for).  Numbers that are not finite are null."""
+    check = plan.path_check
+    return {
+        "status": plan.status,
+        "reached": plan.reached,
+        "message": plan.message,
+        "steps": plan.steps,
+        "duration_s": plan.steps * plan.dt,
+        "goal_error_m": _finite(plan.goal_error),
+        "energy_J": None if plan.metrics is None else _finite(plan.metrics.energy.energy),
+        "min_clearance_m": None if check is None else _finite(check.min_clearance),
+        "planning_time_s": plan.planning_time_s,
+        "time_limit_hit": plan.time_limit_hit,
+        "method": plan.method,
+        "backend": plan.backend,
+        "seed": plan.seed,
+        "plan_file": None if args.out is None else str(args.out),
+        "csv_file": None if args.csv is None else str(args.csv),
+        "html_file": None if args.html is None else str(args.html),
+        "plots_dir": None if args.plots is None else str(args.plots),
+    }
+
+
 def run(args: argparse.Namespace, console: Console) -> int:
+    check_outputs(args)
+    if args.json:  # stdout holds the JSON object only; anything else goes to stderr
+        console = Console(file=sys.stderr, width=console.width)
     scenario = _scenario(args)
     overrides = {
         key: value
@@ -161,12 +224,24 @@ def _plan(
     console: Console,
     watch: Callable[[Waypoint], None] | None,
 ) -> Plan:
-    """Run the planner, with a progress bar unless ``--quiet``; ``watch`` sees each waypoint."""
+    """Run the planner; ``watch`` sees each waypoint.  Progress: none with ``--quiet``, a
+    rich bar on a terminal, else a line on stderr every few seconds."""
     from deplan.planning import plan as run_planner
 
     opts = scenario.options
     if args.quiet:
         return run_planner(scenario, on_waypoint=watch)
+    if args.json or not console.is_terminal:
+        lines = common.ProgressLines("planning")
+
+        def log(wp: Waypoint) -> None:
+            lines.update(
+                f"step {wp.index}/{opts.max_steps}, {wp.goal_error * 1000:.1f} mm to go"
+            )
+            if watch is not None:
+                watch(wp)
+
+        return run_planner(scenario, on_waypoint=log)
     with progress_bar("planning", console) as progress:
         task = progress.add_task("", total=opts.max_steps)
 
@@ -190,6 +265,8 @@ def _report(
     viewer: LiveViewer | None,
 ) -> int:
     """Write the plan's files, print the summary, show it in ``viewer``; the exit status."""
+    from deplan.io.plan_file import write_plan_csv, write_plan_json
+
     margin = scenario.options.cost.safety_margin
     if args.out:
         write_plan_json(result, args.out)
@@ -205,18 +282,22 @@ def _report(
         from deplan.plots import write_plots
 
         figures = write_plots(result, args.plots, margin=margin)
-    if not args.quiet:
+    if args.json:
+        print(json.dumps(json_result(result, args), allow_nan=False))
+    elif not args.quiet:
         console.print(summary_table(result))
         for label, path in (("plan", args.out), ("csv", args.csv), ("html", args.html)):
             if path:
                 console.print(f"wrote {label}: {path}")
         for path in figures.values():
             console.print(f"wrote figure: {path}", soft_wrap=True)
+    line = f"deplan: {result.status}: {result.message}"
     if result.status in BAD_INPUT_STATUSES:
-        print(f"deplan: {result.status}: {result.message}", file=sys.stderr)
+        print(line, file=sys.stderr)
         code = EXIT_BAD_INPUT
     else:
-        print(f"deplan: {result.status}: {result.message}")
+        if not args.json:
+            print(line)
         code = EXIT_OK if result.reached else EXIT_NOT_REACHED
     if viewer is not None:
         from deplan.cli.live_view import serve_until_interrupted

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from deplan.cli.common import EXIT_OK
+from deplan.cli.common import EXIT_OK, check_output_dir
 
 NAME = "plot"
 HELP = "write a plan's figures (paper Fig. 5 and 6, joints, clearance, energy) as PNG"
@@ -29,6 +29,7 @@ def print_written(written: dict[str, Path], console: Console) -> None:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
+    check_output_dir("DIR", args.directory)
     from deplan.io.plan_file import read_plan
     from deplan.plots import write_plots
 

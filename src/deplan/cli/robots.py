@@ -1,4 +1,8 @@
-"""``deplan robots [NAME] [--capsules]``: the arms known by name, or one of them."""
+"""``deplan robots [NAME] [--capsules]``: the arms known by name, or one of them.
+
+The list reads each arm's URDF as XML (:func:`deplan.robot.known.joint_count`): no
+Pinocchio, no meshes.  Showing one arm loads it, capsules and all.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +13,6 @@ from rich.console import Console
 from rich.table import Table
 
 from deplan.errors import DeplanError
-from deplan.robot import known as robots
 
 NAME = "robots"
 HELP = "list the arms known by name, or show one"
@@ -21,18 +24,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
+    from deplan.robot import known as robots
+
     if args.name is None:
         if args.capsules:
             raise DeplanError("--capsules needs a robot name, e.g. deplan robots ur5 --capsules")
         table = Table(title="arms known by name (\\[robot] name = ...)", title_justify="left")
         for column in ("name", "joints", "ee_frame", "locked joints", "description"):
             table.add_column(column)
+        folders = {}
         for name, arm in robots.KNOWN_ARMS.items():
-            _, robot = robots.load_known(name)
             locked = ", ".join(f"{k} = {v:g}" for k, v in arm.locked_joints.items()) or "-"
-            table.add_row(name, str(robot.nq), arm.ee_frame, locked, arm.description)
+            table.add_row(
+                name, str(robots.joint_count(name)), arm.ee_frame, locked, arm.description
+            )
+            folders.setdefault(arm.source, robots.arm_dir(arm))
         console.print(table)
-        console.print(f"URDFs from {robots.robots_dir()}", soft_wrap=True)
+        for source, folder in folders.items():
+            console.print(f"URDFs of {source} from {folder}", soft_wrap=True)
         return 0
     arm, robot = robots.load_known(args.name)
     console.print(

@@ -8,16 +8,20 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rich.console import Console
-from rich.table import Table
 
 from deplan.cli.common import EXIT_NOT_REACHED, EXIT_OK
-from deplan.io.plan_file import read_plan
-from deplan.validate import DEFAULT_SPACING, ValidationReport, validate_plan
+
+if TYPE_CHECKING:
+    from rich.table import Table
+
+    from deplan.validate import ValidationReport
 
 NAME = "validate"
 HELP = "check a plan file: limits, continuous collisions, goal, energy"
+QUIET_HELP = "print only the one-line verdict (and log errors only)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -25,13 +29,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--spacing",
         type=float,
-        default=DEFAULT_SPACING,
-        help="largest motion of any point between collision samples (m)",
+        help="largest motion of any point between collision samples (m; default 0.005, "
+        "the validator's DEFAULT_SPACING)",
     )
-    p.add_argument("--quiet", action="store_true", help="print only the one-line verdict")
 
 
 def report_table(report: ValidationReport) -> Table:
+    from rich.table import Table
     table = Table(
         title=f"validation: {'valid' if report.valid else 'INVALID'}",
         show_header=False,
@@ -74,7 +78,11 @@ def report_table(report: ValidationReport) -> Table:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
-    report = validate_plan(read_plan(args.plan), spacing=args.spacing)
+    from deplan.io.plan_file import read_plan
+    from deplan.validate import DEFAULT_SPACING, validate_plan
+
+    spacing = DEFAULT_SPACING if args.spacing is None else args.spacing
+    report = validate_plan(read_plan(args.plan), spacing=spacing)
     if not args.quiet:
         console.print(report_table(report))
         for problem in report.problems:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from deplan.cli.common import EXIT_OK
+from deplan.cli.common import EXIT_OK, check_output_file
 from deplan.cli.live_view import (
     add_viewer_arguments,
     announce,
@@ -47,6 +47,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
 
     if args.at is not None and (args.html is None or not math.isfinite(args.at) or args.at < 0):
         raise DeplanError(f"--at {args.at}: expected a time >= 0 s, with --html")
+    check_output_file("--html", args.html)
     plan = read_plan(args.plan)
     if args.html:
         from deplan.viewer import write_html

@@ -60,19 +60,26 @@ class CostOptions:
 class PathOptions:
     """Settings of the whole-path search (:mod:`deplan.planning.whole_path`)."""
 
-    via_points: int = option(3, "integer", minimum=1, doc="via configurations K of a motion")
-    population: int = option(60, "integer", minimum=4, doc="DE members")
-    generations: int = option(120, "integer", minimum=1, doc="DE generations")
+    via_points: int = option(
+        3, "integer", minimum=1, maximum=50, doc="via configurations K of a motion"
+    )
+    population: int = option(60, "integer", minimum=4, maximum=100_000, doc="DE members")
+    generations: int = option(120, "integer", minimum=1, maximum=100_000, doc="DE generations")
     cr: float = option(0.9, "number", minimum=0.0, maximum=1.0, doc="DE crossover probability")
     f: float = option(0.6, "number", above=0.0, maximum=2.0, doc="DE scale factor")
     max_stretch: float = option(
         2.0, "number", minimum=1.0,
         doc="duration cap, in multiples of the fastest straight motion to the end",
     )
-    samples_per_step: int = option(3, "integer", minimum=1, doc="clearance samples per step")
-    energy_samples: int = option(8, "integer", minimum=2, doc="RNEA samples per step")
+    samples_per_step: int = option(
+        3, "integer", minimum=1, maximum=1000, doc="clearance samples per step"
+    )
+    energy_samples: int = option(
+        8, "integer", minimum=2, maximum=1000, doc="RNEA samples per step"
+    )
     restarts: int = option(
-        1, "integer", minimum=0, doc="searches after the first when it finds no valid motion"
+        1, "integer", minimum=0, maximum=1000,
+        doc="searches after the first when it finds no valid motion",
     )
 
     def __post_init__(self) -> None:

@@ -33,7 +33,9 @@ class PlannerOptions:
         doc="`analytic`: the paper's closed forms (3-DOF arm); `pinocchio`: any URDF",
     )
     dt: float = option(0.1, "number", above=0.0, unit="s", doc="time between waypoints")
-    max_steps: int = option(200, "integer", minimum=1, doc="most waypoints after the start")
+    max_steps: int = option(
+        200, "integer", minimum=1, maximum=100_000, doc="most waypoints after the start"
+    )
     goal_tolerance: float = option(
         0.01, "number", above=0.0, unit="m", doc="the goal is reached within this distance"
     )
@@ -55,7 +57,8 @@ class PlannerOptions:
         doc="planning stops here with its best motion so far, and says so",
     )
     stall_steps: int = option(
-        10, "integer", minimum=1, doc="greedy steps without 1 mm of progress that are a stall"
+        10, "integer", minimum=1, maximum=100_000,
+        doc="greedy steps without 1 mm of progress that are a stall",
     )
 
     def __post_init__(self) -> None:

@@ -17,10 +17,12 @@ import numpy as np
 
 from deplan import schema
 from deplan.config.planner_options import PlannerOptions
-from deplan.errors import DeplanError, OptionError, ScenarioError
+from deplan.config.table_reader import TableReader as _Reader
+from deplan.config.table_reader import numbers as _numbers
+from deplan.errors import DeplanError, OptionError, ScenarioError, path_of, shown
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 from deplan.robot import known as robots
-from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
+from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet, obstacle_problem
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -44,9 +46,44 @@ CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
 GOAL_KEYS = {"position"}
 OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
+def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
+    """What is wrong with ``start`` (rad) as the start of ``robot``, in the words of the
+    scenario reader (``[start] ...``), or None: one finite number per joint, each within
+    the joint's limits."""
+    try:
+        array = np.array(start, dtype=float)
+    except OverflowError:
+        return f"[start] {key} = {shown(start)}: expected finite numbers (rad)"
+    except (TypeError, ValueError):
+        return f"[start] {key} = {shown(start)}: expected a list of {robot.nq} numbers (rad)"
+    if array.ndim != 1:
+        return f"[start] {key} = {shown(start)}: expected a list of {robot.nq} numbers (rad)"
+    if len(array) != robot.nq:
+        return f"[start] {key} has {len(array)} values; expected {robot.nq} (rad)"
+    if not np.all(np.isfinite(array)):
+        return f"[start] {key} = {array.tolist()}: expected finite numbers (rad)"
+    outside = (array < robot.lower) | (array > robot.upper)
+    if outside.any():
+        j = int(np.argmax(outside))
+        return (
+            f"[start] joint '{robot.joint_names[j]}' = {math.degrees(array[j]):.3f} deg is "
+            f"outside its limits [{math.degrees(robot.lower[j]):.3f}, "
+            f"{math.degrees(robot.upper[j]):.3f}] deg"
+        )
+    return None
+
+
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """A planning problem: robot, start configuration (rad), goal (m), obstacles, options."""
+    """A planning problem: robot, start configuration (rad), goal (m), obstacles, options.
+
+    Checked on construction, whoever builds it: a start of the wrong length or outside
+    the joint limits, a goal that is not 3 finite numbers (m), obstacles that are not
+    :class:`~deplan.world.obstacles.Obstacle` or options that are not
+    :class:`~deplan.config.planner_options.PlannerOptions` raise
+    :class:`~deplan.errors.ScenarioError` with the scenario reader's message.
+    ``start`` and ``goal`` are stored as float arrays.
+    """
 
     robot: Robot
     start: np.ndarray
@@ -55,6 +92,33 @@ class Scenario:
     options: PlannerOptions
     name: str = ""
     source: Path | None = None
+
+    def __post_init__(self) -> None:
+        where = f"scenario {self.name!r}" if self.name else "scenario"
+        problem = start_problem(self.robot, self.start)
+        if problem is not None:
+            raise ScenarioError(f"{where}: {problem}")
+        try:
+            goal = np.array(self.goal, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            goal = np.full(0, np.nan)
+        if goal.shape != (3,) or not np.all(np.isfinite(goal)):
+            raise ScenarioError(
+                f"{where}: [goal] position = {shown(self.goal)}: expected 3 finite numbers (m)"
+            )
+        obstacles = tuple(self.obstacles)
+        for k, obstacle in enumerate(obstacles):
+            if not isinstance(obstacle, Obstacle):
+                raise ScenarioError(
+                    f"{where}: obstacle {k + 1} = {shown(obstacle)}: expected an Obstacle"
+                )
+        if not isinstance(self.options, PlannerOptions):
+            raise ScenarioError(
+                f"{where}: options = {shown(self.options)}: expected PlannerOptions"
+            )
+        object.__setattr__(self, "start", np.array(self.start, dtype=float))
+        object.__setattr__(self, "goal", goal)
+        object.__setattr__(self, "obstacles", obstacles)
 
     @property
     def obstacle_set(self) -> ObstacleSet:
@@ -69,126 +133,12 @@ class Scenario:
     def from_dict(cls, data: dict[str, Any], base_dir: str | Path = ".") -> Scenario:
         """A scenario from the tables of a scenario file given as a dict (the same schema
         and checks as TOML); relative paths are from ``base_dir``."""
-        base = Path(base_dir).expanduser().resolve()
+        base = path_of(base_dir, "base_dir", ScenarioError)
         return parse_scenario(data, "scenario", base)
 
     def with_options(self, **changes: Any) -> Scenario:
         """A copy whose planner options have ``changes`` (validated)."""
         return replace(self, options=replace(self.options, **changes))
-
-
-class _Reader:
-    """Typed access to one TOML table, with messages that name file, table, key and value."""
-
-    def __init__(self, source: str, table: str, data: Any, allowed: set[str]) -> None:
-        self.source, self.table = source, table
-        if not isinstance(data, dict):
-            self.fail(f"[{table}] must be a table, got {type(data).__name__}")
-        self.data = data
-        unknown = sorted(set(data) - allowed)
-        if unknown:
-            self.fail(
-                f"[{table}] has unknown key(s) {', '.join(repr(k) for k in unknown)}; "
-                f"expected some of: {', '.join(sorted(allowed))}"
-            )
-
-    def fail(self, message: str) -> None:
-        raise ScenarioError(f"{self.source}: {message}")
-
-    def where(self, key: str) -> str:
-        return f"[{self.table}] {key}"
-
-    def has(self, key: str) -> bool:
-        return key in self.data
-
-    def require(self, key: str) -> Any:
-        if key not in self.data:
-            self.fail(f"[{self.table}] is missing '{key}'")
-        return self.data[key]
-
-    def number(
-        self,
-        key: str,
-        default: float | None = None,
-        *,
-        positive: bool = False,
-        nonnegative: bool = False,
-        unit: str = "",
-    ) -> float:
-        if key not in self.data:
-            if default is None:
-                self.require(key)
-            return default  # type: ignore[return-value]
-        value = self.data[key]
-        unit_text = f" ({unit})" if unit else ""
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(f"{self.where(key)} = {value!r}: expected a number{unit_text}")
-        if not math.isfinite(value):
-            self.fail(f"{self.where(key)} = {value}: expected a finite number{unit_text}")
-        if positive and value <= 0:
-            self.fail(f"{self.where(key)} = {value}: expected a number > 0{unit_text}")
-        if nonnegative and value < 0:
-            self.fail(f"{self.where(key)} = {value}: expected a number >= 0{unit_text}")
-        return float(value)
-
-    def integer(self, key: str, default: int, minimum: int) -> int:
-        value = self.data.get(key, default)
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            self.fail(f"{self.where(key)} = {value!r}: expected an integer >= {minimum}")
-        return int(value)
-
-    def boolean(self, key: str, default: bool) -> bool:
-        value = self.data.get(key, default)
-        if not isinstance(value, bool):
-            self.fail(f"{self.where(key)} = {value!r}: expected true or false")
-        return value
-
-    def choice(self, key: str, default: str, choices: tuple[str, ...]) -> str:
-        value = self.data.get(key, default)
-        if value not in choices:
-            self.fail(
-                f"{self.where(key)} = {value!r}: expected one of "
-                f"{', '.join(repr(c) for c in choices)}"
-            )
-        return value
-
-    def string(self, key: str, default: str | None = None) -> str:
-        value = self.data.get(key, default) if default is not None else self.require(key)
-        if not isinstance(value, str) or not value:
-            self.fail(f"{self.where(key)} = {value!r}: expected a non-empty string")
-        return value
-
-    def vector(
-        self, key: str, length: int, unit: str, default: list[float] | None = None
-    ) -> np.ndarray:
-        if key not in self.data and default is not None:
-            return np.array(default, dtype=float)
-        value = self.require(key)
-        if not isinstance(value, list) or any(
-            isinstance(v, bool) or not isinstance(v, (int, float)) for v in value
-        ):
-            self.fail(
-                f"{self.where(key)} = {value!r}: expected a list of {length} numbers ({unit})"
-            )
-        if len(value) != length:
-            self.fail(f"{self.where(key)} has {len(value)} values; expected {length} ({unit})")
-        array = np.array(value, dtype=float)
-        if not np.all(np.isfinite(array)):
-            self.fail(f"{self.where(key)} = {value}: expected finite numbers ({unit})")
-        return array
-
-
-def _numbers(reader: _Reader, key: str, unit: str) -> np.ndarray:
-    """A list of finite numbers of any length (checked against the robot later)."""
-    value = reader.require(key)
-    if not isinstance(value, list) or any(
-        isinstance(v, bool) or not isinstance(v, (int, float)) for v in value
-    ):
-        reader.fail(f"{reader.where(key)} = {value!r}: expected a list of numbers ({unit})")
-    array = np.array(value, dtype=float)
-    if not np.all(np.isfinite(array)):
-        reader.fail(f"{reader.where(key)} = {value}: expected finite numbers ({unit})")
-    return array
 
 
 def _limits(source: str, data: Any) -> LimitOverrides | None:
@@ -235,26 +185,32 @@ def _robot(source: str, data: Any, base_dir: Path) -> Robot:
             "'urdf' (a file)"
         )
     dirs = table.data.get("package_dirs", [])
-    if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
-        table.fail(f"[robot] package_dirs = {dirs!r}: expected a list of folder paths")
+    if not isinstance(dirs, list) or not all(isinstance(d, str) and "\x00" not in d for d in dirs):
+        table.fail(f"[robot] package_dirs = {shown(dirs)}: expected a list of folder paths")
     package_dirs = [base_dir / d for d in dirs]
     locked = table.data.get("locked_joints", None)
     if locked is not None and (
         not isinstance(locked, dict)
-        or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in locked.values())
+        or any(
+            isinstance(v, bool) or not isinstance(v, (int, float)) or not schema.is_finite(v)
+            for v in locked.values()
+        )
     ):
-        table.fail(f"[robot] locked_joints = {locked!r}: expected a table of joint = value (rad)")
-    srdf = base_dir / table.string("srdf") if table.has("srdf") else None
+        table.fail(
+            f"[robot] locked_joints = {shown(locked)}: expected a table of joint = finite "
+            f"value (rad)"
+        )
+    srdf = base_dir / table.path("srdf") if table.has("srdf") else None
     try:
         if table.has("name"):
             arm, urdf, default_srdf = robots.resolve(table.string("name"))
             ee_frame = table.string("ee_frame", arm.ee_frame)
-            package_dirs.append(robots.package_dir())
+            package_dirs += robots.package_dirs(arm)
             srdf = srdf or default_srdf
             locked = {**arm.locked_joints, **(locked or {})}
             name = arm.name
         else:
-            urdf = base_dir / table.string("urdf")
+            urdf = base_dir / table.path("urdf")
             ee_frame = table.string("ee_frame")
             name = None
         return load_robot(
@@ -304,6 +260,9 @@ def _obstacle(src: str, index: int, data: Any) -> Obstacle:
         radius = table.number("radius", positive=True, unit="m")
     else:
         radius = CUBE_TO_SPHERE * table.number("cube_edge", positive=True, unit="m")
+    problem = obstacle_problem(center, radius, velocity)
+    if problem is not None:  # what the table's own checks leave: the speed, a huge cube
+        table.fail(f"[obstacle {index + 1}] {problem}")
     return Obstacle(center=center, radius=radius, velocity=velocity)
 
 
@@ -319,14 +278,9 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
         start = start_table.vector("q", robot.nq, "rad")
     else:
         start = np.radians(start_table.vector("q_deg", robot.nq, "degrees"))
-    outside = (start < robot.lower) | (start > robot.upper)
-    if outside.any():
-        j = int(np.argmax(outside))
-        start_table.fail(
-            f"[start] joint '{robot.joint_names[j]}' = {math.degrees(start[j]):.3f} deg is outside "
-            f"its limits [{math.degrees(robot.lower[j]):.3f}, "
-            f"{math.degrees(robot.upper[j]):.3f}] deg"
-        )
+    problem = start_problem(robot, start)
+    if problem is not None:
+        start_table.fail(problem)
 
     goal = _Reader(source, "goal", top.require("goal"), GOAL_KEYS).vector("position", 3, "m")
     raw_obstacles = data.get("obstacle", [])
@@ -336,14 +290,14 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
     options = _planner_options(source, data.get("planner", {}))
     for key in ("name", "description"):
         if not isinstance(top.data.get(key, ""), str):
-            top.fail(f"{key} = {top.data[key]!r}: expected a string")
+            top.fail(f"{key} = {shown(top.data[key])}: expected a string")
     name = top.data.get("name", "")
     return Scenario(robot, start, goal, obstacles, options, name=name)
 
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file; raises ScenarioError/RobotModelError on bad input."""
-    path = Path(path).expanduser().resolve()
+    path = path_of(path, "scenario file", ScenarioError)
     data = _read_toml(path)
     scenario = parse_scenario(data, str(path), path.parent)
     return replace(scenario, source=path)
@@ -357,7 +311,7 @@ def scenario_of_plan(doc: dict[str, Any], path: str | Path) -> Scenario:
     relative to the plan file, and when that is missing (the plan was copied
     elsewhere) by the absolute paths in the plan's ``robot`` block.
     """
-    path = Path(path).expanduser().resolve()
+    path = path_of(path, "plan file", ScenarioError)
     block, planner = doc.get("scenario"), doc.get("planner")
     if not isinstance(block, dict) or not isinstance(planner, dict):
         raise ScenarioError(

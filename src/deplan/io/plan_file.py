@@ -20,9 +20,10 @@ import numpy as np
 from deplan.collision.path_check import PathCheck
 from deplan.config.scenario import Scenario
 from deplan.config.scenario_writer import scenario_to_dict
-from deplan.errors import PlanFileError
+from deplan.errors import PlanFileError, path_of
+from deplan.io.plan_robot import RobotRef, load_plan_robot, robot_block, robot_refs
 from deplan.planning.result import STATUSES, Plan  # noqa: F401  (STATUSES: the contract)
-from deplan.robot import CapsuleSpec, Robot, load_robot
+from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
 
 FORMAT = "deplan.plan/1"
@@ -46,20 +47,11 @@ def _number(value: float) -> float | None:
 
 def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
     """The ``deplan.plan/1`` document of ``plan``, as a file in ``folder`` (relative paths in
-    its ``scenario`` block are from there)."""
+    its ``robot`` and ``scenario`` blocks are from there)."""
     check = plan.path_check
     doc: dict[str, Any] = {
         "format": FORMAT,
-        "robot": {
-            "urdf": str(plan.urdf),
-            "ee_frame": plan.ee_frame,
-            "joint_names": list(plan.joint_names),
-            "name": plan.robot.name,
-            "package_dirs": [str(d) for d in plan.robot.package_dirs],
-            "srdf": None if plan.robot.srdf_path is None else str(plan.robot.srdf_path),
-            "locked_joints": dict(plan.robot.locked_joints),
-            "self_pairs": [list(pair) for pair in plan.robot.self_pairs],
-        },
+        "robot": robot_block(plan.robot, folder),
         "dt": plan.dt,
         "t": _floats(plan.t),
         "q": _floats(plan.q),
@@ -144,6 +136,8 @@ def provenance_blocks(scenario: Scenario, folder: str | Path) -> dict[str, Any]:
 
 
 def write_plan_json(plan: Plan, path: str | Path) -> Path:
+    """Write ``plan`` as a ``deplan.plan/1`` JSON file (``docs/plan-format.md``); paths in
+    it are also recorded relative to the file's folder.  Returns the path."""
     path = Path(path)
     path.write_text(json.dumps(plan_to_dict(plan, path.resolve().parent), indent=1) + "\n")
     return path
@@ -182,43 +176,23 @@ class PlanFile:
     srdf: Path | None = None
     locked_joints: dict[str, float] | None = None
     self_pairs: tuple[tuple[int, int], ...] | None = None
+    #: the ways to find the robot, tried in this order by :meth:`load_robot`
+    robot_refs: tuple[RobotRef, ...] = ()
 
     def load_robot(self) -> Robot:
-        """The plan's robot from its URDF, with exactly the plan's capsules.
+        """The plan's robot, with exactly the plan's capsules.
 
-        Raises RobotModelError when the URDF is gone or no longer matches the
-        plan (different joints, capsules on unknown links).
+        Tried in order (:attr:`robot_refs`): the known arm by name, when the plan's robot
+        is one; the URDF relative to the plan file; the URDF's absolute path.  The first
+        that loads and has the plan's joints is used.  Raises PlanFileError saying what
+        was tried (one line) when none does.
         """
-        specs = [
-            CapsuleSpec(
-                c["frame"],
-                np.asarray(c["a"], dtype=float),
-                np.asarray(c["b"], dtype=float),
-                float(c["radius"]),
-                "plan",
-            )
-            for c in self.capsules
-        ]
-        robot = load_robot(
-            self.urdf,
-            self.ee_frame,
-            self.package_dirs,
-            srdf=self.srdf,
-            locked_joints=self.locked_joints or {},
-            capsules=specs,
-            self_collision=self.self_pairs is None or bool(self.self_pairs),
-        )
-        if robot.joint_names != self.joint_names:
-            raise PlanFileError(
-                f"{self.path}: the URDF's joints {list(robot.joint_names)} are not the plan's "
-                f"{list(self.joint_names)}"
-            )
-        return robot
+        return load_plan_robot(self)
 
 
 def read_plan(path: str | Path) -> PlanFile:
     """Read and check a ``deplan.plan/1`` file; raises PlanFileError naming the bad field."""
-    path = Path(path).expanduser().resolve()
+    path = path_of(path, "plan file", PlanFileError)
     if not path.is_file():
         raise PlanFileError(f"plan file not found: {path}")
     try:
@@ -231,7 +205,7 @@ def read_plan(path: str | Path) -> PlanFile:
 def parse_plan(doc: Any, path: str | Path) -> PlanFile:
     """Check a parsed ``deplan.plan/1`` document; ``path`` names it in messages, and relative
     paths in it are resolved from ``path``'s folder."""
-    path = Path(path).expanduser().resolve()
+    path = path_of(path, "plan file", PlanFileError)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise PlanFileError(f"{path}: 'format' is not {FORMAT!r}")
 
@@ -286,6 +260,7 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
     pairs = robot.get("self_pairs")
     if not isinstance(dirs, list) or not isinstance(locked, dict):
         raise PlanFileError(f"{path}: 'robot.package_dirs' or 'robot.locked_joints' is malformed")
+    package_dirs, srdf = tuple(optional_path(d) for d in dirs), optional_path(robot.get("srdf"))
     return PlanFile(
         path=path,
         urdf=urdf,
@@ -301,8 +276,9 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
         status=field_("status", str),
         goal_error=None if goal_error is None else float(goal_error),
         document=doc,
-        package_dirs=tuple(optional_path(d) for d in dirs),
-        srdf=optional_path(robot.get("srdf")),
+        package_dirs=package_dirs,
+        srdf=srdf,
         locked_joints={str(k): float(v) for k, v in locked.items()},
         self_pairs=None if pairs is None else tuple(tuple(int(i) for i in p) for p in pairs),
+        robot_refs=robot_refs(robot, path, urdf, package_dirs, srdf),
     )

@@ -14,10 +14,13 @@ class DEOptions:
     does not give: Storn and Price's usual choice)."""
 
     population: int = option(
-        150, "integer", minimum=4, hint="(DE/rand/1 needs three other members)",
+        150, "integer", minimum=4, maximum=100_000,
+        hint="(DE/rand/1 needs three other members)",
         doc="members per generation (the paper's N)",
     )
-    generations: int = option(100, "integer", minimum=1, doc="generations per solve (Maxit)")
+    generations: int = option(
+        100, "integer", minimum=1, maximum=100_000, doc="generations per solve (Maxit)"
+    )
     cr: float = option(0.96, "number", minimum=0.0, maximum=1.0, doc="crossover probability CR")
     f: float = option(0.5, "number", above=0.0, maximum=2.0, doc="mutation scale factor F")
 

@@ -95,3 +95,17 @@ class Plan:
     @property
     def evaluations_per_second(self) -> float:
         return self.evaluations / self.planning_time_s if self.planning_time_s > 0 else math.nan
+
+    def to_json(self, path: str | Path) -> Path:
+        """Write this plan as a ``deplan.plan/1`` JSON file (:func:`deplan.write_plan_json`);
+        returns the path."""
+        from deplan.io.plan_file import write_plan_json
+
+        return write_plan_json(self, path)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the joint trajectory as CSV, ``t_s`` (s) and one column per joint (rad)
+        (:func:`deplan.write_plan_csv`); returns the path."""
+        from deplan.io.plan_file import write_plan_csv
+
+        return write_plan_csv(self, path)

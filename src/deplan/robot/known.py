@@ -1,15 +1,20 @@
-"""Arms known by name, from the installed example-robot-data package.
+"""Arms known by name: the paper's 3-DOF arm (shipped in this package's ``data`` folder)
+and arms of the installed example-robot-data package.
 
 example-robot-data 6 from PyPI ships data only (no Python module): its URDFs
 lie under ``<site-packages>/cmeel.prefix/share/example-robot-data/robots`` and
 ``package://example-robot-data/...`` mesh paths resolve against the ``share``
 folder above it.  The folder is found through the installed distribution's
 metadata.
+
+Nothing here imports Pinocchio: :func:`joint_count` reads a URDF's XML, so that the
+arms can be listed without loading them (``deplan robots``).
 """
 
 from __future__ import annotations
 
 import importlib.metadata
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,12 +22,18 @@ from deplan.errors import RobotModelError, lookup
 
 DISTRIBUTION = "example-robot-data"
 ROBOTS_SUBDIR = "cmeel.prefix/share/example-robot-data/robots"
+#: where the files of an arm with ``source = PACKAGE`` live: this package's data folder
+PACKAGE_DATA = Path(__file__).resolve().parent / "data"
+#: ``KnownArm.source`` values: the robots folder of example-robot-data, or ``PACKAGE_DATA``
+EXAMPLE_ROBOT_DATA, PACKAGE = "example-robot-data", "deplan"
 
 
 @dataclass(frozen=True)
 class KnownArm:
-    """Where an arm's files are (relative to the robots folder) and how to plan for it.
+    """Where an arm's files are and how to plan for it.
 
+    ``urdf`` and ``srdf`` are relative to the folder of ``source``: example-robot-data's
+    robots folder (:func:`robots_dir`), or this package's data folder (``PACKAGE``).
     ``locked_joints`` are held at the given value (rad or m): grippers, whose
     joints are not part of the arm's motion.
     """
@@ -33,11 +44,19 @@ class KnownArm:
     srdf: str | None = None
     locked_joints: dict[str, float] = field(default_factory=dict)
     description: str = ""
+    source: str = EXAMPLE_ROBOT_DATA
 
 
 KNOWN_ARMS: dict[str, KnownArm] = {
     arm.name: arm
     for arm in (
+        KnownArm(
+            "arm3dof",
+            "arm3dof.urdf",
+            "ee",
+            description="the paper's 3-DOF arm (shipped with deplan)",
+            source=PACKAGE,
+        ),
         KnownArm(
             "ur3",
             "ur_description/urdf/ur3_robot.urdf",
@@ -122,28 +141,69 @@ def package_dir() -> Path:
 
 
 def known_arm(name: str) -> KnownArm:
+    """The known arm called ``name``; RobotModelError listing the known names otherwise."""
     hint = ' (or give [robot] urdf = "path/to/arm.urdf")'
     return lookup(KNOWN_ARMS, name, "robot name", RobotModelError, hint)
+
+
+def arm_dir(arm: KnownArm) -> Path:
+    """The folder ``arm``'s ``urdf`` and ``srdf`` are relative to."""
+    return PACKAGE_DATA if arm.source == PACKAGE else robots_dir()
+
+
+def package_dirs(arm: KnownArm) -> list[Path]:
+    """The folders ``package://`` mesh paths of ``arm``'s URDF resolve against."""
+    return [] if arm.source == PACKAGE else [package_dir()]
 
 
 def resolve(name: str) -> tuple[KnownArm, Path, Path | None]:
     """``(arm, urdf path, srdf path or None)`` of a known arm."""
     arm = known_arm(name)
-    root = robots_dir()
+    root = arm_dir(arm)
     return arm, root / arm.urdf, (root / arm.srdf) if arm.srdf else None
+
+
+def joint_count(name: str) -> int:
+    """The joints a known arm plans with: the URDF's movable joints that are neither
+    mimic joints nor locked, read from its XML (no Pinocchio, no meshes)."""
+    arm, urdf, _ = resolve(name)
+    try:
+        root = ET.parse(urdf).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise RobotModelError(f"known arm '{name}': cannot read {urdf}: {exc}") from None
+    movable = [
+        joint.get("name")
+        for joint in root.iter("joint")
+        if joint.get("type") in ("revolute", "continuous", "prismatic")
+        and joint.find("mimic") is None
+    ]
+    return sum(1 for joint in movable if joint not in arm.locked_joints)
 
 
 def load_known(name: str):
     """``(KnownArm, Robot)``: a known arm loaded with its registry defaults."""
-    from deplan.robot import load_robot
+    from deplan.robot.loading import load_robot
 
     arm, urdf, srdf = resolve(name)
     robot = load_robot(
         urdf,
         arm.ee_frame,
-        [package_dir()],
+        package_dirs(arm),
         srdf=srdf,
         locked_joints=arm.locked_joints,
         name=arm.name,
     )
     return arm, robot
+
+
+def known_name_of(robot) -> str | None:
+    """``robot``'s name when it is a known arm loaded from the known arm's own URDF (what
+    a scenario or a plan may then refer to by name), else None."""
+    name = getattr(robot, "name", None)
+    if name not in KNOWN_ARMS:
+        return None
+    try:
+        urdf = resolve(name)[1]
+    except RobotModelError:
+        return None
+    return name if Path(robot.urdf_path).resolve() == urdf.resolve() else None

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from deplan.errors import RobotModelError
+from deplan.errors import RobotModelError, path_of, shown
 from deplan.robot import capsule_cache
 from deplan.robot.capsules import (
     ALWAYS_TOUCHING,
@@ -36,6 +36,7 @@ from deplan.robot.urdf_checks import (
     parse_urdf_xml,
     visual_counts,
 )
+from deplan.schema import is_finite
 
 log = logging.getLogger(__name__)
 
@@ -54,8 +55,10 @@ def _lock_joints(model: pin.Model, locked: Mapping[str, float], path: Path) -> p
             )
         jid = model.getJointId(name)
         joint = model.joints[jid]
-        if not math.isfinite(value):
-            raise RobotModelError(f"locked joint '{name}' = {value}: expected a finite number")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not is_finite(value):
+            raise RobotModelError(
+                f"locked joint '{name}' = {shown(value)}: expected a finite number"
+            )
         if joint.nq == 1:
             lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
             if np.isfinite(lo) and not lo - 1e-12 <= value <= hi + 1e-12:
@@ -163,10 +166,10 @@ def load_robot(
     without collision or visual geometry, and an unknown ``ee_frame``.
     ``capsules`` replace the capsules of the links they name.
     """
-    path = Path(urdf).expanduser().resolve()
+    path = path_of(urdf, "URDF", RobotModelError)
     root = parse_urdf_xml(path)
     check_inertials(root, path)
-    dirs = tuple(Path(p).expanduser().resolve() for p in package_dirs)
+    dirs = tuple(path_of(p, "package folder", RobotModelError) for p in package_dirs)
     try:
         full_model = pin.buildModelFromUrdf(str(path))
     except (ValueError, RuntimeError) as exc:
@@ -184,7 +187,7 @@ def load_robot(
         raise RobotModelError(
             f"URDF {path}: unknown ee_frame '{ee_frame}'; the robot's links are: {known}"
         )
-    srdf_path = Path(srdf).expanduser().resolve() if srdf is not None else None
+    srdf_path = path_of(srdf, "SRDF", RobotModelError) if srdf is not None else None
     pairs = (
         _checked_self_pairs(model, placed, srdf_path, lower, upper) if self_collision else ()
     )
