@@ -19,7 +19,7 @@ from deplan.robot import Robot
 class Backend(Protocol):
     """Batched kinematics, energies and obstacle clearances of one robot."""
 
-    #: "analytic" or "pinocchio".
+    #: a name of the registry (backends/registry.py): "analytic", "pinocchio", "kernel".
     name: str
     robot: Robot
     #: Radius of each collision capsule (m), in the order of ``robot.capsules``.

@@ -42,7 +42,7 @@ def suite_robot(name: str) -> tuple[Robot, str]:
     """``(robot, backend)`` of a suite arm."""
     if name == "arm3dof":
         return load_robot(PAPER_ARM_URDF, "ee", name="arm3dof"), "analytic"
-    return robots.load_known(name)[1], "pinocchio"
+    return robots.load_known(name)[1], "kernel"
 
 
 def family(name: str) -> Family:

@@ -29,8 +29,10 @@ class PlannerOptions:
     """
 
     backend: str = option(
-        "pinocchio", "choice", choices=BACKEND_NAMES,
-        doc="`analytic`: the paper's closed forms (3-DOF arm); `pinocchio`: any URDF",
+        "kernel", "choice", choices=BACKEND_NAMES,
+        doc="`kernel`: any URDF arm, compiled from its Pinocchio model (the default); "
+        "`pinocchio`: Pinocchio + Coal per call (the reference); `analytic`: the paper's "
+        "closed forms (3-DOF arm, the oracle)",
     )
     dt: float = option(0.1, "number", above=0.0, unit="s", doc="time between waypoints")
     max_steps: int = option(
