@@ -125,3 +125,13 @@ def test_the_paper_search_improves_on_its_best_seed(paper_scenario):
     assert np.isfinite(history[0])
     assert history[-1] < 0.99 * history[0]
     assert np.all(np.diff(history[np.isfinite(history)]) <= 1e-12)
+
+
+def test_plans_report_the_best_seed_and_the_final_search_energy(paper_scenario):
+    from deplan.io.plan_file import plan_to_dict
+
+    plan = deplan.plan(paper_scenario)
+    doc = plan_to_dict(plan)
+    assert doc["search_seed_energy_J"] == plan.search_history[0]
+    assert doc["search_energy_J"] == plan.search_history[-1]
+    assert doc["search_energy_J"] < doc["search_seed_energy_J"]

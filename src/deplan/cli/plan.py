@@ -124,6 +124,13 @@ def summary_table(plan: Plan) -> Table:
         if plan.rescued_at_step is not None:
             energy += f" (rescued at step {plan.rescued_at_step})"
         rows.append(("mechanical energy (spline time law)", energy))
+    if plan.search_history is not None:
+        rows.append(
+            (
+                "whole-path search: best seed -> result",
+                f"{plan.search_seed_energy:.3f} J -> {plan.search_energy:.3f} J",
+            )
+        )
     if check is not None:
         clearance = (
             "no obstacles"

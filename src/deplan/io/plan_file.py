@@ -105,6 +105,8 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         doc["rescued_at_step"] = plan.rescued_at_step
     if plan.search_history is not None:
         doc["search_history_J"] = _floats(plan.search_history)
+        doc["search_seed_energy_J"] = _number(plan.search_seed_energy)
+        doc["search_energy_J"] = _number(plan.search_energy)
     if check is not None:
         doc["collision_check"] = _check_block(check)
     if plan.scenario is not None:

@@ -89,6 +89,18 @@ class Plan:
         return len(self.q) - 1
 
     @property
+    def search_seed_energy(self) -> float | None:
+        """The whole-path search's best seed (J, its own energy samples), NaN when no seed
+        was feasible; None without a search."""
+        return None if self.search_history is None else float(self.search_history[0])
+
+    @property
+    def search_energy(self) -> float | None:
+        """What the whole-path search ended with (J, its own energy samples); None without
+        a search."""
+        return None if self.search_history is None else float(self.search_history[-1])
+
+    @property
     def reached(self) -> bool:
         return self.status == "reached"
 
