@@ -65,7 +65,8 @@ class PaperArm:
                 raise BackendError(
                     f"the analytic backend models only the paper's 3-DOF arm; robot "
                     f"'{robot.name}' has other joint axes (its kinematics differ from the paper's "
-                    f'closed form at q = {q.round(3).tolist()}): use backend = "kernel" (any URDF arm)'
+                    f"closed form at q = {q.round(3).tolist()}): use backend = "
+                    f'"kernel" (any URDF arm)'
                 )
         return arm
 

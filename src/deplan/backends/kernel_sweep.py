@@ -13,7 +13,7 @@ import numba
 import numpy as np
 
 from deplan.collision.sweep import next_sample
-from deplan.kernel.distance import _half_lengths, _self_min, point_segment_distance
+from deplan.kernel.distance import config_min
 from deplan.kernel.fk import fk_one, segments_one
 
 
@@ -35,7 +35,7 @@ def sweep_rows(
 ) -> None:
     """``out[n]``: the smallest sampled clearance (m, at most ``floor``) along
     ``q_prev + tau dQ[n]``, sampling grid index k at ``centers[k - 1]`` (``(grid, J, 3)``)."""
-    nj, C, J = kin[0].shape[0], caps[0].shape[0], sphere_radius.shape[0]
+    nj, C = kin[0].shape[0], caps[0].shape[0]
     nq = q_prev.shape[0]
     cap_radius = caps[3]
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
@@ -52,16 +52,7 @@ def sweep_rows(
                 q[j] = q_prev[j] + tau * dQ[n, j]
             fk_one(kin, q, nj - 1, R, p, L, E)
             segments_one(R, p, caps, A, B)
-            best = np.inf
-            for c in range(C):
-                for s in range(J):
-                    d = point_segment_distance(A[c], B[c], centers[k - 1, s])
-                    d = d - cap_radius[c] - sphere_radius[s]
-                    if d < best:
-                        best = d
-            if pairs.shape[0]:
-                _half_lengths(A, B, half)
-                best = _self_min(A, B, cap_radius, pairs, half, best)
+            best = config_min(A, B, cap_radius, centers[k - 1], sphere_radius, pairs, half)
             found = min(best, floor)
             if found < best_n:
                 best_n = found

@@ -15,14 +15,12 @@ and :mod:`deplan.errors`, so any layer of deplan may use it.
 
 Threads: rows run serially unless the environment variable ``DEPLAN_KERNEL_THREADS`` is
 an integer above 1 when the :class:`Kernel` is built; then batches of at least
-``2 * MIN_ROWS_PER_CHUNK`` rows are split over up to that many numba threads.  Parallel
-is opt-in because it paid only 1.3-1.9x on 2 cores and stalled when another process held
-a core.  numba's default ``workqueue`` threading layer must not be entered from two
-Python threads at once.
+``2 * MIN_ROWS_PER_CHUNK`` rows are split into chunks that run on that many Python
+threads at once (the kernels release the GIL).  Parallel is opt-in because it paid only
+1.3-1.9x on 2 cores and stalled when another process held a core.
 
-Compilation: every kernel is ``numba.njit(cache=True)``: the first call in a fresh
-environment compiles (about 18 s for all serial kernels on 2 cores, 9 s more for the
-parallel drivers on their first use), later processes load the cache from
+Compilation: every kernel is ``numba.njit(cache=True, nogil=True)``: the first call in a
+fresh environment compiles (about 18 s on 2 cores), later processes load the cache from
 ``deplan/kernel/__pycache__`` (or ``NUMBA_CACHE_DIR``) in well under a second.  numba keys each
 cached function on its own file only: after editing ``fk.py`` delete that folder, as the
 kernels of ``distance.py`` and ``dynamics.py`` inline its functions.
@@ -32,7 +30,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numba
 import numpy as np
 import pinocchio as pin
 
@@ -45,6 +42,7 @@ from deplan.kernel.tree import (
     Tree,
     as_rows,
     chunk_count,
+    run_chunks,
     threads_from_env,
     writable,
 )
@@ -134,18 +132,13 @@ class Kernel:
             raise ValueError("pairs index a capsule that does not exist")
         return pairs
 
-    def _run(self, rows: int, serial, parallel, *args) -> None:
-        """``serial(0, rows, *args)``, or ``parallel(nchunks, *args)`` on ``nchunks`` threads."""
+    def _run(self, rows: int, serial, *args) -> None:
+        """``serial(0, rows, *args)``, or its parallel driver on ``nchunks`` threads."""
         nchunks = chunk_count(rows, self.threads)
         if nchunks == 1:
             serial(0, rows, *args)
             return
-        previous = numba.get_num_threads()
-        numba.set_num_threads(nchunks)  # wake no more threads than there are chunks
-        try:
-            parallel(nchunks, *args)
-        finally:
-            numba.set_num_threads(previous)
+        run_chunks(serial, nchunks, rows, *args)
 
     def _samples(self, Q: np.ndarray, centers: np.ndarray) -> tuple:
         """Rows of ``Q`` ((N, nq) or (S, N, nq)), their leading shape, rows per time
@@ -188,7 +181,7 @@ class Kernel:
         Q2, lead = as_rows(Q, self.nq, "Q")
         M, nj = Q2.shape[0], self.njoints
         R, p = np.empty((M, nj, 3, 3)), np.empty((M, nj, 3))
-        self._run(M, fk.placements_rows, fk.placements_par, self.tree.kin, Q2, R, p)
+        self._run(M, fk.placements_rows, self.tree.kin, Q2, R, p)
         return R.reshape(lead + (nj, 3, 3)), p.reshape(lead + (nj, 3))
 
     def frame_position(self, Q: np.ndarray, frame_id: int | None = None) -> np.ndarray:
@@ -196,7 +189,7 @@ class Kernel:
         joint, offset = self._frame(frame_id)
         Q2, lead = as_rows(Q, self.nq, "Q")
         out = np.empty((Q2.shape[0], 3))
-        self._run(len(Q2), fk.frame_rows, fk.frame_par, self.tree.kin, Q2, joint, offset, out)
+        self._run(len(Q2), fk.frame_rows, self.tree.kin, Q2, joint, offset, out)
         return out.reshape(lead + (3,))
 
     def ee_position(self, Q: np.ndarray) -> np.ndarray:
@@ -210,7 +203,7 @@ class Kernel:
         joint, offset = self._frame(frame_id)
         Q2, lead = as_rows(Q, self.nq, "Q")
         out = np.empty((Q2.shape[0], 3, self.nq))
-        self._run(len(Q2), fk.jacobian_rows, fk.jacobian_par, self.tree.kin, Q2, joint, offset, out)
+        self._run(len(Q2), fk.jacobian_rows, self.tree.kin, Q2, joint, offset, out)
         return out.reshape(lead + (3, self.nq))
 
     def solve_ik(
@@ -249,7 +242,7 @@ class Kernel:
         Q2, lead = as_rows(Q, self.nq, "Q")
         M, C = Q2.shape[0], len(self.cap_joint)
         A, B = np.empty((M, C, 3)), np.empty((M, C, 3))
-        self._run(M, fk.segments_rows, fk.segments_par, self.tree.kin, self.caps, Q2, A, B)
+        self._run(M, fk.segments_rows, self.tree.kin, self.caps, Q2, A, B)
         return A.reshape(lead + (C, 3)), B.reshape(lead + (C, 3))
 
     # -- clearances ----------------------------------------------------------------------
@@ -267,7 +260,7 @@ class Kernel:
         M, C, J = Q2.shape[0], len(self.cap_joint), len(radius)
         out = np.empty((M, C, J))
         args = (self.tree.kin, self.caps, Q2, per_sample, centers, radius, out)
-        self._run(M, distance.sphere_rows, distance.sphere_par, *args)
+        self._run(M, distance.sphere_rows, *args)
         return out.reshape(lead + (C, J))
 
     def self_clearance(self, Q: np.ndarray, pairs: np.ndarray | None = None) -> np.ndarray:
@@ -278,7 +271,7 @@ class Kernel:
         M = Q2.shape[0]
         out = np.empty((M, len(pairs)))
         args = (self.tree.kin, self.caps, Q2, pairs, out)
-        self._run(M, distance.self_rows, distance.self_par, *args)
+        self._run(M, distance.self_rows, *args)
         return out.reshape(lead + (len(pairs),))
 
     def min_clearance(
@@ -316,7 +309,7 @@ class Kernel:
         out = np.empty(Q.shape[0])
         per_sample = per_sample if per_sample > 0 else max(Q.shape[0], 1)
         args = (self.tree.kin, self.caps, Q, per_sample, centers, sphere_radius, pairs, out)
-        self._run(len(Q), distance.min_rows, distance.min_par, *args)
+        self._run(len(Q), distance.min_rows, *args)
         return out
 
     # -- dynamics ------------------------------------------------------------------------
@@ -330,7 +323,7 @@ class Kernel:
         M = Q2.shape[0]
         T, U = np.zeros(M), np.empty(M)
         args = (self.tree.kin, self.tree.dyn, Q2, V2, T, U, want)
-        self._run(M, dynamics.energy_rows, dynamics.energy_par, *args)
+        self._run(M, dynamics.energy_rows, *args)
         return T.reshape(lead), U.reshape(lead)
 
     def kinetic_energy(self, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
@@ -355,5 +348,5 @@ class Kernel:
         M = Q2.shape[0]
         tau = np.empty((M, self.nq))
         args = (self.tree.kin, self.tree.dyn, Q2, V2, A2, tau)
-        self._run(M, dynamics.rnea_rows, dynamics.rnea_par, *args)
+        self._run(M, dynamics.rnea_rows, *args)
         return tau.reshape(lead + (self.nq,))

@@ -16,18 +16,15 @@ points; ``sin^2`` of the angle below ``PARALLEL_EPS`` is parallel.
 
 Row layout: for ``Q (S, N, nq)`` flattened to rows, row ``n`` sees the sphere centres
 ``centers[n // N]`` (the obstacles at the time of its sample).  Rows are evaluated by
-``*_rows`` (serial) or ``*_par`` (chunks under ``prange``) kernels, as in
-:mod:`deplan.kernel.fk`.
+``*_rows`` kernels, serial or in parallel chunks as in :mod:`deplan.kernel.fk`.
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
-from numba import prange
 
 from deplan.kernel.fk import fk_one, segments_one
-from deplan.kernel.tree import chunk_bounds
 
 #: Squared length (m^2) below which a segment is treated as a point.
 POINT_EPS2 = 1e-30
@@ -95,7 +92,7 @@ def segment_segment_distance(P: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.
     return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def sphere_rows(
     lo: int,
     hi: int,
@@ -123,23 +120,8 @@ def sphere_rows(
                 out[n, c, j] = d - cap_radius[c] - sphere_radius[j]
 
 
-@numba.njit(cache=True, parallel=True)
-def sphere_par(
-    nchunks: int,
-    kin: tuple,
-    caps: tuple,
-    Q: np.ndarray,
-    per_sample: int,
-    centers: np.ndarray,
-    sphere_radius: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        sphere_rows(lo, hi, kin, caps, Q, per_sample, centers, sphere_radius, out)
 
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def self_rows(
     lo: int, hi: int, kin: tuple, caps: tuple, Q: np.ndarray, pairs: np.ndarray, out: np.ndarray
 ) -> None:
@@ -157,14 +139,6 @@ def self_rows(
             d = segment_segment_distance(A[i], B[i], A[m], B[m])
             out[n, k] = d - cap_radius[i] - cap_radius[m]
 
-
-@numba.njit(cache=True, parallel=True)
-def self_par(
-    nchunks: int, kin: tuple, caps: tuple, Q: np.ndarray, pairs: np.ndarray, out: np.ndarray
-) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        self_rows(lo, hi, kin, caps, Q, pairs, out)
 
 
 @numba.njit(cache=True, inline="always")
@@ -206,7 +180,31 @@ def _self_min(
     return best
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def config_min(
+    A: np.ndarray,
+    B: np.ndarray,
+    cap_radius: np.ndarray,
+    centers: np.ndarray,
+    sphere_radius: np.ndarray,
+    pairs: np.ndarray,
+    half: np.ndarray,
+) -> float:
+    """The smallest clearance (m) of one configuration's capsules ``A``-``B`` over every
+    sphere ``centers (J, 3)`` and self pair; ``half`` is scratch ``(C,)``."""
+    best = np.inf
+    for c in range(A.shape[0]):
+        for j in range(sphere_radius.shape[0]):
+            d = point_segment_distance(A[c], B[c], centers[j]) - cap_radius[c] - sphere_radius[j]
+            if d < best:
+                best = d
+    if pairs.shape[0]:
+        _half_lengths(A, B, half)
+        best = _self_min(A, B, cap_radius, pairs, half, best)
+    return best
+
+
+@numba.njit(cache=True, nogil=True)
 def min_rows(
     lo: int,
     hi: int,
@@ -226,7 +224,7 @@ def min_rows(
     result equals the minimum of their arrays bit for bit.  Sphere pairs go first, so
     that the self-pair cull of :func:`_self_min` starts from a low ``best``.
     """
-    nj, C, J = kin[0].shape[0], caps[0].shape[0], sphere_radius.shape[0]
+    nj, C = kin[0].shape[0], caps[0].shape[0]
     cap_radius = caps[3]
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
@@ -236,31 +234,5 @@ def min_rows(
         s = n // per_sample
         fk_one(kin, Q[n], nj - 1, R, p, L, E)
         segments_one(R, p, caps, A, B)
-        best = np.inf
-        for c in range(C):
-            for j in range(J):
-                d = point_segment_distance(A[c], B[c], centers[s, j])
-                d = d - cap_radius[c] - sphere_radius[j]
-                if d < best:
-                    best = d
-        if pairs.shape[0]:
-            _half_lengths(A, B, half)
-            best = _self_min(A, B, cap_radius, pairs, half, best)
-        out[n] = best
+        out[n] = config_min(A, B, cap_radius, centers[s], sphere_radius, pairs, half)
 
-
-@numba.njit(cache=True, parallel=True)
-def min_par(
-    nchunks: int,
-    kin: tuple,
-    caps: tuple,
-    Q: np.ndarray,
-    per_sample: int,
-    centers: np.ndarray,
-    sphere_radius: np.ndarray,
-    pairs: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        min_rows(lo, hi, kin, caps, Q, per_sample, centers, sphere_radius, pairs, out)

@@ -26,10 +26,8 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba import prange
 
 from deplan.kernel.fk import fk_one, local_rotation
-from deplan.kernel.tree import chunk_bounds
 
 
 @numba.njit(cache=True, inline="always")
@@ -71,7 +69,7 @@ def _body_kinetic(
     return 0.5 * (mass * (vx * vx + vy * vy + vz * vz) + rot)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def energy_rows(
     lo: int,
     hi: int,
@@ -107,21 +105,6 @@ def energy_rows(
             kinetic[n] = T
         potential[n] = U
 
-
-@numba.njit(cache=True, parallel=True)
-def energy_par(
-    nchunks: int,
-    kin: tuple,
-    dyn: tuple,
-    Q: np.ndarray,
-    V: np.ndarray,
-    kinetic: np.ndarray,
-    potential: np.ndarray,
-    want_kinetic: bool,
-) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        energy_rows(lo, hi, kin, dyn, Q, V, kinetic, potential, want_kinetic)
 
 
 @numba.njit(cache=True, inline="always")
@@ -220,7 +203,7 @@ def _backward_body(kin: tuple, j: int, Rl: np.ndarray, f: np.ndarray, tau: np.nd
     f[par, 5] += nz + t[0] * fy - t[1] * fx
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def rnea_rows(
     lo: int,
     hi: int,
@@ -245,17 +228,3 @@ def rnea_rows(
         for j in range(nj - 1, 0, -1):
             _backward_body(kin, j, Rl, f, tau[n])
 
-
-@numba.njit(cache=True, parallel=True)
-def rnea_par(
-    nchunks: int,
-    kin: tuple,
-    dyn: tuple,
-    Q: np.ndarray,
-    V: np.ndarray,
-    Acc: np.ndarray,
-    tau: np.ndarray,
-) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        rnea_rows(lo, hi, kin, dyn, Q, V, Acc, tau)

@@ -13,19 +13,16 @@ The Jacobian is ``d x_ee / d q`` (m/rad) in world axes: Pinocchio's
 ``computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)[:3]``; columns of joints that do not move
 the end effector are 0.
 
-Each operation is a ``*_rows(lo, hi, ...)`` kernel (serial over rows ``lo..hi``) and a
-``*_par(nchunks, ...)`` driver that runs the chunks under ``prange``.  They are separate
-functions on purpose: numba's cache key does not include the ``parallel`` flag, so one
-function compiled both ways would share (and clobber) one cache entry.
+Each operation is a ``*_rows(lo, hi, ...)`` kernel (serial over rows ``lo..hi``, compiled
+with ``nogil=True`` and cached on disk); with threads, :func:`deplan.kernel.tree.run_chunks`
+runs it on chunks of rows from a pool of Python threads, so one compiled kernel serves
+both ways.
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
-from numba import prange
-
-from deplan.kernel.tree import chunk_bounds
 
 
 @numba.njit(cache=True, inline="always")
@@ -94,7 +91,7 @@ def segments_one(R: np.ndarray, p: np.ndarray, caps: tuple, A: np.ndarray, B: np
             B[c, r] = p[j, r] + r0 * cap_b[c, 0] + r1 * cap_b[c, 1] + r2 * cap_b[c, 2]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def placements_rows(
     lo: int, hi: int, kin: tuple, Q: np.ndarray, R: np.ndarray, p: np.ndarray
 ) -> None:
@@ -105,14 +102,8 @@ def placements_rows(
         fk_one(kin, Q[n], upto, R[n], p[n], L, E)
 
 
-@numba.njit(cache=True, parallel=True)
-def placements_par(nchunks: int, kin: tuple, Q: np.ndarray, R: np.ndarray, p: np.ndarray) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        placements_rows(lo, hi, kin, Q, R, p)
 
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def frame_rows(
     lo: int, hi: int, kin: tuple, Q: np.ndarray, joint: int, offset: np.ndarray, out: np.ndarray
 ) -> None:
@@ -131,26 +122,39 @@ def frame_rows(
             )
 
 
-@numba.njit(cache=True, parallel=True)
-def frame_par(
-    nchunks: int, kin: tuple, Q: np.ndarray, joint: int, offset: np.ndarray, out: np.ndarray
+
+@numba.njit(cache=True, inline="always")
+def position_jacobian(
+    kin: tuple, R: np.ndarray, p: np.ndarray, x: np.ndarray, joint: int, out: np.ndarray
 ) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        frame_rows(lo, hi, kin, Q, joint, offset, out)
+    """``out (3, nq)``: ``d x / d q`` of the point ``x`` (m, world) carried by ``joint``, from
+    the joint placements ``R``, ``p``; column ``idx_q(j)`` of each joint j from ``joint`` to
+    the base is ``(R_j a_j) x (x - p_j)``, the others 0 (m/rad)."""
+    parents, axis, idx_q = kin[0], kin[3], kin[4]
+    out[:] = 0.0
+    j = joint
+    while j > 0:
+        a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
+        wx = R[j, 0, 0] * a0 + R[j, 0, 1] * a1 + R[j, 0, 2] * a2
+        wy = R[j, 1, 0] * a0 + R[j, 1, 1] * a1 + R[j, 1, 2] * a2
+        wz = R[j, 2, 0] * a0 + R[j, 2, 1] * a1 + R[j, 2, 2] * a2
+        dx, dy, dz = x[0] - p[j, 0], x[1] - p[j, 1], x[2] - p[j, 2]
+        k = idx_q[j]
+        out[0, k] = wy * dz - wz * dy
+        out[1, k] = wz * dx - wx * dz
+        out[2, k] = wx * dy - wy * dx
+        j = parents[j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def jacobian_rows(
     lo: int, hi: int, kin: tuple, Q: np.ndarray, joint: int, offset: np.ndarray, out: np.ndarray
 ) -> None:
     """``out[n] (3, nq)``: ``d x / d q`` of the frame at ``offset`` on ``joint`` (m/rad).
 
-    Column ``idx_q(j)`` of each joint j from ``joint`` up to the base is
-    ``(R_j a_j) x (x - p_j)``; the others are set to 0.
+    (:func:`position_jacobian` at the frame's world position.)
     """
-    parents, axis, idx_q = kin[0], kin[3], kin[4]
-    nj = parents.shape[0]
+    nj = kin[0].shape[0]
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     x = np.empty(3)
@@ -159,31 +163,10 @@ def jacobian_rows(
         for r in range(3):
             x[r] = p[joint, r] + R[joint, r, 0] * offset[0] + R[joint, r, 1] * offset[1]
             x[r] += R[joint, r, 2] * offset[2]
-        out[n] = 0.0
-        j = joint
-        while j > 0:
-            a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
-            wx = R[j, 0, 0] * a0 + R[j, 0, 1] * a1 + R[j, 0, 2] * a2
-            wy = R[j, 1, 0] * a0 + R[j, 1, 1] * a1 + R[j, 1, 2] * a2
-            wz = R[j, 2, 0] * a0 + R[j, 2, 1] * a1 + R[j, 2, 2] * a2
-            dx, dy, dz = x[0] - p[j, 0], x[1] - p[j, 1], x[2] - p[j, 2]
-            k = idx_q[j]
-            out[n, 0, k] = wy * dz - wz * dy
-            out[n, 1, k] = wz * dx - wx * dz
-            out[n, 2, k] = wx * dy - wy * dx
-            j = parents[j]
+        position_jacobian(kin, R, p, x, joint, out[n])
 
 
-@numba.njit(cache=True, parallel=True)
-def jacobian_par(
-    nchunks: int, kin: tuple, Q: np.ndarray, joint: int, offset: np.ndarray, out: np.ndarray
-) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        jacobian_rows(lo, hi, kin, Q, joint, offset, out)
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def segments_rows(
     lo: int, hi: int, kin: tuple, caps: tuple, Q: np.ndarray, A: np.ndarray, B: np.ndarray
 ) -> None:
@@ -195,11 +178,3 @@ def segments_rows(
         fk_one(kin, Q[n], nj - 1, R, p, L, E)
         segments_one(R, p, caps, A[n], B[n])
 
-
-@numba.njit(cache=True, parallel=True)
-def segments_par(
-    nchunks: int, kin: tuple, caps: tuple, Q: np.ndarray, A: np.ndarray, B: np.ndarray
-) -> None:
-    for i in prange(nchunks):
-        lo, hi = chunk_bounds(i, nchunks, Q.shape[0])
-        segments_rows(lo, hi, kin, caps, Q, A, B)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from deplan.kernel.fk import fk_one
+from deplan.kernel.fk import fk_one, position_jacobian
 
 MAX_STEP = 0.5  # rad
 
@@ -27,7 +27,7 @@ def _det3(M: np.ndarray) -> float:
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def ik_rows(
     kin: tuple,
     joint: int,
@@ -43,8 +43,7 @@ def ik_rows(
 ) -> None:
     """Solve in place: each row of ``Q`` (rad) moves towards ``goal`` (m); ``errors[n]``
     (m) is its last measured distance."""
-    parents, axis, idx_q = kin[0], kin[3], kin[4]
-    nj, nq = parents.shape[0], Q.shape[1]
+    nj, nq = kin[0].shape[0], Q.shape[1]
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     x, e, y = np.empty(3), np.empty(3), np.empty(3)
@@ -63,19 +62,7 @@ def ik_rows(
             errors[n] = np.sqrt(err2)
             if errors[n] < tolerance:
                 break
-            J[:] = 0.0
-            j = joint
-            while j > 0:
-                a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
-                wx = R[j, 0, 0] * a0 + R[j, 0, 1] * a1 + R[j, 0, 2] * a2
-                wy = R[j, 1, 0] * a0 + R[j, 1, 1] * a1 + R[j, 1, 2] * a2
-                wz = R[j, 2, 0] * a0 + R[j, 2, 1] * a1 + R[j, 2, 2] * a2
-                dx, dy, dz = x[0] - p[j, 0], x[1] - p[j, 1], x[2] - p[j, 2]
-                k = idx_q[j]
-                J[0, k] = wy * dz - wz * dy
-                J[1, k] = wz * dx - wx * dz
-                J[2, k] = wx * dy - wy * dx
-                j = parents[j]
+            position_jacobian(kin, R, p, x, joint, J)
             for r in range(3):
                 for c in range(3):
                     s = 0.0

@@ -158,10 +158,9 @@ def threads_from_env() -> int:
 
 def chunk_count(rows: int, threads: int) -> int:
     """Chunks for ``rows`` rows on ``threads`` threads: 1 (serial) unless every chunk gets
-    at least ``MIN_ROWS_PER_CHUNK`` rows; never more than numba's thread pool."""
+    at least ``MIN_ROWS_PER_CHUNK`` rows."""
     if threads <= 1:
         return 1
-    threads = min(threads, numba.config.NUMBA_NUM_THREADS)
     return max(1, min(threads, rows // MIN_ROWS_PER_CHUNK))
 
 
@@ -169,3 +168,20 @@ def chunk_count(rows: int, threads: int) -> int:
 def chunk_bounds(i: int, nchunks: int, rows: int) -> tuple:
     """Rows ``[lo, hi)`` of chunk ``i`` of ``nchunks``."""
     return (i * rows) // nchunks, ((i + 1) * rows) // nchunks
+
+
+_POOLS: dict = {}
+
+
+def run_chunks(serial, nchunks: int, rows: int, *args) -> None:
+    """``serial(lo, hi, *args)`` on ``nchunks`` chunks of rows ``[0, rows)`` at once, on a
+    pool of Python threads: the ``*_rows`` kernels are compiled with ``nogil=True``, so the
+    chunks run on separate cores (one kernel, cached on disk, for both ways)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = _POOLS.get(nchunks)
+    if pool is None:
+        pool = _POOLS[nchunks] = ThreadPoolExecutor(max_workers=nchunks)
+    bounds = [chunk_bounds(i, nchunks, rows) for i in range(nchunks)]
+    for future in [pool.submit(serial, lo, hi, *args) for lo, hi in bounds]:
+        future.result()
