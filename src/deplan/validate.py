@@ -137,6 +137,7 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
             f"final goal error {metrics.goal_error_m * 1000:.2f} mm exceeds the "
             f"tolerance {plan.goal_tolerance * 1000:.2f} mm"
         )
+    _check_goal_pose(robot, plan, problems, checks)
     return ValidationReport(
         valid=not problems,
         problems=tuple(problems),
@@ -151,6 +152,40 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
         metrics=metrics,
         checks=checks,
     )
+
+
+def _check_goal_pose(
+    robot: Robot, plan: PlanFile, problems: list[str], checks: dict[str, bool]
+) -> None:
+    """``checks["goal_orientation"]`` / ``checks["goal_joints"]``: the final end-effector
+    orientation within the plan's ``orientation_tolerance_deg`` of ``goal_orientation``
+    (quaternion x, y, z, w; the angle of ``R_goal^T R``), the final configuration within
+    ``joint_tolerance_deg`` of ``goal_q`` in every joint -- for plans whose goal asks."""
+    doc, q_end = plan.document, plan.q[-1]
+    if doc.get("goal_orientation") is not None:
+        x, y, z, w = (float(v) for v in doc["goal_orientation"])
+        wanted = pin.Quaternion(w, x, y, z).normalized().matrix()
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q_end)
+        rotation = data.oMf[robot.ee_frame_id].rotation
+        cosine = (np.trace(wanted.T @ rotation) - 1.0) / 2.0
+        angle = math.degrees(math.acos(min(1.0, max(-1.0, cosine))))
+        tolerance = float(doc.get("orientation_tolerance_deg", 0.0))
+        checks["goal_orientation"] = angle <= tolerance + 1e-9
+        if not checks["goal_orientation"]:
+            problems.append(
+                f"final orientation is {angle:.2f} deg from the goal's (tolerance "
+                f"{tolerance:.2f} deg)"
+            )
+    if doc.get("goal_q") is not None:
+        error = math.degrees(float(np.abs(q_end - np.asarray(doc["goal_q"], dtype=float)).max()))
+        tolerance = float(doc.get("joint_tolerance_deg", 0.0))
+        checks["goal_joints"] = error <= tolerance + 1e-9
+        if not checks["goal_joints"]:
+            problems.append(
+                f"final configuration is {error:.2f} deg from the joint goal in some joint "
+                f"(tolerance {tolerance:.2f} deg)"
+            )
 
 
 def _check_start(plan: PlanFile, problems: list[str], checks: dict[str, bool]) -> None:

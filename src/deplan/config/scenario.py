@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from deplan import schema
+from deplan.config.goal import GOAL_KEYS, GoalSpec, read_goal
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.table_reader import TableReader as _Reader
 from deplan.config.table_reader import numbers as _numbers
@@ -44,7 +45,6 @@ ROBOT_KEYS = {
 LIMIT_KEYS = {"lower", "upper", "velocity", "lower_deg", "upper_deg", "velocity_deg"}
 CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
-GOAL_KEYS = {"position"}
 OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
 def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
     """What is wrong with ``start`` (rad) as the start of ``robot``, in the words of the
@@ -92,6 +92,8 @@ class Scenario:
     options: PlannerOptions
     name: str = ""
     source: Path | None = None
+    #: the goal beyond its position: an orientation, or a joint configuration
+    goal_spec: GoalSpec = field(default_factory=GoalSpec)
 
     def __post_init__(self) -> None:
         where = f"scenario {self.name!r}" if self.name else "scenario"
@@ -282,7 +284,8 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
     if problem is not None:
         start_table.fail(problem)
 
-    goal = _Reader(source, "goal", top.require("goal"), GOAL_KEYS).vector("position", 3, "m")
+    goal_reader = _Reader(source, "goal", top.require("goal"), GOAL_KEYS)
+    goal, goal_spec = read_goal(goal_reader, robot, start_problem)
     raw_obstacles = data.get("obstacle", [])
     if not isinstance(raw_obstacles, list):
         top.fail("obstacles are written as [[obstacle]] tables")
@@ -292,7 +295,7 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
         if not isinstance(top.data.get(key, ""), str):
             top.fail(f"{key} = {shown(top.data[key])}: expected a string")
     name = top.data.get("name", "")
-    return Scenario(robot, start, goal, obstacles, options, name=name)
+    return Scenario(robot, start, goal, obstacles, options, name=name, goal_spec=goal_spec)
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from deplan import schema
+from deplan.config.goal import goal_table
 from deplan.config.scenario import Scenario
 from deplan.robot import known as robots
 
@@ -94,7 +95,7 @@ def scenario_to_dict(scenario: Scenario, folder: str | Path) -> dict[str, Any]:
         doc["name"] = scenario.name
     doc["robot"] = robot_table(scenario.robot, folder)
     doc["start"] = {"q": scenario.start.tolist()}
-    doc["goal"] = {"position": scenario.goal.tolist()}
+    doc["goal"] = goal_table(scenario.goal, scenario.goal_spec)
     doc["obstacle"] = [
         {"center": o.center.tolist(), "velocity": o.velocity.tolist(), "radius": o.radius}
         for o in scenario.obstacles

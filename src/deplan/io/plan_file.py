@@ -99,6 +99,8 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         doc["metrics"] = plan.metrics.as_dict()
     doc["method"] = plan.method
     doc["time_limit_hit"] = plan.time_limit_hit
+    if plan.scenario is not None:
+        doc.update(_goal_block(plan))
     if plan.greedy_energy is not None:
         doc["greedy_energy_J"] = plan.greedy_energy
     if plan.rescued_at_step is not None:
@@ -112,6 +114,20 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
     if plan.scenario is not None:
         doc.update(provenance_blocks(plan.scenario, folder))
     return doc
+
+
+def _goal_block(plan: Plan) -> dict[str, Any]:
+    """The goal's orientation or joint configuration, their tolerances and final errors."""
+    spec, out = plan.scenario.goal_spec, {}
+    if spec.rotation is not None:
+        out["goal_orientation"] = spec.quaternion()
+        out["orientation_tolerance_deg"] = math.degrees(spec.orientation_tolerance)
+        out["goal_orientation_error_deg"] = math.degrees(plan.goal_orientation_error)
+    if spec.q is not None:
+        out["goal_q"] = _floats(spec.q)
+        out["joint_tolerance_deg"] = math.degrees(spec.joint_tolerance)
+        out["goal_joint_error_deg"] = math.degrees(plan.goal_joint_error)
+    return out
 
 
 def _check_block(check: PathCheck) -> dict[str, Any]:

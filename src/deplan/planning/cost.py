@@ -92,7 +92,11 @@ class StepCost:
         dt: float,
         options: CostOptions,
         grid: int,
+        goal_term=None,
     ) -> None:
+        """``goal_term(Q) -> (N,)``, when given, adds what a goal asks beyond its position
+        (orientation or joint error, dimensionless) to the distance term, times ``w_D``."""
+        self.goal_term = goal_term
         self.backend = backend
         self.options = options
         self.goal = np.asarray(goal, dtype=float)
@@ -132,6 +136,8 @@ class StepCost:
         cost = self._w_potential * potential_change
         cost += self._w_kinetic * kinetic
         cost += self._w_distance * distance
+        if self.goal_term is not None:
+            cost += self.options.w_distance * self.goal_term(Q)
         cost += obstacle
         return StepTerms(potential_change, kinetic, distance, obstacle, cost, clearance)
 

@@ -28,6 +28,7 @@ from deplan.config.scenario import Scenario
 from deplan.optimize.result import OptimizeResult
 from deplan.planning.budget import Budget
 from deplan.planning.cost import StepCost
+from deplan.planning.goal import goal_errors, goal_term, pose_kinematics
 from deplan.planning.result import Plan
 from deplan.planning.run import Request, Run
 
@@ -106,13 +107,23 @@ def run_greedy(
     error = float(np.linalg.norm(backend.ee_position(q[0][None])[0] - goal))
     best_error, progress_at, rescued_at, rescues = error, 0, None, 0
     i = 0
-    while len(q) - 1 < opts.max_steps and error > opts.goal_tolerance:
+    spec = scenario.goal_spec
+    extra = None if spec.is_position_only else goal_term(pose_kinematics(scenario.robot), spec)
+
+    def arrived(error: float) -> bool:
+        if error > opts.goal_tolerance:
+            return False
+        return spec.is_position_only or goal_errors(scenario.robot, goal, spec, q[-1]).met(
+            opts.goal_tolerance, spec
+        )
+
+    while len(q) - 1 < opts.max_steps and not arrived(error):
         if budget.expired():
             break
         i = len(q)
         q_prev = q[-1]
         cost = StepCost(
-            backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid
+            backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid, extra
         )
         lower, upper = step_bounds(backend, q_prev, opts.dt)
         result = optimizer(cost, lower, upper, rng, opts.de)
@@ -139,7 +150,7 @@ def run_greedy(
             best_error, progress_at = error, i
         if stop_on_stall and i - progress_at >= opts.stall_steps:
             break
-        stalled = i - progress_at >= opts.stall_steps and error > opts.goal_tolerance
+        stalled = i - progress_at >= opts.stall_steps and not arrived(error)
         if rescuer is not None and stalled and rescues < rescuer.attempts:
             rescues += 1
             rescued_at = rescuer(run, rescues, "stalled")

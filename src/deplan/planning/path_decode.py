@@ -17,11 +17,13 @@ For candidates ``x = [v_1, ..., v_K, q_end, lam]`` (:mod:`deplan.planning.whole_
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from deplan.motion.batch import energies, sample_knot_splines
+from deplan.planning.goal import solve_pose_ik_batch
 from deplan.planning.ik import solve_ik_batch
 
 PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
@@ -50,15 +52,7 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     N, nq, K = len(X), robot.nq, opts.via_points
     knots = X[:, :-1].reshape(N, K + 1, nq)
     stretch = X[:, -1]
-    end, ik_error = solve_ik_batch(
-        problem.kinematics,
-        problem.goal,
-        knots[:, -1],
-        robot.lower,
-        robot.upper,
-        IK_ITERATIONS,
-        problem.tolerance * 0.1,
-    )
+    end, goal_violation = _repair(problem, knots[:, -1])
     q0 = np.broadcast_to(problem.q0, (N, 1, nq))
     points = np.concatenate([q0, knots[:, :-1], end[:, None]], axis=1)
     speed = robot.velocity_limit
@@ -75,13 +69,11 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     q[offsets[:-1]] = problem.q0
     q[offsets[1:] - 1] = np.clip(end, robot.lower, robot.upper)
 
-    violation = np.maximum(0.0, ik_error - problem.tolerance) / problem.length
+    violation = goal_violation
     violation += np.maximum(0.0, reference - cap) / cap
     rows, motion_of_row, local = _step_rows(offsets)
     too_fast = np.abs(q[rows + 1] - q[rows]) / (speed * problem.dt) - 1.0
-    violation += np.bincount(
-        motion_of_row, np.clip(too_fast, 0.0, None).sum(axis=1), minlength=N
-    )
+    violation += np.bincount(motion_of_row, np.clip(too_fast, 0.0, None).sum(axis=1), minlength=N)
     clearance = _clearance(problem, q, rows, motion_of_row, local, N)
     violation += np.maximum(0.0, problem.margin - clearance) / problem.length
 
@@ -94,6 +86,39 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
             problem.kinematics.rnea, np.vstack(parts), sub_offsets, problem.dt, energy_samples
         )
     return DecodedBatch(q, offsets, energy, violation)
+
+
+def _repair(problem, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each candidate's end configuration pulled onto the goal, and its goal violation:
+    the position error beyond tolerance over the length scale, plus the orientation error
+    beyond tolerance over pi; a joint goal is the end itself."""
+    robot, spec, tolerance = problem.robot, problem.goal_spec, problem.tolerance
+    if spec.q is not None:
+        return np.broadcast_to(spec.q, ends.shape).copy(), np.zeros(len(ends))
+    if spec.rotation is None:
+        end, error = solve_ik_batch(
+            problem.kinematics,
+            problem.goal,
+            ends,
+            robot.lower,
+            robot.upper,
+            IK_ITERATIONS,
+            tolerance * 0.1,
+        )
+        return end, np.maximum(0.0, error - tolerance) / problem.length
+    end, error, angle = solve_pose_ik_batch(
+        problem.pose,
+        problem.goal,
+        spec.rotation,
+        ends,
+        robot.lower,
+        robot.upper,
+        IK_ITERATIONS,
+        tolerance * 0.1,
+        spec.orientation_tolerance * 0.1,
+    )
+    violation = np.maximum(0.0, error - tolerance) / problem.length
+    return end, violation + np.maximum(0.0, angle - spec.orientation_tolerance) / math.pi
 
 
 def _step_rows(offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

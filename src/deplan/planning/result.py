@@ -61,6 +61,9 @@ class Plan:
     search_history: np.ndarray | None = None
     #: planning stopped at the time limit ([planner] time_limit) with its best so far
     time_limit_hit: bool = False
+    #: orientation and joint errors at the end (rad), for goals that ask them
+    goal_orientation_error: float | None = None
+    goal_joint_error: float | None = None
     #: the scenario that was planned (options included): what the plan file records
     scenario: Scenario | None = None
 

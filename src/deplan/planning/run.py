@@ -13,6 +13,7 @@ goal was reached and the check passed; ``collision`` when the path collides;
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -25,6 +26,7 @@ from deplan.config.scenario import Scenario
 from deplan.motion.metrics import motion_metrics
 from deplan.planning import ik
 from deplan.planning.budget import Budget
+from deplan.planning.goal import goal_errors, orientation_reach
 from deplan.planning.result import Plan
 
 log = logging.getLogger(__name__)
@@ -72,16 +74,27 @@ class Run:
     def precheck(self, rng: np.random.Generator) -> Plan | None:
         """The plan of a scenario that cannot be planned (goal out of reach, start in
         collision), or None."""
-        opts, goal = self.scenario.options, self.scenario.goal
-        _, closest = ik.closest_configuration(self.backend, goal, rng)
-        self.evaluations += ik.SEARCH.population * (ik.SEARCH.generations + 1)
-        if closest > opts.goal_tolerance:
-            return self.finish(
-                "goal_unreachable",
-                f"goal {np.round(goal, 4).tolist()} m is out of reach: the closest the end "
-                f"effector gets within its joint limits is {closest:.4f} m (tolerance "
-                f"{opts.goal_tolerance} m)",
-            )
+        opts, goal, spec = self.scenario.options, self.scenario.goal, self.scenario.goal_spec
+        if spec.q is None:  # a joint goal is reachable by construction (within limits)
+            closest_q, closest = ik.closest_configuration(self.backend, goal, rng)
+            self.evaluations += ik.SEARCH.population * (ik.SEARCH.generations + 1)
+            if closest > opts.goal_tolerance:
+                return self.finish(
+                    "goal_unreachable",
+                    f"goal {np.round(goal, 4).tolist()} m is out of reach: the closest the end "
+                    f"effector gets within its joint limits is {closest:.4f} m (tolerance "
+                    f"{opts.goal_tolerance} m)",
+                )
+            if spec.rotation is not None:
+                angle = orientation_reach(self.scenario, closest_q, rng)
+                if angle > spec.orientation_tolerance:
+                    return self.finish(
+                        "goal_unreachable",
+                        f"no configuration within the joint limits puts the end effector on the "
+                        f"goal with the asked orientation: the closest found is "
+                        f"{math.degrees(angle):.2f} deg off (tolerance "
+                        f"{math.degrees(spec.orientation_tolerance):.2f} deg)",
+                    )
         check = check_path(
             self.backend,
             self.q[0][None],
@@ -104,9 +117,10 @@ class Run:
 
     def conclude(self) -> Plan:
         """Check the whole path continuously in time and give it its status."""
-        opts = self.scenario.options
+        opts, spec = self.scenario.options, self.scenario.goal_spec
         Q = np.array(self.q)
         error = float(np.linalg.norm(self.backend.ee_position(Q[-1:])[0] - self.scenario.goal))
+        errors = goal_errors(self.scenario.robot, self.scenario.goal, spec, Q[-1])
         check = check_path(
             self.backend, Q, opts.dt, self.scenario.obstacle_set, opts.check_resolution
         )
@@ -125,9 +139,18 @@ class Run:
                 f"(tolerance {opts.goal_tolerance} m)",
                 check,
             )
+        if not spec.is_position_only and not errors.met(opts.goal_tolerance, spec):
+            return self.finish(
+                "not_reached",
+                f"goal not reached after {steps} steps: {errors.describe()} (tolerances "
+                f"{opts.goal_tolerance} m, {math.degrees(spec.orientation_tolerance):.2f} deg "
+                f"orientation, {math.degrees(spec.joint_tolerance):.2f} deg per joint)",
+                check,
+            )
         return self.finish(
             "reached",
-            f"goal reached in {steps} steps ({steps * opts.dt:.2f} s), {error * 1000:.2f} mm "
+            f"goal reached in {steps} steps ({steps * opts.dt:.2f} s), "
+            f"{errors.describe() if not spec.is_position_only else f'{error * 1000:.2f} mm'} "
             f"from it, collision-free (min clearance {check.min_clearance:.4f} m)",
             check,
         )
@@ -136,6 +159,7 @@ class Run:
         scenario, backend, opts = self.scenario, self.backend, self.scenario.options
         robot, goal = scenario.robot, scenario.goal
         Q = np.array(self.q)
+        final = goal_errors(robot, goal, scenario.goal_spec, Q[-1])
         ee = backend.ee_position(Q)
         distances = np.linalg.norm(ee - goal, axis=1)
         records = self.records
@@ -172,6 +196,8 @@ class Run:
             search_history=self.search_history,
             scenario=scenario,
             metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal),
+            goal_orientation_error=final.orientation,
+            goal_joint_error=final.joint,
         )
 
 

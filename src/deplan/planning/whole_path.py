@@ -49,12 +49,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends.base import Backend
+from deplan.config.goal import GoalSpec
 from deplan.config.method_options import PathOptions
 from deplan.config.scenario import Scenario
 from deplan.kernel import Kernel
 from deplan.motion.metrics import end_effector_path
 from deplan.optimize import compass, de
 from deplan.planning.budget import Budget
+from deplan.planning.goal import PoseKinematics, solve_pose_ik_batch
 from deplan.planning.ik import ik_solutions
 from deplan.planning.path_decode import PEAK_TO_MEAN, decode_batch
 from deplan.robot import Robot
@@ -98,7 +100,9 @@ class PathProblem:
         margin: float,
         length_scale: float,
         options: PathOptions,
+        goal_spec: GoalSpec | None = None,
     ) -> None:
+        self.goal_spec = goal_spec or GoalSpec()
         self.robot, self.backend, self.obstacles = robot, backend, obstacles
         self.goal = np.asarray(goal, dtype=float)
         self.q0 = np.asarray(q0, dtype=float)
@@ -113,6 +117,7 @@ class PathProblem:
         self.evaluations = 0
         self.greedy_duration = 0.0
         self.kinematics = Kernel.for_robot(robot)
+        self.pose = PoseKinematics(self.kinematics, robot)
 
     @classmethod
     def for_scenario(
@@ -133,6 +138,7 @@ class PathProblem:
             opts.cost.safety_margin,
             scenario.robot.arm_length,
             opts.path,
+            scenario.goal_spec,
         )
 
     def duration_cap(self, end: np.ndarray) -> float:
@@ -167,9 +173,7 @@ class PathProblem:
         """Feasibility-ranked costs of a population (the module docstring), decoded at once."""
         self.evaluations += len(X)
         batch = decode_batch(self, X, self.options.energy_samples)
-        return np.where(
-            batch.violation == 0.0, batch.energy, INFEASIBLE * (1.0 + batch.violation)
-        )
+        return np.where(batch.violation == 0.0, batch.energy, INFEASIBLE * (1.0 + batch.violation))
 
     # --- seeds --------------------------------------------------------------------------
     def line_knots(self, end: np.ndarray, via: np.ndarray | None = None) -> np.ndarray:
@@ -191,7 +195,7 @@ class PathProblem:
     def seeds(self, rng: np.random.Generator, greedy_q: np.ndarray | None) -> list[np.ndarray]:
         """The starting guesses (see the module docstring); notes the greedy plan's
         duration for the duration cap too."""
-        branches = ik_solutions(self.robot, self.goal, self.q0, rng)
+        branches = self.goal_branches(rng)
         out = []
         if greedy_q is not None and len(greedy_q) > 1:
             self.greedy_duration = (len(greedy_q) - 1) * self.dt
@@ -207,6 +211,36 @@ class PathProblem:
             for end in branches[:2]:
                 out.append(self.encode(self.line_knots(end, via), 0.2))
         return out
+
+    def goal_branches(self, rng: np.random.Generator) -> list[np.ndarray]:
+        """Distinct configurations meeting the goal: the IK branches of its position, pulled
+        onto its orientation when it has one; the joint goal itself when it is one."""
+        spec = self.goal_spec
+        if spec.q is not None:
+            return [spec.q.copy()]
+        branches = ik_solutions(self.robot, self.goal, self.q0, rng)
+        if spec.rotation is None:
+            return branches
+        starts = np.vstack(
+            branches + list(rng.uniform(self.robot.lower, self.robot.upper, (24, self.nq)))
+        )
+        Q, errors, angles = solve_pose_ik_batch(
+            self.pose,
+            self.goal,
+            spec.rotation,
+            starts,
+            self.robot.lower,
+            self.robot.upper,
+            100,
+            self.tolerance * 0.1,
+            spec.orientation_tolerance * 0.1,
+        )
+        good = (errors <= self.tolerance) & (angles <= spec.orientation_tolerance)
+        found: list[np.ndarray] = []
+        for q in Q[good]:
+            if all(np.abs(q - other).max() > 0.1 for other in found):
+                found.append(q)
+        return sorted(found, key=lambda q: float(np.abs(q - self.q0).max()))
 
     def _detour_configurations(self, rng: np.random.Generator) -> list[np.ndarray]:
         """Configurations putting the end effector beside the obstacle nearest the straight
