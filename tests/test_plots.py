@@ -3,11 +3,13 @@ energy), from a plan file and from a plan in memory alike."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from PIL import Image
 
 import deplan
@@ -105,6 +107,75 @@ def test_fig5_highlights_first_middle_last_over_every_waypoint(greedy_file):
         assert y[-1] == pytest.approx(0.0) and y[0] in (pytest.approx(1.0), pytest.approx(0.0))
 
 
+def _texts(ax) -> list[str]:
+    """The words of each text artist on ``ax``, line breaks as spaces."""
+    return [" ".join(text.get_text().split()) for text in ax.texts]
+
+
+def _with_search_history(plan_path: Path, folder: Path, history: list) -> deplan.PlanFile:
+    doc = json.loads(plan_path.read_text())
+    doc["search_history_J"] = history
+    path = folder / "search.json"
+    path.write_text(json.dumps(doc))
+    return deplan.read_plan(path)
+
+
+def _assert_texts_inside_their_axes(fig) -> None:
+    """Every text artist (and legend) of every axes lies inside that axes once drawn."""
+    FigureCanvasAgg(fig)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        box = ax.get_window_extent(renderer)
+        inside = [text for text in ax.texts if text.get_visible()]
+        inside += [ax.get_legend()] if ax.get_legend() is not None else []
+        for artist in inside:
+            extent = artist.get_window_extent(renderer)
+            assert extent.x0 >= box.x0 - 0.5 and extent.x1 <= box.x1 + 0.5, (artist, box)
+            assert extent.y0 >= box.y0 - 0.5 and extent.y1 <= box.y1 + 0.5, (artist, box)
+
+
+@pytest.mark.parametrize("leading_nan", [0, 3])
+def test_fig5_says_so_when_the_search_did_not_improve(plan_path, tmp_path, leading_nan):
+    seed = 58.67337790266067
+    history = [None] * leading_nan + [seed] * 20 + [seed * (1 + 1e-12)] * 5
+    fig = convergence_figure(_with_search_history(plan_path, tmp_path, history))
+    search = fig.axes[-1]
+    (note,) = _texts(search)
+    start = "best seed" if leading_nan == 0 else f"first feasible motion (iteration {leading_nan})"
+    assert note == f"the search did not improve on its {start} (58.67 J)"
+    (curve,) = search.lines
+    assert np.count_nonzero(np.isfinite(curve.get_ydata())) == 25  # the flat line, still drawn
+    _assert_texts_inside_their_axes(fig)
+
+
+def test_fig5_gives_what_the_search_gained_over_its_best_seed(plan_file, plan_path, tmp_path):
+    history = plan_file.document["search_history_J"]
+    first, last = history[0], history[-1]
+    assert last < first * (1 - 1e-6)  # the paper's search improves on its seed
+    (note,) = _texts(convergence_figure(plan_file).axes[-1])
+    change = 100 * (last - first) / first
+    assert note == f"best seed {first:.2f} J -> {last:.2f} J, {change:+.1f} %"
+    assert note == "best seed 58.67 J -> 55.93 J, -4.7 %"  # this scenario's numbers
+    late = [None] * 4 + [60.0] * 10 + [45.0]
+    fig = convergence_figure(_with_search_history(plan_path, tmp_path, late))
+    assert _texts(fig.axes[-1]) == [
+        "first feasible motion (iteration 4) 60.00 J -> 45.00 J, -25.0 %"
+    ]
+    _assert_texts_inside_their_axes(fig)
+
+
+def test_fig5_note_of_a_plan_in_memory_and_none_without_a_search(paper_plan, greedy_file):
+    flat = dataclasses.replace(paper_plan, search_history=np.full(12, 58.67))
+    (note,) = _texts(convergence_figure(flat).axes[-1])
+    assert note == "the search did not improve on its best seed (58.67 J)"
+    improved = dataclasses.replace(paper_plan, search_history=np.array([np.nan, 10.0, 9.0]))
+    (note,) = _texts(convergence_figure(improved).axes[-1])
+    assert note == "first feasible motion (iteration 1) 10.00 J -> 9.00 J, -10.0 %"
+    fig = convergence_figure(greedy_file)  # no whole-path search: no note
+    assert all(_texts(ax) == [] for ax in fig.axes)
+
+
 def test_joint_angles_in_degrees_with_their_limits(plan_file):
     fig = joints_figure(plan_file)
     limits = plan_file.document["limits"]
@@ -136,6 +207,53 @@ def test_clearance_curve_matches_the_plans_check(plan_file):
     assert len(_lines_with_label(ax, "to obstacle")) == len(plan_file.obstacles)
     assert ax.get_ylabel() == "clearance (mm)" and ax.get_xlabel() == "time t (s)"
     assert smallest.get_xdata()[-1] == pytest.approx(plan_file.t[-1])
+
+
+def _clearance_case(plan_path: Path, folder: Path, case: str) -> deplan.PlanFile:
+    """The paper's plan file, its check's minimum (or its obstacles) moved for ``case``."""
+    doc = json.loads(plan_path.read_text())
+    check = doc["collision_check"]
+    t = doc["t"]
+    if case in ("start", "end"):
+        check["time_of_min_s"] = t[0] if case == "start" else t[-1]
+        check["min_clearance_m"] = check["step_clearance_m"][0 if case == "start" else -1]
+    elif case == "in collision at the end":
+        check.update(time_of_min_s=t[-1], min_clearance_m=-0.04)
+    elif case == "huge range":  # one obstacle 100 m away, another at the arm
+        doc["obstacles"][0]["center"] = [100.0, 0.0, 0.0]
+        check["step_clearance_m"][-1] = 2000.0
+        check.update(time_of_min_s=t[-1], min_clearance_m=1e-4)
+    path = folder / f"{case.replace(' ', '_')}.json"
+    path.write_text(json.dumps(doc))
+    return deplan.read_plan(path)
+
+
+@pytest.mark.parametrize(
+    "case, margin",
+    [
+        ("as planned", None),
+        ("start", None),
+        ("end", None),
+        ("in collision at the end", None),
+        ("huge range", None),
+        ("end", 5.0),  # the margin line above every curve
+    ],
+)
+def test_clearance_labels_stay_inside_the_axes(plan_path, tmp_path, case, margin):
+    plan = _clearance_case(plan_path, tmp_path, case)
+    fig = clearance_figure(plan, margin=margin)
+    ax = fig.axes[0]
+    texts = _texts(ax)
+    check = plan.document["collision_check"]
+    lowest, when = check["min_clearance_m"], check["time_of_min_s"]
+    expected_margin = plan.document["safety_margin_m"] if margin is None else margin
+    assert f"safety margin {expected_margin * 1000:.0f} mm" in texts and "contact" in texts
+    assert f"min {lowest * 1000:.1f} mm at t = {when:.2f} s" in texts
+    labels = ax.get_legend().get_texts()
+    assert not any(label.get_text() in ("contact",) for label in labels)  # on the lines instead
+    _assert_texts_inside_their_axes(fig)
+    if case == "huge range":
+        assert ax.get_ylim()[1] > 50_000  # the far obstacle's curve, 100 m away, is drawn
 
 
 def test_energy_bars_are_the_plans_terms(plan_file):

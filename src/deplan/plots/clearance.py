@@ -12,6 +12,8 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.transforms import offset_copy
 
 from deplan.backends import make_backend
 from deplan.collision.clearance import interpolate_path, obstacle_clearances, self_clearance
@@ -52,7 +54,10 @@ def clearance_figure(plan: PlanLike, *, margin: float | None = None) -> Figure:
     The curves are sampled between waypoints (:data:`CLEARANCE_SAMPLES_PER_STEP` a
     step): the smallest over everything (wide grey), to each obstacle and to the
     arm itself.  The plan's own collision check gives the per-step minima (a bar over
-    each step; a dot for the start) and the smallest clearance it found (a cross).
+    each step; a dot for the start) and the smallest clearance it found (a cross, with
+    its value).  The margin and contact lines are labelled on the lines, not in the
+    legend; every label is placed from the final axis limits, so it stays inside the
+    axes whatever the data.
     """
     source = plan_source(plan)
     margin = source.margin if margin is None else margin
@@ -74,13 +79,18 @@ def clearance_figure(plan: PlanLike, *, margin: float | None = None) -> Figure:
     if has_steps:
         assert step_min is not None
         _draw_step_minima(ax, source.t, step_min)
-    _draw_plan_minimum(ax, check)
-    _draw_margin_and_contact(ax, margin)
+    lowest = _draw_plan_minimum(ax, check)
+    labelled = _draw_margin_and_contact(ax, margin)
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("clearance (mm)")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="x-small", ncol=2)
+    handles = [h for h in ax.get_legend_handles_labels()[0] if h not in labelled]
+    ax.legend(handles=handles, loc="best", fontsize="x-small", ncol=2)
+    # Last, once every curve is in: the labels go where the limits put their lines.
+    _label_lines(ax, labelled)
+    if lowest is not None:
+        _annotate_minimum(ax, *lowest)
     return fig
 
 
@@ -124,27 +134,71 @@ def _draw_step_minima(ax: Axes, t: np.ndarray, step_min: np.ndarray) -> None:
     ax.plot([], [], color="black", lw=1.0, alpha=0.6, label="per-step minimum (plan's check)")
 
 
-def _draw_plan_minimum(ax: Axes, check: dict[str, Any]) -> None:
-    """A cross at the smallest clearance the plan's check found, when it recorded one."""
+def _draw_plan_minimum(ax: Axes, check: dict[str, Any]) -> tuple[float, float] | None:
+    """A cross at the smallest clearance the plan's check found, when it recorded one.
+
+    Returns its (time s, clearance m), or None when the check recorded none.
+    """
     lowest, when = check.get("min_clearance_m"), check.get("time_of_min_s")
-    if isinstance(lowest, (int, float)) and isinstance(when, (int, float)):
-        ax.plot([when], [lowest * MM], marker="x", ms=9, mew=2, color=HIGHLIGHT[2], ls="none")
-        ax.annotate(
-            f"min {lowest * 1000:.1f} mm at t = {when:.2f} s",
-            xy=(when, lowest * MM),
-            xytext=(12, -16),
-            textcoords="offset points",
-            fontsize="small",
-        )
+    numbers = all(isinstance(v, (int, float)) and np.isfinite(v) for v in (lowest, when))
+    if not numbers:
+        return None
+    ax.plot([when], [lowest * MM], marker="x", ms=9, mew=2, color=HIGHLIGHT[2], ls="none")
+    return float(when), float(lowest)
 
 
-def _draw_margin_and_contact(ax: Axes, margin: float) -> None:
-    """Horizontal lines at the safety ``margin`` (m) and at contact (0)."""
-    ax.axhline(
+def _draw_margin_and_contact(ax: Axes, margin: float) -> list[Line2D]:
+    """Horizontal lines at the safety ``margin`` (m) and at contact (0); returns both."""
+    margin_line = ax.axhline(
         margin * MM,
         color=MARGIN_COLOR,
         ls="--",
         lw=1.4,
         label=f"safety margin {margin * 1000:.0f} mm",
     )
-    ax.axhline(0.0, color=HIGHLIGHT[2], lw=1.0, label="contact")
+    contact_line = ax.axhline(0.0, color=HIGHLIGHT[2], lw=1.0, label="contact")
+    return [margin_line, contact_line]
+
+
+def _axes_fraction(ax: Axes, x: float, y: float) -> tuple[float, float]:
+    """Where data point (``x``, ``y``) lies in ``ax`` (0..1 each way, clipped to the axes)."""
+    ax.autoscale_view()
+    fx, fy = (ax.transScale + ax.transLimits).transform((x, y))
+    return float(np.clip(fx, 0.0, 1.0)), float(np.clip(fy, 0.0, 1.0))
+
+
+def _label_lines(ax: Axes, lines: list[Line2D]) -> None:
+    """Each horizontal line's label on it: the first at the left, the next in the middle.
+
+    Placed in axes coordinates, the labels stay inside the axes whatever the data: above
+    their line, or below it when it runs near the top.
+    """
+    for line, (x, ha) in zip(lines, ((0.01, "left"), (0.5, "center"))):
+        _, fy = _axes_fraction(ax, 0.0, float(line.get_ydata()[0]))
+        above = fy < 0.9
+        shift = offset_copy(ax.transAxes, fig=ax.figure, y=2 if above else -2, units="points")
+        ax.text(
+            x,
+            fy,
+            str(line.get_label()),
+            transform=shift,
+            ha=ha,
+            va="bottom" if above else "top",
+            fontsize="x-small",
+            color=line.get_color(),
+        )
+
+
+def _annotate_minimum(ax: Axes, when: float, lowest: float) -> None:
+    """The smallest clearance in words beside its cross, on the side with room for it."""
+    fx, fy = _axes_fraction(ax, when, lowest * MM)
+    right, up = fx < 0.5, fy < 0.5
+    ax.annotate(
+        f"min {lowest * 1000:.1f} mm at t = {when:.2f} s",
+        xy=(when, lowest * MM),
+        xytext=(fx + (0.02 if right else -0.02), fy + (0.05 if up else -0.05)),
+        textcoords="axes fraction",
+        ha="left" if right else "right",
+        va="bottom" if up else "top",
+        fontsize="small",
+    )

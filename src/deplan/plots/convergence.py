@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -37,7 +38,9 @@ def convergence_figure(plan: PlanLike) -> Figure:
     solve converged whatever its cost.  The first, a middle and the last waypoint
     are drawn in colour; every waypoint is drawn faint behind them.  A plan whose
     motion comes from the whole-path search (methods ``path`` and ``rescue``) gets a
-    panel with that search's best energy (J) per generation.
+    panel with that search's best energy (J) per generation, then per polish
+    iteration, and a note on the panel of what the search gained over its best seed
+    (:func:`search_note`), or that it gained nothing.
     """
     source = plan_source(plan)
     title = "Best cost against DE generation (paper Fig. 5)"
@@ -55,14 +58,60 @@ def convergence_figure(plan: PlanLike) -> Figure:
     if rows:
         _waypoint_panels(source, rows, axes[0], axes[1])
     if np.isfinite(search).any():
-        ax = axes[-1]
-        ax.plot(np.arange(len(search)), search, color=HIGHLIGHT[2], lw=2.0)
-        ax.set_xlabel("DE generation (whole-path search)")
-        ax.set_ylabel("best feasible motion: mechanical energy (J)")
-        ax.set_title("whole-path search", fontsize="medium")
-        ax.grid(True, alpha=0.3)
+        _search_panel(axes[-1], search)
     fig.suptitle(f"{title}\n{_caption(source)}", fontsize="medium")
     return fig
+
+
+#: Relative change of the whole-path search's best energy below which it did not improve.
+FLAT_RTOL = 1e-9
+#: Room left above the search's curve for its note, as a fraction of the curve's span.
+NOTE_ROOM = 0.25
+
+
+def search_note(search: np.ndarray) -> str | None:
+    """What the whole-path search did, in words, from its best energy (J) per iteration.
+
+    ``search`` is NaN while nothing was feasible.  The search is flat when its last
+    finite value equals its first within :data:`FLAT_RTOL` (relative): "the search
+    did not improve on its best seed (58.67 J)"; otherwise "best seed 58.67 J ->
+    55.93 J, -4.7 %".  When the seeds were all infeasible the start is the first
+    feasible motion found instead of the best seed.  None without a finite value.
+    """
+    finite = np.flatnonzero(np.isfinite(search))
+    if finite.size == 0:
+        return None
+    first, last = float(search[finite[0]]), float(search[finite[-1]])
+    seeded = finite[0] == 0
+    start = "best seed" if seeded else f"first feasible motion (iteration {finite[0]})"
+    gap = " " if seeded else "\n"
+    if math.isclose(last, first, rel_tol=FLAT_RTOL, abs_tol=0.0):
+        return f"the search did not improve\non its {start} ({first:.2f} J)"
+    change = f", {100.0 * (last - first) / abs(first):+.1f} %" if first != 0 else ""
+    return f"{start}{gap}{first:.2f} J -> {last:.2f} J{change}"
+
+
+def _search_panel(ax: Axes, search: np.ndarray) -> None:
+    """The whole-path search's best energy per iteration, with :func:`search_note` on it."""
+    ax.plot(np.arange(len(search)), search, color=HIGHLIGHT[2], lw=2.0)
+    ax.set_xlabel("generation, then polish iteration (whole-path search)")
+    ax.set_ylabel("best feasible motion: mechanical energy (J)")
+    ax.set_title("whole-path search", fontsize="medium")
+    ax.grid(True, alpha=0.3)
+    note = search_note(search)
+    if note is not None:
+        low, high = ax.get_ylim()  # room at the top for the note, above the curve
+        ax.set_ylim(low, high + NOTE_ROOM * (high - low))
+        ax.text(
+            0.97,
+            0.96,
+            note,
+            transform=ax.transAxes,
+            ha="right",
+            va="top",
+            fontsize="small",
+            bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "0.7", "alpha": 0.9},
+        )
 
 
 def _waypoint_panels(source: PlanSource, rows: list[np.ndarray], raw: Axes, scaled: Axes) -> None:
