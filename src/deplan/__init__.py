@@ -19,6 +19,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from deplan.lazy import lazy_getattr
+
 __version__ = "0.2.0"
 
 #: public name -> the module that defines it
@@ -71,6 +73,9 @@ if TYPE_CHECKING:  # what static tools see; at run time these load on first use
     from deplan.validate import ValidationReport
 
 
+_lazy = lazy_getattr("deplan", globals(), _PUBLIC)
+
+
 def __getattr__(name: str) -> Any:
     """Import a public name on first use (PEP 562); other names are not attributes, so
     that ``from deplan import schema`` still finds the submodule."""
@@ -79,12 +84,7 @@ def __getattr__(name: str) -> Any:
         # (``deplan.validate(plan_or_path)``): a function of that name would be replaced
         # by the module as soon as anything imported ``deplan.validate``.
         return importlib.import_module("deplan.validate")
-    module = _PUBLIC.get(name)
-    if module is None:
-        raise AttributeError(f"module 'deplan' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
+    return _lazy(name)
 
 
 def __dir__() -> list[str]:

@@ -42,14 +42,23 @@ def _clamp01(x):
     return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
 
 
-@numba.njit(cache=True)
+#: Segments shorter than ``sqrt(POINT_EPS2)`` (m) are points; segments whose ``sin^2`` of
+#: their angle is below ``PARALLEL_EPS`` are parallel.
+POINT_EPS2 = 1e-30
+PARALLEL_EPS = 1e-20
+
+
+@numba.njit(cache=True, inline="always")
 def segment_distance(px, py, pz, qx, qy, qz, rx, ry, rz, sx, sy, sz):
     """Distance between segments PQ and RS (m), exact, degenerate segments included.
 
-    Minimises ``|P + u (Q - P) - R - v (S - R)|`` over u, v in [0, 1]: the
-    unconstrained minimiser of the quadratic, clamped to the square edge by
-    edge (the minimum of a convex quadratic over a square lies where clamping
-    ``u`` then re-solving ``v`` and clamping again lands).
+    ``min_{u,v in [0,1]} |P + u d1 - R - v d2|`` with ``d1 = Q - P``, ``d2 = S - R``: the
+    unconstrained minimiser of the quadratic clamped to the square edge by edge (the
+    minimum of a convex quadratic over a square lies where clamping ``u``, re-solving
+    ``v`` and clamping again lands).  ``a e - b^2 = |d1 x d2|^2`` and
+    ``b f - c e = (d1 x d2).(d2 x w)`` (Lagrange's identity) avoid the cancellation of the
+    textbook formula, so nearly parallel segments stay exact; parallel ones start from
+    ``u = 0``; zero-length segments are points.
     """
     d1x, d1y, d1z = qx - px, qy - py, qz - pz
     d2x, d2y, d2z = sx - rx, sy - ry, sz - rz
@@ -58,18 +67,20 @@ def segment_distance(px, py, pz, qx, qy, qz, rx, ry, rz, sx, sy, sz):
     e = d2x * d2x + d2y * d2y + d2z * d2z
     f = d2x * wx + d2y * wy + d2z * wz
     u, v = 0.0, 0.0
-    if a <= 1e-300 and e <= 1e-300:
-        pass
-    elif a <= 1e-300:
-        v = _clamp01(f / e)
+    if a <= POINT_EPS2:
+        if e > POINT_EPS2:
+            v = _clamp01(f / e)
     else:
         c = d1x * wx + d1y * wy + d1z * wz
-        if e <= 1e-300:
+        if e <= POINT_EPS2:
             u = _clamp01(-c / a)
         else:
             b = d1x * d2x + d1y * d2y + d1z * d2z
-            denom = a * e - b * b
-            u = _clamp01((b * f - c * e) / denom) if denom > 1e-300 else 0.0
+            nx, ny, nz = d1y * d2z - d1z * d2y, d1z * d2x - d1x * d2z, d1x * d2y - d1y * d2x
+            denom = nx * nx + ny * ny + nz * nz
+            if denom > PARALLEL_EPS * a * e:
+                mx, my, mz = d2y * wz - d2z * wy, d2z * wx - d2x * wz, d2x * wy - d2y * wx
+                u = _clamp01((nx * mx + ny * my + nz * mz) / denom)
             v = (b * u + f) / e
             if v < 0.0:
                 v = 0.0

@@ -162,29 +162,24 @@ def _check_goal_pose(
     (quaternion x, y, z, w; the angle of ``R_goal^T R``), the final configuration within
     ``joint_tolerance_deg`` of ``goal_q`` in every joint -- for plans whose goal asks."""
     doc, q_end = plan.document, plan.q[-1]
+    found = []  # (check, error in degrees, tolerance key, what)
     if doc.get("goal_orientation") is not None:
         x, y, z, w = (float(v) for v in doc["goal_orientation"])
         wanted = pin.Quaternion(w, x, y, z).normalized().matrix()
         data = robot.model.createData()
         pin.framesForwardKinematics(robot.model, data, q_end)
-        rotation = data.oMf[robot.ee_frame_id].rotation
-        cosine = (np.trace(wanted.T @ rotation) - 1.0) / 2.0
+        cosine = (np.trace(wanted.T @ data.oMf[robot.ee_frame_id].rotation) - 1.0) / 2.0
         angle = math.degrees(math.acos(min(1.0, max(-1.0, cosine))))
-        tolerance = float(doc.get("orientation_tolerance_deg", 0.0))
-        checks["goal_orientation"] = angle <= tolerance + 1e-9
-        if not checks["goal_orientation"]:
-            problems.append(
-                f"final orientation is {angle:.2f} deg from the goal's (tolerance "
-                f"{tolerance:.2f} deg)"
-            )
+        found.append(("goal_orientation", angle, "orientation_tolerance_deg", "orientation"))
     if doc.get("goal_q") is not None:
-        error = math.degrees(float(np.abs(q_end - np.asarray(doc["goal_q"], dtype=float)).max()))
-        tolerance = float(doc.get("joint_tolerance_deg", 0.0))
-        checks["goal_joints"] = error <= tolerance + 1e-9
-        if not checks["goal_joints"]:
+        error = float(np.abs(q_end - np.asarray(doc["goal_q"], dtype=float)).max())
+        found.append(("goal_joints", math.degrees(error), "joint_tolerance_deg", "joint goal"))
+    for check, error, key, what in found:
+        tolerance = float(doc.get(key, 0.0))
+        checks[check] = error <= tolerance + 1e-9
+        if not checks[check]:
             problems.append(
-                f"final configuration is {error:.2f} deg from the joint goal in some joint "
-                f"(tolerance {tolerance:.2f} deg)"
+                f"final {what} error is {error:.2f} deg (tolerance {tolerance:.2f} deg)"
             )
 
 

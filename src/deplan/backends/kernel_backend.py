@@ -20,7 +20,7 @@ import numpy as np
 
 from deplan.backends.base import as_samples
 from deplan.backends.kernel_sweep import sweep_rows
-from deplan.collision.sweep import StepFilter, SweepStep
+from deplan.collision.sweep import StepFilter, SweepStep, sweep_start
 from deplan.kernel import Kernel
 from deplan.robot import Robot
 
@@ -78,13 +78,10 @@ class KernelBackend:
         q_prev, t_prev, dt = np.asarray(step.q_prev, dtype=float), step.t_prev, step.dt
         obstacles, margin, grid = step.obstacles, step.margin, step.grid
         Q = np.asarray(Q, dtype=float)
-        if self._n_pairs == 0:
-            return np.full(len(Q), np.inf)
-        pairs = self._step_filter(self, q_prev, t_prev, dt, obstacles, margin)
-        active, floor = pairs.active, pairs.floor
-        out = np.full(len(Q), floor)
-        if not active.any():
+        pairs, out = sweep_start(self._step_filter, self, step, len(Q), self._n_pairs > 0)
+        if pairs is None:
             return out
+        active, floor = pairs.active, pairs.floor
         spheres, self_pairs = self._checked(active)
         radius = self.obstacle_radius[spheres]
         # the spheres at every grid time k / grid, as obstacles.at(t_prev + k / grid * dt)

@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.base import as_samples
-from deplan.collision.sweep import StepFilter, SweepStep, next_samples
+from deplan.collision.sweep import StepFilter, SweepStep, next_samples, sweep_start
 from deplan.robot import Capsule, Robot
 
 
@@ -151,17 +151,14 @@ class PinocchioBackend:
         q_prev, start, t_prev, dt = step.q_prev, step.start, step.t_prev, step.dt
         obstacles, margin, grid = step.obstacles, step.margin, step.grid
         Q = np.asarray(Q, dtype=float)
-        if len(self._results) == 0:
-            return np.full(len(Q), np.inf)
-        step = self._step_filter(self, q_prev, t_prev, dt, obstacles, margin)
-        active, floor = step.active, step.floor
-        out = np.full(len(Q), floor)
-        if not active.any():
+        pairs, out = sweep_start(self._step_filter, self, step, len(Q), len(self._results) > 0)
+        if pairs is None:
             return out
+        active, floor = pairs.active, pairs.floor
         model, data, gm, gd = self.model, self.data, self.geometry_model, self.geometry_data
         compute, results = pin.computeDistances, self._results
         dQ = Q - q_prev
-        lipschitz = step.lipschitz(dQ)
+        lipschitz = pairs.lipschitz(dQ)
         due = next_samples(0, grid, np.full(len(Q), start), margin, lipschitz)
         for k in np.flatnonzero(~active):
             gd.deactivateCollisionPair(int(k))

@@ -81,12 +81,7 @@ def check_output_file(option: str, path: Path | None) -> None:
     folder = path.expanduser().absolute().parent
     if path.is_dir():
         raise DeplanError(f"{option} {path}: is a folder; expected a file to write")
-    if not folder.exists():
-        raise DeplanError(f"{option} {path}: folder {folder} does not exist")
-    if not folder.is_dir():
-        raise DeplanError(f"{option} {path}: {folder} is not a folder")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise DeplanError(f"{option} {path}: folder {folder} is not writable")
+    _check_writable_folder(option, path, folder)
     if path.exists() and not os.access(path, os.W_OK):
         raise DeplanError(f"{option} {path}: the file is not writable")
 
@@ -104,13 +99,18 @@ def check_output_dir(option: str, path: Path | None) -> None:
         if not os.access(folder, os.W_OK | os.X_OK):
             raise DeplanError(f"{option} {path}: folder {folder} is not writable")
         return
-    parent = folder.parent
-    if not parent.exists():
-        raise DeplanError(f"{option} {path}: folder {parent} does not exist")
-    if not parent.is_dir():
-        raise DeplanError(f"{option} {path}: {parent} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise DeplanError(f"{option} {path}: folder {parent} is not writable")
+    _check_writable_folder(option, path, folder.parent)
+
+
+def _check_writable_folder(option: str, path: Path, folder: Path) -> None:
+    """Refuse ``folder`` (where ``path``, given to ``option``, is to be written) when it is
+    missing, not a folder or not writable."""
+    if not folder.exists():
+        raise DeplanError(f"{option} {path}: folder {folder} does not exist")
+    if not folder.is_dir():
+        raise DeplanError(f"{option} {path}: {folder} is not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise DeplanError(f"{option} {path}: folder {folder} is not writable")
 
 
 @cache

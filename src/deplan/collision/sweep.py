@@ -184,3 +184,17 @@ class StepFilter:
             self._key = key
             self._value = StepPairs(active, floor, reach[active].T.copy(), drift[active])
         return self._value
+
+
+def sweep_start(
+    step_filter: StepFilter, backend, step: SweepStep, count: int, has_pairs: bool
+) -> tuple[StepPairs | None, np.ndarray]:
+    """Where every backend's sweep of ``count`` candidates begins: ``(pairs, out)`` with
+    ``out`` the floor of the pairs the step need not check (``+inf`` without any pair),
+    and ``pairs`` the step's checked pairs -- None when there is nothing to check, and
+    ``out`` is then the answer."""
+    if not has_pairs:
+        return None, np.full(count, np.inf)
+    pairs = step_filter(backend, step.q_prev, step.t_prev, step.dt, step.obstacles, step.margin)
+    out = np.full(count, pairs.floor)
+    return (pairs if pairs.active.any() else None), out

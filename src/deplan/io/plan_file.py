@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,9 +22,11 @@ from deplan.config.scenario import Scenario
 from deplan.config.scenario_writer import scenario_to_dict
 from deplan.errors import PlanFileError, path_of
 from deplan.io.plan_robot import RobotRef, load_plan_robot, robot_block, robot_refs
-from deplan.planning.result import STATUSES, Plan  # noqa: F401  (STATUSES: the contract)
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
+
+if TYPE_CHECKING:  # a type only: planning.result imports this module for Plan.to_json
+    from deplan.planning.result import Plan
 
 FORMAT = "deplan.plan/1"
 

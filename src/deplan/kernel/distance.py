@@ -11,8 +11,8 @@ penetration depths, as Coal's signed distances):
 with ``u, v`` clamped to the segments.  The segment-segment minimiser is Ericson's
 (Real-Time Collision Detection, 5.1.9) with the cancellation-free line parameter
 ``u = (d1 x d2).(d2 x w) / |d1 x d2|^2`` (``d1 = Q - P``, ``d2 = S - R``, ``w = P - R``),
-so nearly parallel segments stay exact.  Segments shorter than ``sqrt(POINT_EPS2)`` are
-points; ``sin^2`` of the angle below ``PARALLEL_EPS`` is parallel.
+so nearly parallel segments stay exact (:func:`deplan.geometry.segment_distance`, the one
+copy of it).  Segments shorter than ``sqrt(POINT_EPS2)`` are points.
 
 Row layout: for ``Q (S, N, nq)`` flattened to rows, row ``n`` sees the sphere centres
 ``centers[n // N]`` (the obstacles at the time of its sample).  Rows are evaluated by
@@ -24,12 +24,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from deplan.geometry import POINT_EPS2, segment_distance
 from deplan.kernel.fk import fk_one, segments_one
 
-#: Squared length (m^2) below which a segment is treated as a point.
-POINT_EPS2 = 1e-30
-#: ``sin^2`` of the angle between two segments below which they are treated as parallel.
-PARALLEL_EPS = 1e-20
 #: Slack (m) of the self-pair culling bound in :func:`min_rows`, far above rounding.
 CULL_MARGIN = 1e-9
 
@@ -52,58 +49,15 @@ def point_segment_distance(A: np.ndarray, B: np.ndarray, c: np.ndarray) -> float
 
 @numba.njit(cache=True, inline="always")
 def segment_segment_distance(P: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray) -> float:
-    """``min_{u,v in [0,1]} |P + u d1 - R - v d2|``, ``d1 = Q - P``, ``d2 = S - R`` (m).
-
-    Parallel segments start from ``u = 0``; zero-length segments are points (module
-    docstring).  ``a e - b^2 = |d1 x d2|^2`` and ``b f - c e = (d1 x d2).(d2 x w)``
-    (Lagrange's identity) avoid the cancellation of the textbook formula.
-    """
-    d1x, d1y, d1z = Q[0] - P[0], Q[1] - P[1], Q[2] - P[2]
-    d2x, d2y, d2z = S[0] - R[0], S[1] - R[1], S[2] - R[2]
-    wx, wy, wz = P[0] - R[0], P[1] - R[1], P[2] - R[2]
-    a = d1x * d1x + d1y * d1y + d1z * d1z
-    e = d2x * d2x + d2y * d2y + d2z * d2z
-    f = d2x * wx + d2y * wy + d2z * wz
-    u, v = 0.0, 0.0
-    if a <= POINT_EPS2:
-        if e > POINT_EPS2:
-            v = _clamp01(f / e)
-    else:
-        c = d1x * wx + d1y * wy + d1z * wz
-        if e <= POINT_EPS2:
-            u = _clamp01(-c / a)
-        else:
-            b = d1x * d2x + d1y * d2y + d1z * d2z
-            nx, ny, nz = d1y * d2z - d1z * d2y, d1z * d2x - d1x * d2z, d1x * d2y - d1y * d2x
-            denom = nx * nx + ny * ny + nz * nz
-            if denom > PARALLEL_EPS * a * e:
-                mx, my, mz = d2y * wz - d2z * wy, d2z * wx - d2x * wz, d2x * wy - d2y * wx
-                u = _clamp01((nx * mx + ny * my + nz * mz) / denom)
-            v = (b * u + f) / e
-            if v < 0.0:
-                v = 0.0
-                u = _clamp01(-c / a)
-            elif v > 1.0:
-                v = 1.0
-                u = _clamp01((b - c) / a)
-    dx = wx + u * d1x - v * d2x
-    dy = wy + u * d1y - v * d2y
-    dz = wz + u * d1z - v * d2z
-    return np.sqrt(dx * dx + dy * dy + dz * dz)
+    """``min_{u,v in [0,1]} |P + u d1 - R - v d2|``, ``d1 = Q - P``, ``d2 = S - R`` (m):
+    :func:`deplan.geometry.segment_distance` of the points."""
+    return segment_distance(P[0], P[1], P[2], Q[0], Q[1], Q[2], R[0], R[1], R[2], S[0], S[1], S[2])
 
 
 @numba.njit(cache=True, nogil=True)
-def sphere_rows(
-    lo: int,
-    hi: int,
-    kin: tuple,
-    caps: tuple,
-    Q: np.ndarray,
-    per_sample: int,
-    centers: np.ndarray,
-    sphere_radius: np.ndarray,
-    out: np.ndarray,
-) -> None:
+def sphere_rows(lo: int, hi: int, kin: tuple, caps: tuple, Q: np.ndarray,  # fmt: skip
+                per_sample: int, centers: np.ndarray, sphere_radius: np.ndarray,
+                out: np.ndarray) -> None:
     """``out[n, c, j] = d(x_j, A_c B_c) - r_c - R_j`` with ``x = centers[n // per_sample]``."""
     nj, C, J = kin[0].shape[0], caps[0].shape[0], sphere_radius.shape[0]
     cap_radius = caps[3]

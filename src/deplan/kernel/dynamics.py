@@ -70,17 +70,9 @@ def _body_kinetic(
 
 
 @numba.njit(cache=True, nogil=True)
-def energy_rows(
-    lo: int,
-    hi: int,
-    kin: tuple,
-    dyn: tuple,
-    Q: np.ndarray,
-    V: np.ndarray,
-    kinetic: np.ndarray,
-    potential: np.ndarray,
-    want_kinetic: bool,
-) -> None:
+def energy_rows(lo: int, hi: int, kin: tuple, dyn: tuple, Q: np.ndarray,  # fmt: skip
+                V: np.ndarray, kinetic: np.ndarray, potential: np.ndarray,
+                want_kinetic: bool) -> None:
     """``kinetic[n] = T(Q[n], V[n])`` (when ``want_kinetic``) and ``potential[n] = U(Q[n])`` (J)."""
     parents, axis, idx_q = kin[0], kin[3], kin[4]
     mass, lever, inertia, gravity = dyn

@@ -14,8 +14,9 @@ The names below load on first use (Pinocchio with them), so that listing the kno
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from deplan.lazy import lazy_getattr
 
 _PUBLIC = {
     "GRAVITY": "deplan.robot.model",
@@ -34,11 +35,4 @@ if TYPE_CHECKING:
     from deplan.robot.model import GRAVITY, Capsule, CapsuleSpec, LimitOverrides, Robot, frame_id
 
 
-def __getattr__(name: str) -> Any:
-    """Import a public name on first use (PEP 562); submodules are found as usual."""
-    module = _PUBLIC.get(name)
-    if module is None:
-        raise AttributeError(f"module 'deplan.robot' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr("deplan.robot", globals(), _PUBLIC)
