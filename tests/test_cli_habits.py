@@ -260,10 +260,11 @@ def test_plan_off_a_terminal_prints_progress_lines_to_stderr(monkeypatch, capsys
     assert main(["plan", PAPER, "--method", "greedy", "--max-steps", "3"]) == 1
     captured = capsys.readouterr()
     progress = [line for line in captured.err.splitlines() if line.startswith("deplan: planning")]
-    assert [line.split(",")[0] for line in progress] == [
+    assert [line.split(",")[0].split(" (")[0] for line in progress] == [
         "deplan: planning: step 1/3",
         "deplan: planning: step 2/3",
         "deplan: planning: step 3/3",
+        "deplan: planning: final collision check",
     ]
     assert "mm to go" in progress[0]
     assert "deplan: planning" not in captured.out and "━" not in captured.out  # no rich bar

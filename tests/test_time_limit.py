@@ -74,3 +74,24 @@ def test_cli_time_limit_is_recorded(tmp_path):
     doc = json.loads(out.read_text())
     assert doc["time_limit_hit"] is True
     assert doc["planner"]["time_limit"] == 1e-9
+
+
+def test_progress_covers_the_search_and_the_final_check(paper_scenario):
+    """``on_progress`` hears of the whole-path search's generations, its polish and the
+    final check (the greedy steps go to ``on_waypoint``)."""
+    heard: list[str] = []
+    deplan.plan(paper_scenario.with_options(time_limit=1e6), on_progress=heard.append)
+    assert any(m.startswith("whole-path search, generation 1/") for m in heard)
+    assert any("polishing the best motion" in m for m in heard)
+    assert heard[-1] == "final collision check"
+    assert any(" J" in m for m in heard if m.startswith("whole-path search"))
+
+
+def test_piped_plan_progress_mentions_the_search(tmp_path, capsys, monkeypatch):
+    from deplan.cli import common
+
+    monkeypatch.setattr(common, "PROGRESS_INTERVAL_S", 0.0)
+    out = tmp_path / "plan.json"
+    assert cli.main(["plan", str(EXAMPLES / "paper.toml"), "--out", str(out), "--json"]) == 0
+    err = capsys.readouterr().err
+    assert "whole-path search, generation" in err and "final collision check" in err

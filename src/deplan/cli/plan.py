@@ -248,7 +248,7 @@ def _plan(
             if watch is not None:
                 watch(wp)
 
-        return run_planner(scenario, on_waypoint=log)
+        return run_planner(scenario, on_waypoint=log, on_progress=lines.update)
     with progress_bar("planning", console) as progress:
         task = progress.add_task("", total=opts.max_steps)
 
@@ -261,7 +261,10 @@ def _plan(
             if watch is not None:
                 watch(wp)
 
-        return run_planner(scenario, on_waypoint=report)
+        def phase(message: str) -> None:
+            progress.update(task, description=message)
+
+        return run_planner(scenario, on_waypoint=report, on_progress=phase)
 
 
 def _report(

@@ -28,9 +28,10 @@ def refine(
     min_step: float = 1e-3,
     max_evaluations: int = 4000,
     stop: Callable[[], bool] | None = None,
+    on_iteration: Callable[[int, float], None] | None = None,
 ) -> OptimizeResult:
     """Refine ``x`` (cost ``f``) by compass search; ``history[k]`` is the best cost after
-    iteration k (``history[0] = f``)."""
+    iteration k (``history[0] = f``), also told to ``on_iteration(k, best)``."""
     x = np.asarray(x, dtype=float).copy()
     lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
     directions = np.vstack([np.diag(upper - lower), -np.diag(upper - lower)])
@@ -48,4 +49,6 @@ def refine(
         else:
             step /= 2.0
         history.append(f)
+        if on_iteration is not None:
+            on_iteration(len(history) - 1, f)
     return OptimizeResult(x, float(f), evaluations, np.array(history), stopped)

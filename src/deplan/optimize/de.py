@@ -97,11 +97,13 @@ def minimize(
     options: DEOptions | None = None,
     initial: np.ndarray | None = None,
     stop: Callable[[], bool] | None = None,
+    on_generation: Callable[[int, float], None] | None = None,
 ) -> DEResult:
     """Minimise ``func`` over the box ``[lower, upper]`` with DE/rand/1/bin.
 
     ``func`` takes an ``(N, D)`` array and returns ``(N,)`` costs.  ``initial``
     optionally replaces the first members of the random initial population.
+    ``on_generation(g, best)`` is told each generation's best cost (progress reports).
     ``stop`` is asked after each generation; when it says True the search ends there
     (``history`` is then shorter, ``stopped`` True).  The same ``rng`` state gives the
     same result, bit for bit.
@@ -129,6 +131,8 @@ def minimize(
         pop[better] = trial[better]
         cost[better] = trial_cost[better]
         history[g] = cost.min()
+        if on_generation is not None:
+            on_generation(g, history[g])
         if stop is not None and g < options.generations and stop():
             done, stopped = g, True
             break

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from deplan.config.methods import METHODS
@@ -28,6 +29,7 @@ def plan(
     backend: Backend | None = None,
     on_waypoint: WaypointCallback | None = None,
     optimizer: WaypointOptimizer | None = None,
+    on_progress: Callable[[str], None] | None = None,
 ) -> Plan:
     """Plan ``scenario`` with its options; ``backend`` overrides the one the options name.
 
@@ -35,9 +37,10 @@ def plan(
     plan then says so (``time_limit_hit``).  ``[planner] method`` picks the method
     (:data:`~deplan.config.methods.METHODS`):
     ``path`` (the default), ``rescue`` or ``greedy``.  ``on_waypoint`` is called after
-    each greedy waypoint; ``optimizer`` picks each greedy waypoint (deplan's
-    DE/rand/1/bin by default) -- the benchmark swaps in other optimisers with the same
-    evaluation budget.
+    each greedy waypoint and ``on_progress`` with a few words on the other phases (the
+    whole-path search's generations, the final check); ``optimizer`` picks each greedy
+    waypoint (deplan's DE/rand/1/bin by default) -- the benchmark swaps in other
+    optimisers with the same evaluation budget.
     """
     from deplan.backends import make_backend
     from deplan.optimize import de
@@ -50,7 +53,8 @@ def plan(
         )
     method = METHODS[scenario.options.method].load()
     budget = Budget.start(scenario.options.time_limit)
-    result = method(Request(scenario, backend, on_waypoint, optimizer or de.minimize, budget))
+    request = Request(scenario, backend, on_waypoint, optimizer or de.minimize, budget, on_progress)
+    result = method(request)
     if budget.hit:
         limit = f"; planning stopped at the time limit ({budget.limit:g} s) with its best so far"
         result = dataclasses.replace(result, time_limit_hit=True, message=result.message + limit)

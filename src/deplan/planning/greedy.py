@@ -79,6 +79,7 @@ def plan_greedy(request: Request) -> Plan:
         request.on_waypoint,
         request.optimizer,
         budget=request.budget,
+        progress=request.on_progress,
     )
 
 
@@ -90,12 +91,14 @@ def run_greedy(
     rescuer: Rescuer | None = None,
     stop_on_stall: bool = False,
     budget: Budget | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> Plan:
     """The greedy loop (module docstring); ``rescuer`` is called when it is cornered or
     stalled (:mod:`deplan.planning.rescue`), ``stop_on_stall`` ends it at a stall, and
     it stops when the time ``budget`` runs out."""
     budget = budget or Budget()
     run = Run.start(scenario, backend)
+    run.on_progress = progress
     opts, obstacles, goal = scenario.options, scenario.obstacle_set, scenario.goal
     rng = np.random.default_rng(opts.seed)
     stopped = run.precheck(rng)

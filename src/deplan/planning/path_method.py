@@ -26,17 +26,25 @@ def plan_whole_path(request: Request) -> Plan:
     scenario, backend = request.scenario, request.backend
     on_waypoint, optimizer, budget = request.on_waypoint, request.optimizer, request.budget
     run = Run.start(scenario, backend)
+    run.on_progress = request.on_progress
     # the greedy plan seeds the search (and stays the answer when nothing better is found);
     # a stalled one is cut short, its first steps are what help
+    progress = request.on_progress
     greedy = run_greedy(
-        scenario, backend, on_waypoint, optimizer, stop_on_stall=True, budget=budget
+        scenario,
+        backend,
+        on_waypoint,
+        optimizer,
+        stop_on_stall=True,
+        budget=budget,
+        progress=progress,
     )
     if greedy.status in ("goal_unreachable", "start_in_collision"):
         return greedy
     opts = scenario.options
     problem = PathProblem.for_scenario(scenario, backend, scenario.start, 0)
     rng = np.random.default_rng([opts.seed, 0])
-    found, evaluations = plan_path(problem, rng, greedy.q, budget)
+    found, evaluations = plan_path(problem, rng, greedy.q, budget, progress)
     run.evaluations = greedy.evaluations + evaluations
     # the saving is only worth showing against a greedy plan that got there
     greedy_energy = greedy.metrics.energy.energy if greedy.reached else None
@@ -56,7 +64,7 @@ def plan_whole_path(request: Request) -> Plan:
     if not greedy.reached and not budget.expired():
         # last resort: the greedy loop with rescues, which may search from further on
         # (its greedy steps replay those already shown: no callback for them)
-        rescued = plan_rescue(Request(scenario, backend, None, optimizer, budget))
+        rescued = plan_rescue(Request(scenario, backend, None, optimizer, budget, progress))
         if rescued.reached:
             return dataclasses.replace(
                 rescued,

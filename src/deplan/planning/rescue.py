@@ -6,6 +6,7 @@ from its last waypoint, then from half-way back, then from the start (at most
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +33,7 @@ class WholePathRescue:
     backend: Backend
     budget: Budget = field(default_factory=Budget)
     attempts: int = RESCUE_ATTEMPTS
+    progress: Callable[[str], None] | None = None
 
     def __call__(self, run: Run, number: int, why: str) -> int | None:
         """Rescue ``number`` (1, 2, ...) of a greedy loop that is ``why``: the whole-path search
@@ -45,7 +47,9 @@ class WholePathRescue:
         log.info("greedy loop %s at step %d: whole-path search from step %d", why, last, step)
         problem = PathProblem.for_scenario(scenario, backend, q[step], step)
         rng = np.random.default_rng([scenario.options.seed, last, step])
-        found, evaluations = plan_path(problem, rng, budget=self.budget)
+        if self.progress is not None:
+            self.progress(f"greedy loop {why}: whole-path search from step {step}")
+        found, evaluations = plan_path(problem, rng, budget=self.budget, progress=self.progress)
         run.evaluations += evaluations
         if found is None:
             return None
@@ -60,7 +64,13 @@ class WholePathRescue:
 def plan_rescue(request: Request) -> Plan:
     """``method = "rescue"``: the greedy loop with :class:`WholePathRescue`."""
     scenario, backend, budget = request.scenario, request.backend, request.budget
-    rescuer = WholePathRescue(scenario, backend, budget)
+    rescuer = WholePathRescue(scenario, backend, budget, progress=request.on_progress)
     return run_greedy(
-        scenario, backend, request.on_waypoint, request.optimizer, rescuer=rescuer, budget=budget
+        scenario,
+        backend,
+        request.on_waypoint,
+        request.optimizer,
+        rescuer=rescuer,
+        budget=budget,
+        progress=request.on_progress,
     )

@@ -42,6 +42,8 @@ class Request:
     on_waypoint: Callable | None
     optimizer: Callable
     budget: Budget = field(default_factory=Budget)
+    #: told what planning is doing, in a few words (the whole-path search, the final check)
+    on_progress: Callable[[str], None] | None = None
 
 
 @dataclass
@@ -60,6 +62,8 @@ class Run:
     evaluations: int = 0
     #: the whole-path search's history when its motion is used (Plan.search_history)
     search_history: np.ndarray | None = None
+    #: told what the run is doing (see Request.on_progress)
+    on_progress: Callable[[str], None] | None = None
     records: dict[str, list] = field(
         default_factory=lambda: {k: [] for k in ("dP", "K", "A", "F", "history")}
     )
@@ -118,6 +122,8 @@ class Run:
     def conclude(self) -> Plan:
         """Check the whole path continuously in time and give it its status."""
         opts, spec = self.scenario.options, self.scenario.goal_spec
+        if self.on_progress is not None:
+            self.on_progress("final collision check")
         Q = np.array(self.q)
         error = float(np.linalg.norm(self.backend.ee_position(Q[-1:])[0] - self.scenario.goal))
         errors = goal_errors(self.scenario.robot, self.scenario.goal, spec, Q[-1])

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -279,6 +280,7 @@ def plan_path(
     rng: np.random.Generator,
     greedy_q: np.ndarray | None = None,
     budget: Budget | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> tuple[Decoded | None, int]:
     """Run the search -- DE, then a compass-search polish of its best
     (:mod:`deplan.optimize.compass`) -- and up to ``restarts`` more with fresh random
@@ -293,12 +295,27 @@ def plan_path(
             break
         options = problem.options.de_options()
         result = de.minimize(
-            problem, problem.lower, problem.upper, rng, options, initial, stop=budget.expired
+            problem,
+            problem.lower,
+            problem.upper,
+            rng,
+            options,
+            initial,
+            stop=budget.expired,
+            on_generation=_reporter(
+                progress, f"whole-path search, generation {{}}/{options.generations}"
+            ),
         )
         history = result.history
         if result.fun < INFEASIBLE and not budget.expired():
             polished = compass.refine(
-                problem, result.x, result.fun, problem.lower, problem.upper, stop=budget.expired
+                problem,
+                result.x,
+                result.fun,
+                problem.lower,
+                problem.upper,
+                stop=budget.expired,
+                on_iteration=_reporter(progress, "polishing the best motion, iteration {}"),
             )
             result, history = polished, np.concatenate([history, polished.history[1:]])
         best = problem.decode(result.x, energy_samples=40)
@@ -313,3 +330,16 @@ def plan_path(
             history = np.where(history < INFEASIBLE, history, np.nan)
             return dataclasses.replace(best, history=history), problem.evaluations
     return None, problem.evaluations
+
+
+def _reporter(progress: Callable[[str], None] | None, what: str):
+    """``(k, best) -> None`` telling ``progress`` "``what`` (k filled in): best E J" (or that
+    nothing valid was found yet); None without ``progress``."""
+    if progress is None:
+        return None
+
+    def report(k: int, best: float) -> None:
+        found = f"best {best:.2f} J" if best < INFEASIBLE else "no valid motion yet"
+        progress(f"{what.format(k)}: {found}")
+
+    return report
