@@ -181,7 +181,9 @@ def test_mesh_robot_embeds_its_meshes(tmp_path):
         for c in commands
         if c["type"] == "set_object" and c["object"]["object"].get("type") == "_meshfile_object"
     ]
-    assert len(meshes) == 7  # one per UR5 link with a visual
+    # one per UR5 link with a visual, plus the parts of the four links whose .dae has a
+    # mesh of two materials (sent split, so that three.js draws them: viewer/collada.py)
+    assert len(meshes) == 12
     assert all(m["format"] == "dae" and "<COLLADA" in m["data"] for m in meshes)
     assert all(all(v.startswith("data:") for v in m["resources"].values()) for m in meshes)
     with_capsules = decoded_commands(offline.plan_html(deplan.read_plan(path), collision=True))

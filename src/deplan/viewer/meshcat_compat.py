@@ -14,5 +14,6 @@ with warnings.catch_warnings():
     import meshcat.geometry as mg
     from meshcat.animation import Animation
     from pinocchio.visualize import MeshcatVisualizer
+    from pinocchio.visualize.meshcat_visualizer import DaeMeshGeometry
 
-__all__ = ["Animation", "MeshcatVisualizer", "meshcat", "mg"]
+__all__ = ["Animation", "DaeMeshGeometry", "MeshcatVisualizer", "meshcat", "mg"]

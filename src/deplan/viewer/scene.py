@@ -20,8 +20,9 @@ centre of the scene sits at the origin, and the camera is placed through the
 
 This module holds :class:`PlanScene`; the colours are in :mod:`~deplan.viewer.palette`,
 the camera and floor in :mod:`~deplan.viewer.framing`, the meshes and materials in
-:mod:`~deplan.viewer.shapes`, and the keyframe and warning times in
-:mod:`~deplan.viewer.timeline` (all re-exported here).
+:mod:`~deplan.viewer.shapes`, the keyframe and warning times in
+:mod:`~deplan.viewer.timeline` (all re-exported here), and the ``.dae`` files sent in
+parts so that meshcat draws all their materials in :mod:`~deplan.viewer.collada`.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from deplan.backends import make_backend
 from deplan.backends.pinocchio_backend import capsule_geometry
 from deplan.collision.clearance import interpolate_path, obstacle_clearances
 from deplan.robot import Robot
+from deplan.viewer.collada import MeshcatVisualizer
 from deplan.viewer.framing import (
     CAMERA_ELEVATION_DEG,
     CAMERA_FOV_DEG,
@@ -43,7 +45,7 @@ from deplan.viewer.framing import (
     floor_grid,
     frame_camera,
 )
-from deplan.viewer.meshcat_compat import Animation, MeshcatVisualizer, meshcat, mg
+from deplan.viewer.meshcat_compat import Animation, meshcat, mg
 from deplan.viewer.palette import PALETTE, RGB, Palette, hex_color
 from deplan.viewer.shapes import capsule_mesh, phong, translation
 from deplan.viewer.timeline import (
