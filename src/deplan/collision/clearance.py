@@ -3,10 +3,10 @@
 The time law of collision checking (until a smooth executed motion replaces it) is:
 waypoint i at ``t0 + i dt``, joints linear in between, obstacles on their lines.
 Everything that samples clearance along a path at fixed points -- the whole-path
-search's constraint, the clearance figure, the viewer's warning colours -- uses these
-functions; the certified step sweep (:mod:`deplan.collision.sweep`) and the final path
-check (:mod:`deplan.collision.path_check`) choose their samples adaptively on the same
-time law.
+search's constraint (all candidates at once, :func:`steps_samples`), the clearance
+figure, the viewer's warning colours -- uses these functions; the certified step sweep
+(:mod:`deplan.collision.sweep`) and the final path check (:mod:`deplan.collision.path_check`)
+choose their samples adaptively on the same time law.
 """
 
 from __future__ import annotations
@@ -36,9 +36,20 @@ def step_samples(
     """``per_step`` samples of each step of the waypoints ``q`` (the step's end included,
     its start not): configurations ``(M, nq)`` and times ``(M,)``, M = steps x per_step."""
     q = np.asarray(q, dtype=float)
+    steps = np.arange(len(q) - 1)
+    return steps_samples(q, steps, steps, t0, dt, per_step)
+
+
+def steps_samples(
+    q: np.ndarray, rows: np.ndarray, local: np.ndarray, t0: float, dt: float, per_step: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`step_samples` of chosen steps ``q[rows[k]] -> q[rows[k] + 1]``, the step of
+    index ``local[k]`` of its motion (so reached at ``t0 + (local[k] + 1) dt``): many
+    motions' steps at once, ``(len(rows) x per_step, nq)`` and times."""
     tau = np.arange(1, per_step + 1) / per_step
-    samples = q[:-1, None, :] + tau[None, :, None] * np.diff(q, axis=0)[:, None, :]
-    times = t0 + (np.arange(len(q) - 1)[:, None] + tau[None, :]) * dt
+    start, step = q[rows], q[rows + 1] - q[rows]
+    samples = start[:, None, :] + tau[None, :, None] * step[:, None, :]
+    times = t0 + (np.asarray(local)[:, None] + tau[None, :]) * dt
     return samples.reshape(-1, q.shape[1]), times.ravel()
 
 

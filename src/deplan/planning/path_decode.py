@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from deplan.collision.clearance import steps_samples
 from deplan.motion.batch import energies, sample_knot_splines
 from deplan.planning.goal import solve_pose_ik_batch
 from deplan.planning.ik import solve_ik_batch
@@ -134,12 +135,8 @@ def _clearance(problem, q, rows, motion_of_row, local, count: int) -> np.ndarray
     """Smallest clearance per motion at ``samples_per_step`` points of each step (the
     step's end included), joints linear, obstacles where they are then."""
     S = problem.options.samples_per_step
-    tau = np.arange(1, S + 1) / S
-    samples = q[rows][:, None, :] + tau[None, :, None] * (q[rows + 1] - q[rows])[:, None, :]
-    times = problem.t0 + (local[:, None] + tau[None, :]) * problem.dt
-    found = problem.backend.min_clearance(
-        samples.reshape(-1, 1, q.shape[1]), problem.obstacles.at(times.ravel())
-    )[:, 0]
+    samples, times = steps_samples(q, rows, local, problem.t0, problem.dt, S)
+    found = problem.backend.min_clearance(samples[:, None, :], problem.obstacles.at(times))[:, 0]
     # samples are grouped by motion, in order, and every motion has at least one step
     starts = np.searchsorted(np.repeat(motion_of_row, S), np.arange(count))
     return np.minimum.reduceat(found, starts)
