@@ -10,7 +10,7 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 import umsgpack
-from viewer_helpers import plan_file_fixture, plan_path_fixture  # noqa: F401 (fixtures)
+from viewer_helpers import plan_file_fixture, plan_path_fixture, robot_plan_document  # noqa: F401 (fixtures)
 
 import deplan
 from deplan import cli
@@ -152,27 +152,8 @@ def test_mesh_robot_embeds_its_meshes(tmp_path):
     _, robot = load_known("ur5")
     q0 = np.radians([0.0, -90.0, 90.0, -90.0, -90.0, 0.0])
     Q = np.array([q0, q0 + 0.1, q0 + 0.2])
-    doc = {
-        "format": "deplan.plan/1",
-        "robot": {
-            "urdf": str(robot.urdf_path),
-            "ee_frame": robot.ee_frame,
-            "joint_names": list(robot.joint_names),
-            "package_dirs": [str(d) for d in robot.package_dirs],
-        },
-        "dt": 0.1,
-        "t": [0.0, 0.1, 0.2],
-        "q": Q.tolist(),
-        "goal": [0.3, 0.3, 0.3],
-        "goal_tolerance": 0.01,
-        "obstacles": [{"center": [0.5, 0.0, 0.3], "radius": 0.1, "velocity": [0.0, 0.1, 0.0]}],
-        "capsules": [
-            {"frame": c.link, "a": c.a.tolist(), "b": c.b.tolist(), "radius": c.radius}
-            for c in robot.capsules
-        ],
-        "status": "not_reached",
-        "goal_error": None,
-    }
+    obstacle = {"center": [0.5, 0.0, 0.3], "radius": 0.1, "velocity": [0.0, 0.1, 0.0]}
+    doc = robot_plan_document(robot, Q, [0.3, 0.3, 0.3], [obstacle])
     path = tmp_path / "ur5.json"
     path.write_text(json.dumps(doc))
     commands = decoded_commands(offline.plan_html(deplan.read_plan(path)))

@@ -21,6 +21,7 @@ from viewer_helpers import (
     materials_of,
     mesh_triangles,
     project_points,
+    robot_plan_document,
 )
 
 import deplan
@@ -44,27 +45,7 @@ def ur5_plan(tmp_path_factory) -> Path:
     """A plan file of the UR5 holding still at :data:`POSE_DEG`, with no obstacles."""
     _, robot = load_known("ur5")
     q = np.radians(POSE_DEG).tolist()
-    doc = {
-        "format": "deplan.plan/1",
-        "robot": {
-            "urdf": str(robot.urdf_path),
-            "ee_frame": robot.ee_frame,
-            "joint_names": list(robot.joint_names),
-            "package_dirs": [str(d) for d in robot.package_dirs],
-        },
-        "dt": 0.1,
-        "t": [0.0, 0.1],
-        "q": [q, q],
-        "goal": [0.0, -0.5, 0.1],
-        "goal_tolerance": 0.01,
-        "obstacles": [],
-        "capsules": [
-            {"frame": c.link, "a": c.a.tolist(), "b": c.b.tolist(), "radius": c.radius}
-            for c in robot.capsules
-        ],
-        "status": "not_reached",
-        "goal_error": None,
-    }
+    doc = robot_plan_document(robot, [q, q], [0.0, -0.5, 0.1])
     path = tmp_path_factory.mktemp("ur5") / "ur5.json"
     path.write_text(json.dumps(doc))
     return path

@@ -141,3 +141,30 @@ def mesh_triangles(source) -> tuple[np.ndarray, np.ndarray]:
         diffuse = np.asarray(prim.material.effect.diffuse, dtype=float)[:3]
         colors.append(np.tile(diffuse, (len(prim), 1)))
     return np.concatenate(tris), np.concatenate(colors)
+
+
+def robot_plan_document(robot, Q, goal, obstacles=(), dt: float = 0.1) -> dict:
+    """A minimal ``deplan.plan/1`` document of ``robot`` through waypoints ``Q`` (rad) at
+    ``i dt``, with its capsules, ``goal`` (m) and ``obstacles`` (plan-JSON dicts)."""
+    Q = [list(map(float, q)) for q in Q]
+    return {
+        "format": "deplan.plan/1",
+        "robot": {
+            "urdf": str(robot.urdf_path),
+            "ee_frame": robot.ee_frame,
+            "joint_names": list(robot.joint_names),
+            "package_dirs": [str(d) for d in robot.package_dirs],
+        },
+        "dt": dt,
+        "t": [i * dt for i in range(len(Q))],
+        "q": Q,
+        "goal": list(goal),
+        "goal_tolerance": 0.01,
+        "obstacles": list(obstacles),
+        "capsules": [
+            {"frame": c.link, "a": c.a.tolist(), "b": c.b.tolist(), "radius": c.radius}
+            for c in robot.capsules
+        ],
+        "status": "not_reached",
+        "goal_error": None,
+    }
