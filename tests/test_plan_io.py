@@ -1,4 +1,4 @@
-"""Plan JSON (deplan.plan/1) and CSV files."""
+"""Plan JSON (deplan.plan/2, and /1 read) and CSV files."""
 
 from __future__ import annotations
 
@@ -44,7 +44,12 @@ def test_json_has_the_contract_fields(paper_plan, paper_scenario, tmp_path):
     assert doc["goal"] == paper_scenario.goal.tolist()
     assert len(doc["obstacles"]) == 3
     first = doc["obstacles"][0]
-    assert first == {"center": [0.05, 1.0, 0.95], "radius": 0.1, "velocity": [0.0, -0.3, 0.0]}
+    assert first == {
+        "shape": "sphere",
+        "center": [0.05, 1.0, 0.95],
+        "radius": 0.1,
+        "velocity": [0.0, -0.3, 0.0],
+    }
     assert doc["capsules"][1] == {
         "frame": "link2",
         "a": [0.0, 0.0, 0.0],

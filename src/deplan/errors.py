@@ -41,6 +41,21 @@ class ScenarioError(DeplanError):
     """A scenario file is missing, malformed, or holds an invalid value."""
 
 
+class ObstacleError(ScenarioError):
+    """An obstacle holds an invalid value.  The message is ``Obstacle key = value: expected
+    ...``; ``problem`` is the same without the word ``Obstacle``, for readers that name the
+    obstacle their own way (``[obstacle 2] key = value: ...``)."""
+
+    def __init__(self, problem: str, prefix: str = "") -> None:
+        self.problem = problem
+        super().__init__(f"{prefix}{problem}")
+
+
+class UnsupportedShapeError(ScenarioError, NotImplementedError):
+    """Code that handles spheres only was given another obstacle shape (a box, a capsule,
+    a cylinder, a plane or the floor)."""
+
+
 class RobotModelError(DeplanError):
     """A URDF is missing or malformed, or describes a robot deplan cannot plan for."""
 
@@ -50,7 +65,7 @@ class BackendError(DeplanError):
 
 
 class PlanFileError(DeplanError):
-    """A plan JSON file is missing, malformed, or not a ``deplan.plan/1`` document."""
+    """A plan JSON file is missing, malformed, or not a ``deplan.plan/1`` or ``/2`` document."""
 
 
 class OptionError(ScenarioError, ValueError):

@@ -25,7 +25,7 @@ QUIET_HELP = "print only the one-line verdict (and log errors only)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("plan", type=Path, help="plan JSON file (deplan.plan/1)")
+    p.add_argument("plan", type=Path, help="plan JSON file (deplan.plan/1 or /2)")
     p.add_argument(
         "--spacing",
         type=float,

@@ -1,4 +1,4 @@
-"""Scenario files (TOML): robot, start, goal, moving obstacles and planner options.
+"""Scenario files (TOML): robot, start, goal, world, obstacles and planner options.
 
 The key names are a contract that outside tools write; every key is checked
 and an unknown key is an error, so a typo is never silently ignored.  See the
@@ -17,20 +17,28 @@ import numpy as np
 
 from deplan import schema
 from deplan.config.goal import GOAL_KEYS, GoalSpec, read_goal
+from deplan.config.obstacle_reader import OBSTACLE_KEYS, read_obstacle  # noqa: F401
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.table_reader import TableReader as _Reader
 from deplan.config.table_reader import numbers as _numbers
+from deplan.config.world_reader import (  # noqa: F401  (the keys are re-exported)
+    WORLD_KEYS,
+    base_height,
+    default_world,
+    read_world,
+)
 from deplan.errors import DeplanError, OptionError, ScenarioError, path_of, shown
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 from deplan.robot import known as robots
-from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet, obstacle_problem
+from deplan.world.floor import World, floor_problem
+from deplan.world.obstacles import Obstacle, ObstacleSet
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-TOP_KEYS = {"name", "description", "robot", "start", "goal", "obstacle", "planner"}
+TOP_KEYS = {"name", "description", "robot", "start", "goal", "world", "obstacle", "planner"}
 ROBOT_KEYS = {
     "name",
     "urdf",
@@ -45,7 +53,8 @@ ROBOT_KEYS = {
 LIMIT_KEYS = {"lower", "upper", "velocity", "lower_deg", "upper_deg", "velocity_deg"}
 CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
-OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
+
+
 def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
     """What is wrong with ``start`` (rad) as the start of ``robot``, in the words of the
     scenario reader (``[start] ...``), or None: one finite number per joint, each within
@@ -75,13 +84,16 @@ def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """A planning problem: robot, start configuration (rad), goal (m), obstacles, options.
+    """A planning problem: robot, start configuration (rad), goal (m), obstacles, options,
+    and the ``world`` around them (the floor; by default on for a robot loaded by a known
+    name, off for one loaded from a URDF file, :func:`~deplan.config.world_reader.default_world`).
 
     Checked on construction, whoever builds it: a start of the wrong length or outside
     the joint limits, a goal that is not 3 finite numbers (m), obstacles that are not
     :class:`~deplan.world.obstacles.Obstacle` or options that are not
     :class:`~deplan.config.planner_options.PlannerOptions` raise
     :class:`~deplan.errors.ScenarioError` with the scenario reader's message.
+    A ``world`` whose floor lies above the robot's base is refused too.
     ``start`` and ``goal`` are stored as float arrays.
     """
 
@@ -94,6 +106,8 @@ class Scenario:
     source: Path | None = None
     #: the goal beyond its position: an orientation, or a joint configuration
     goal_spec: GoalSpec = field(default_factory=GoalSpec)
+    #: the floor; None on construction means :func:`default_world` of the robot
+    world: World | None = None
 
     def __post_init__(self) -> None:
         where = f"scenario {self.name!r}" if self.name else "scenario"
@@ -118,13 +132,27 @@ class Scenario:
             raise ScenarioError(
                 f"{where}: options = {shown(self.options)}: expected PlannerOptions"
             )
+        world = default_world(self.robot) if self.world is None else self.world
+        if not isinstance(world, World):
+            raise ScenarioError(f"{where}: world = {shown(world)}: expected a World")
+        problem = floor_problem(world.floor, world.floor_height, base_height(self.robot))
+        if problem is not None:
+            raise ScenarioError(f"{where}: {problem}")
         object.__setattr__(self, "start", np.array(self.start, dtype=float))
         object.__setattr__(self, "goal", goal)
         object.__setattr__(self, "obstacles", obstacles)
+        object.__setattr__(self, "world", world)
 
     @property
     def obstacle_set(self) -> ObstacleSet:
+        """The scenario's own obstacles (no floor), as arrays."""
         return ObstacleSet.of(self.obstacles)
+
+    @property
+    def world_obstacles(self) -> ObstacleSet:
+        """The obstacles and, when the floor is on, the floor plane appended (``is_floor``)."""
+        own = self.obstacle_set
+        return own.with_floor(self.world.floor_height) if self.world.floor else own
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Scenario:
@@ -252,22 +280,6 @@ def _planner_options(src: str, data: Any) -> PlannerOptions:
         raise ScenarioError(f"{src}: {exc}") from None
 
 
-def _obstacle(src: str, index: int, data: Any) -> Obstacle:
-    table = _Reader(src, f"obstacle {index + 1}", data, OBSTACLE_KEYS)
-    center = table.vector("center", 3, "m")
-    velocity = table.vector("velocity", 3, "m/s", default=[0.0, 0.0, 0.0])
-    if table.has("radius") == table.has("cube_edge"):
-        table.fail(f"[obstacle {index + 1}] needs exactly one of 'radius' (m) or 'cube_edge' (m)")
-    if table.has("radius"):
-        radius = table.number("radius", positive=True, unit="m")
-    else:
-        radius = CUBE_TO_SPHERE * table.number("cube_edge", positive=True, unit="m")
-    problem = obstacle_problem(center, radius, velocity)
-    if problem is not None:  # what the table's own checks leave: the speed, a huge cube
-        table.fail(f"[obstacle {index + 1}] {problem}")
-    return Obstacle(center=center, radius=radius, velocity=velocity)
-
-
 def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenario:
     """Build a :class:`Scenario` from parsed TOML ``data``; relative paths are from ``base_dir``."""
     top = _Reader(source, "scenario", data, TOP_KEYS)
@@ -289,13 +301,16 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
     raw_obstacles = data.get("obstacle", [])
     if not isinstance(raw_obstacles, list):
         top.fail("obstacles are written as [[obstacle]] tables")
-    obstacles = tuple(_obstacle(source, i, o) for i, o in enumerate(raw_obstacles))
+    obstacles = tuple(read_obstacle(source, i, o) for i, o in enumerate(raw_obstacles))
+    world = read_world(source, data.get("world"), robot)
     options = _planner_options(source, data.get("planner", {}))
     for key in ("name", "description"):
         if not isinstance(top.data.get(key, ""), str):
             top.fail(f"{key} = {shown(top.data[key])}: expected a string")
     name = top.data.get("name", "")
-    return Scenario(robot, start, goal, obstacles, options, name=name, goal_spec=goal_spec)
+    return Scenario(
+        robot, start, goal, obstacles, options, name=name, goal_spec=goal_spec, world=world
+    )
 
 
 def load_scenario(path: str | Path) -> Scenario:

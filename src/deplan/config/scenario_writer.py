@@ -17,7 +17,9 @@ import numpy as np
 
 from deplan import schema
 from deplan.config.goal import goal_table
+from deplan.config.obstacle_reader import obstacle_table
 from deplan.config.scenario import Scenario
+from deplan.config.world_reader import world_table
 from deplan.robot import known as robots
 
 
@@ -96,10 +98,8 @@ def scenario_to_dict(scenario: Scenario, folder: str | Path) -> dict[str, Any]:
     doc["robot"] = robot_table(scenario.robot, folder)
     doc["start"] = {"q": scenario.start.tolist()}
     doc["goal"] = goal_table(scenario.goal, scenario.goal_spec)
-    doc["obstacle"] = [
-        {"center": o.center.tolist(), "velocity": o.velocity.tolist(), "radius": o.radius}
-        for o in scenario.obstacles
-    ]
+    doc["world"] = world_table(scenario.world)
+    doc["obstacle"] = [obstacle_table(o) for o in scenario.obstacles]
     doc["planner"] = schema.to_table(scenario.options)
     return doc
 
@@ -133,7 +133,7 @@ def scenario_to_toml(scenario: Scenario, path: str | Path, description: str = ""
     if description:
         lines.append(f"description = {_value(description)}")
     obstacles = doc.pop("obstacle")
-    for table in ("robot", "start", "goal"):
+    for table in ("robot", "start", "goal", "world"):
         lines += _table_lines(table, doc[table])
     for obstacle in obstacles:
         lines.append("\n[[obstacle]]")

@@ -1,4 +1,4 @@
-"""Plan files: plan JSON (``deplan.plan/1``) and CSV, written from a
+"""Plan files: plan JSON (``deplan.plan/2``; ``/1`` is still read) and CSV, written from a
 :class:`~deplan.planning.result.Plan` and read back as a :class:`PlanFile`.
 
 The contract keys (``docs/plan-format.md``) are read by the validator, the viewer
@@ -21,6 +21,7 @@ from deplan.collision.path_check import PathCheck
 from deplan.config.scenario import Scenario
 from deplan.config.scenario_writer import scenario_to_dict
 from deplan.errors import PlanFileError, path_of
+from deplan.io.plan_obstacles import FORMAT_1, FORMAT_2, obstacle_entries, read_obstacles
 from deplan.io.plan_robot import RobotRef, load_plan_robot, robot_block, robot_refs
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
@@ -28,7 +29,10 @@ from deplan.world.obstacles import ObstacleSet
 if TYPE_CHECKING:  # a type only: planning.result imports this module for Plan.to_json
     from deplan.planning.result import Plan
 
-FORMAT = "deplan.plan/1"
+#: the format deplan writes
+FORMAT = FORMAT_2
+#: the formats deplan reads
+FORMATS = (FORMAT_1, FORMAT_2)
 
 
 def _floats(array: np.ndarray) -> Any:
@@ -48,7 +52,7 @@ def _number(value: float) -> float | None:
 
 
 def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
-    """The ``deplan.plan/1`` document of ``plan``, as a file in ``folder`` (relative paths in
+    """The ``deplan.plan/2`` document of ``plan``, as a file in ``folder`` (relative paths in
     its ``robot`` and ``scenario`` blocks are from there)."""
     check = plan.path_check
     doc: dict[str, Any] = {
@@ -59,12 +63,7 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         "q": _floats(plan.q),
         "goal": _floats(plan.goal),
         "goal_tolerance": plan.goal_tolerance,
-        "obstacles": [
-            {"center": _floats(c), "radius": float(r), "velocity": _floats(v)}
-            for c, r, v in zip(
-                plan.obstacles.centers, plan.obstacles.radii, plan.obstacles.velocities
-            )
-        ],
+        "obstacles": obstacle_entries(_world_obstacles(plan)),
         "capsules": [
             {"frame": c.link, "a": _floats(c.a), "b": _floats(c.b), "radius": c.radius}
             for c in plan.capsules
@@ -118,6 +117,15 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
     return doc
 
 
+def _world_obstacles(plan: Plan) -> ObstacleSet:
+    """The plan's obstacles, with the floor plane appended when its scenario has the floor
+    on (and the plan's obstacles do not hold it already)."""
+    obstacles, scenario = plan.obstacles, plan.scenario
+    if scenario is None or not scenario.world.floor or obstacles.is_floor.any():
+        return obstacles
+    return obstacles.with_floor(scenario.world.floor_height)
+
+
 def _goal_block(plan: Plan) -> dict[str, Any]:
     """The goal's orientation or joint configuration, their tolerances and final errors."""
     spec, out = plan.scenario.goal_spec, {}
@@ -156,7 +164,7 @@ def provenance_blocks(scenario: Scenario, folder: str | Path) -> dict[str, Any]:
 
 
 def write_plan_json(plan: Plan, path: str | Path) -> Path:
-    """Write ``plan`` as a ``deplan.plan/1`` JSON file (``docs/plan-format.md``); paths in
+    """Write ``plan`` as a ``deplan.plan/2`` JSON file (``docs/plan-format.md``); paths in
     it are also recorded relative to the file's folder.  Returns the path."""
     path = Path(path)
     path.write_text(json.dumps(plan_to_dict(plan, path.resolve().parent), indent=1) + "\n")
@@ -176,7 +184,12 @@ def write_plan_csv(plan: Plan, path: str | Path) -> Path:
 
 @dataclass(frozen=True, eq=False)
 class PlanFile:
-    """The contract fields of a plan JSON, as arrays; ``urdf`` resolved to an absolute path."""
+    """The contract fields of a plan JSON, as arrays; ``urdf`` resolved to an absolute path.
+
+    ``obstacles`` are the plan's obstacles without the floor; ``world_obstacles`` the same
+    with the floor plane (flagged ``is_floor``) when the plan has one, and ``floor_height``
+    its height (m, None without a floor).
+    """
 
     path: Path
     urdf: Path
@@ -198,6 +211,8 @@ class PlanFile:
     self_pairs: tuple[tuple[int, int], ...] | None = None
     #: the ways to find the robot, tried in this order by :meth:`load_robot`
     robot_refs: tuple[RobotRef, ...] = ()
+    world_obstacles: ObstacleSet | None = None
+    floor_height: float | None = None
 
     def load_robot(self) -> Robot:
         """The plan's robot, with exactly the plan's capsules.
@@ -211,7 +226,8 @@ class PlanFile:
 
 
 def read_plan(path: str | Path) -> PlanFile:
-    """Read and check a ``deplan.plan/1`` file; raises PlanFileError naming the bad field."""
+    """Read and check a ``deplan.plan/1`` or ``/2`` file; raises PlanFileError naming the bad
+    field."""
     path = path_of(path, "plan file", PlanFileError)
     if not path.is_file():
         raise PlanFileError(f"plan file not found: {path}")
@@ -223,11 +239,11 @@ def read_plan(path: str | Path) -> PlanFile:
 
 
 def parse_plan(doc: Any, path: str | Path) -> PlanFile:
-    """Check a parsed ``deplan.plan/1`` document; ``path`` names it in messages, and relative
-    paths in it are resolved from ``path``'s folder."""
+    """Check a parsed ``deplan.plan/1`` or ``/2`` document; ``path`` names it in messages,
+    and relative paths in it are resolved from ``path``'s folder."""
     path = path_of(path, "plan file", PlanFileError)
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise PlanFileError(f"{path}: 'format' is not {FORMAT!r}")
+    if not isinstance(doc, dict) or doc.get("format") not in FORMATS:
+        raise PlanFileError(f"{path}: 'format' is not {FORMAT_1!r} or {FORMAT_2!r}")
 
     def field_(key: str, kind: type | tuple[type, ...], where: dict[str, Any] = doc) -> Any:
         if key not in where:
@@ -257,16 +273,8 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
     dt = float(field_("dt", (int, float)))
     q = array("q", field_("q", list), (None, len(names)))
     t = array("t", field_("t", list), (len(q),))
-    obstacles = field_("obstacles", list)
-    if not all(isinstance(o, dict) for o in obstacles):
-        raise PlanFileError(f"{path}: 'obstacles' must be a list of objects")
-    count = len(obstacles)
-    if count:
-        centers = array("obstacles.center", [o.get("center") for o in obstacles], (count, 3))
-        velocities = array("obstacles.velocity", [o.get("velocity") for o in obstacles], (count, 3))
-        radii = array("obstacles.radius", [o.get("radius") for o in obstacles], (count,))
-    else:
-        centers, velocities, radii = np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+    obstacles, world = read_obstacles(field_("obstacles", list), path, doc["format"])
+    floor = world.centers[world.is_floor]
     goal_error = doc.get("goal_error")
 
     def optional_path(value: Any) -> Path | None:
@@ -291,7 +299,7 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
         q=q,
         goal=array("goal", field_("goal", list), (3,)),
         goal_tolerance=float(field_("goal_tolerance", (int, float))),
-        obstacles=ObstacleSet(centers, velocities, radii),
+        obstacles=obstacles,
         capsules=tuple(field_("capsules", list)),
         status=field_("status", str),
         goal_error=None if goal_error is None else float(goal_error),
@@ -301,4 +309,6 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
         locked_joints={str(k): float(v) for k, v in locked.items()},
         self_pairs=None if pairs is None else tuple(tuple(int(i) for i in p) for p in pairs),
         robot_refs=robot_refs(robot, path, urdf, package_dirs, srdf),
+        world_obstacles=world,
+        floor_height=float(floor[0, 2]) if len(floor) else None,
     )

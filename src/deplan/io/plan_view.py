@@ -1,5 +1,6 @@
 """One view of a plan, in memory (:class:`~deplan.planning.result.Plan`) or a file
-(:class:`~deplan.io.plan_file.PlanFile`): the ``deplan.plan/1`` document, its arrays, and the robot.
+(:class:`~deplan.io.plan_file.PlanFile`): the ``deplan.plan/2`` (or ``/1``) document, its
+arrays, and the robot.
 
 The viewer (:mod:`deplan.viewer`) and the figures (:mod:`deplan.plots`) read plans only
 through :class:`PlanSource`, so both work the same on a plan just computed and on one

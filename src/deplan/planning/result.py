@@ -112,7 +112,7 @@ class Plan:
         return self.evaluations / self.planning_time_s if self.planning_time_s > 0 else math.nan
 
     def to_json(self, path: str | Path) -> Path:
-        """Write this plan as a ``deplan.plan/1`` JSON file (:func:`deplan.write_plan_json`);
+        """Write this plan as a ``deplan.plan/2`` JSON file (:func:`deplan.write_plan_json`);
         returns the path."""
         from deplan.io.plan_file import write_plan_json
 

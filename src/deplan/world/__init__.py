@@ -1,5 +1,13 @@
-"""The world the arm moves in: obstacles and their motion (:mod:`deplan.world.obstacles`)."""
+"""The world the arm moves in: obstacles of several shapes, their motion, and the floor.
 
-from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle, ObstacleSet
+:mod:`~deplan.world.shapes` (codes, ``dims``, rotations), :mod:`~deplan.world.motion`
+(static, velocity, keyframes), :mod:`~deplan.world.obstacles` (:class:`Obstacle`),
+:mod:`~deplan.world.obstacle_set` (the arrays), :mod:`~deplan.world.floor` (:class:`World`).
+"""
 
-__all__ = ["CUBE_TO_SPHERE", "Obstacle", "ObstacleSet"]
+from deplan.world.floor import World
+from deplan.world.motion import MAX_SPEED, Keyframes
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.obstacles import CUBE_TO_SPHERE, Obstacle
+
+__all__ = ["CUBE_TO_SPHERE", "MAX_SPEED", "Keyframes", "Obstacle", "ObstacleSet", "World"]

@@ -1,118 +1,222 @@
-"""Spherical obstacles moving at constant velocity (the paper's Sec. II-B-3)."""
+"""Obstacles: a shape (sphere, box, capsule, cylinder, plane) placed by a centre and a
+rotation, moving by a motion (static, constant velocity, keyframes; translation only).
+
+The paper's obstacles (Sec. II-B-3) are spheres at constant velocity:
+``Obstacle(center, radius, velocity)``.  Shapes and their ``dims`` are described in
+:mod:`deplan.world.shapes`, motions in :mod:`deplan.world.motion`; the arrays the
+kernels read are :class:`~deplan.world.obstacle_set.ObstacleSet`.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from deplan import geometry
-from deplan.errors import ScenarioError, shown
-from deplan.schema import is_finite
+from deplan.errors import ObstacleError, did_you_mean, shown
+from deplan.world import shapes
+from deplan.world.motion import MAX_SPEED, Keyframes, keyframe_centers, speed_problem
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.values import floats, positive, shown_value, vector3
+
+__all__ = ["CUBE_TO_SPHERE", "MAX_SPEED", "Keyframes", "Obstacle", "ObstacleSet"]
 
 #: A cube of edge s is replaced by its circumsphere, R = sqrt(3)/2 s (the paper's Sec. V).
 CUBE_TO_SPHERE = math.sqrt(3.0) / 2.0
-#: Fastest obstacle accepted (m/s): beyond it a scenario is a typo, not a moving obstacle.
-MAX_SPEED = 100.0
 
 
-def _vector3(value: object) -> np.ndarray | None:
-    """``value`` as a float 3-vector, or None when it is not three numbers."""
-    if isinstance(value, (str, bytes, bool)) or value is None:
-        return None
-    try:
-        array = np.array(value, dtype=float)
-    except OverflowError:  # an int too large for a float: three numbers, not finite
-        return np.full(3, np.inf) if len(value) == 3 else None  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        return None
-    return array if array.shape == (3,) else None
-
-
-def _shown(value: object) -> str:
-    return shown(value.tolist() if isinstance(value, np.ndarray) else value)
+def _vector_problem(key: str, value: object, unit: str) -> str | None:
+    vector = vector3(value)
+    if vector is None:
+        return f"{key} = {shown_value(value)}: expected a list of 3 numbers ({unit})"
+    if not np.all(np.isfinite(vector)):
+        return f"{key} = {shown_value(value)}: expected 3 finite numbers ({unit})"
+    return None
 
 
 def obstacle_problem(center: object, radius: object, velocity: object) -> str | None:
-    """What is wrong with an obstacle of these values, as ``key = value: expected ...``
+    """What is wrong with a sphere of these values, as ``key = value: expected ...``
     (one line), or None when nothing is: ``center`` (m) and ``velocity`` (m/s) three
     finite numbers, the speed at most :data:`MAX_SPEED`, ``radius`` (m) a finite number
     > 0."""
     for key, value, unit in (("center", center, "m"), ("velocity", velocity, "m/s")):
-        vector = _vector3(value)
-        if vector is None:
-            return f"{key} = {_shown(value)}: expected a list of 3 numbers ({unit})"
-        if not np.all(np.isfinite(vector)):
-            return f"{key} = {_shown(value)}: expected 3 finite numbers ({unit})"
-    speed = float(np.linalg.norm(_vector3(velocity)))
-    if speed > MAX_SPEED:
-        return (
-            f"velocity = {_shown(velocity)}: a speed of {speed:.6g} m/s; expected at most "
-            f"{MAX_SPEED:g} m/s"
-        )
-    if (
-        isinstance(radius, bool)
-        or not isinstance(radius, (int, float, np.integer, np.floating))
-        or not is_finite(radius)
-        or radius <= 0
-    ):
-        return f"radius = {shown(radius)}: expected a finite number > 0 (m)"
+        problem = _vector_problem(key, value, unit)
+        if problem is not None:
+            return problem
+    problem = speed_problem(vector3(velocity))
+    if problem is None and not positive(radius):
+        problem = f"radius = {shown(radius)}: expected a finite number > 0 (m)"
+    return problem
+
+
+def shape_problem(shape: object) -> str | None:
+    """``shape = ...: expected one of ...`` (with a near miss), or None."""
+    if isinstance(shape, str) and shape in shapes.SHAPE_NAMES:
+        return None
+    hint = did_you_mean(shape, list(shapes.SHAPE_NAMES)) if isinstance(shape, str) else ""
+    names = ", ".join(repr(n) for n in shapes.SHAPE_NAMES)
+    return f"shape = {shown(shape)}: expected one of {names}{hint}"
+
+
+def _dimension_problem(o: Obstacle) -> str | None:
+    """The shape's own keys: present and valid; the other shapes' keys absent."""
+    given = {"radius": o.radius, "size": o.size, "length": o.length, "normal": o.normal}
+    takes = shapes.DIMENSION_KEYS[o.shape]
+    for key, value in given.items():
+        if key not in takes and value is not None:
+            return (
+                f"{key} = {shown_value(value)}: means nothing for a {o.shape}; a {o.shape} "
+                f"takes {' and '.join(takes)}"
+            )
+    if "radius" in takes and not positive(o.radius):
+        return f"radius = {shown(o.radius)}: expected a finite number > 0 (m)"
+    if "length" in takes and not positive(o.length):
+        return f"length = {shown(o.length)}: expected a finite number > 0 (m)"
+    if o.shape == "box":
+        size = vector3(o.size)
+        if size is None or not np.all(np.isfinite(size)) or not np.all(size > 0):
+            return (
+                f"size = {shown_value(o.size)}: expected 3 finite numbers > 0 (m, full edge "
+                f"lengths)"
+            )
+    if o.shape == "plane":
+        problem = _vector_problem("normal", o.normal, "a direction")
+        if problem is not None:
+            return problem
+        if not np.linalg.norm(vector3(o.normal)) > 0:
+            return (
+                f"normal = {shown_value(o.normal)}: expected a non-zero vector (out of the solid)"
+            )
     return None
+
+
+def _rotation(o: Obstacle) -> tuple[np.ndarray | None, str | None]:
+    """The obstacle's rotation matrix (world from local), or a problem."""
+    given = o.rotation
+    if o.shape == "plane":
+        built = shapes.normal_matrix(shapes.unit_normal(vector3(o.normal)))
+        if given is None or np.array_equal(floats(given), built):
+            return built, None
+        return None, "rotation: a plane takes no rotation; its rotation is built from its normal"
+    if given is None:
+        return np.eye(3), None
+    matrix = floats(given)
+    if o.shape == "sphere":
+        if matrix is not None and np.array_equal(matrix, np.eye(3)):
+            return matrix, None
+        return None, f"rotation = {shown_value(given)}: means nothing for a sphere; expected none"
+    matrix = np.full((0,), np.nan) if matrix is None else matrix
+    problem = shapes.rotation_problem(matrix)
+    if problem is not None:
+        return None, f"rotation = {shown_value(given)}: {problem}"
+    return matrix, None
+
+
+def _motion_problem(o: Obstacle) -> str | None:
+    """Centre, velocity and keyframes: each valid, and at most one motion."""
+    course = o.keyframes
+    if course is not None and not isinstance(course, Keyframes):
+        return f"keyframes = {shown(course)}: expected a Keyframes (times, centres)"
+    if course is None or o.center is not None:
+        problem = _vector_problem("center", o.center, "m")
+        if problem is not None:
+            return problem
+    problem = _vector_problem("velocity", o.velocity, "m/s")
+    if problem is not None:
+        return problem
+    velocity = vector3(o.velocity)
+    if course is not None and np.any(velocity != 0):
+        return (
+            f"velocity = {shown_value(o.velocity)} with keyframes: expected one motion, a "
+            f"constant velocity (m/s) or keyframes"
+        )
+    if course is not None and o.center is not None:
+        if not np.array_equal(vector3(o.center), course.center[0]):
+            return (
+                f"center = {shown_value(o.center)}: expected keyframes.center[0] = "
+                f"{course.center[0].tolist()} (or no center) with keyframes"
+            )
+    return speed_problem(velocity)
 
 
 @dataclass(frozen=True, eq=False)
 class Obstacle:
-    """A sphere of ``radius`` (m) whose centre is ``center + t * velocity`` (m, m/s).
+    """An obstacle: a ``shape`` placed by ``center`` (m, at t = 0) and ``rotation`` (world
+    from local, 3×3), moving by translation only.
 
-    Checked on construction (:func:`obstacle_problem`): a bad value raises
-    :class:`~deplan.errors.ScenarioError` naming the field and the value.  ``center`` and
-    ``velocity`` are stored as float arrays of shape ``(3,)``.
+    * shape: ``"sphere"`` (``radius``), ``"box"`` (``size``, full edge lengths along the
+      local axes), ``"capsule"`` or ``"cylinder"`` (``radius``; ``length``, the full
+      length of the axis segment along local z), ``"plane"`` (``normal``, pointing out
+      of the solid half-space ``n · (x - center) <= 0``; its rotation is built from it).
+      Lengths in m.
+    * motion: static, constant ``velocity`` (m/s; ``c(t) = center + t velocity``), or
+      ``keyframes`` (linear between keys, held after the last; ``center`` may be left out
+      and is then the first key's).
+
+    Checked on construction: a bad value raises :class:`~deplan.errors.ObstacleError`
+    (a :class:`~deplan.errors.ScenarioError`) naming the field and the value.  Arrays
+    are stored as floats; ``normal`` as a unit vector, ``rotation`` always (identity by
+    default), ``velocity`` zeros for static and keyframed obstacles.
     """
 
-    center: np.ndarray
-    radius: float
+    center: np.ndarray | None = None
+    radius: float | None = None
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    shape: str = "sphere"
+    size: np.ndarray | None = None
+    length: float | None = None
+    normal: np.ndarray | None = None
+    rotation: np.ndarray | None = None
+    keyframes: Keyframes | None = None
 
     def __post_init__(self) -> None:
-        problem = obstacle_problem(self.center, self.radius, self.velocity)
+        problem = shape_problem(self.shape) or _motion_problem(self) or _dimension_problem(self)
+        rotation = None
+        if problem is None:
+            rotation, problem = _rotation(self)
         if problem is not None:
-            raise ScenarioError(f"Obstacle {problem}")
-        object.__setattr__(self, "center", np.array(self.center, dtype=float))
-        object.__setattr__(self, "velocity", np.array(self.velocity, dtype=float))
-        object.__setattr__(self, "radius", float(self.radius))
+            raise ObstacleError(problem, "Obstacle ")
+        course = self.keyframes
+        center = course.center[0].copy() if self.center is None else vector3(self.center)
+        values: dict[str, Any] = {
+            "center": center,
+            "velocity": vector3(self.velocity),
+            "rotation": rotation,
+            "radius": None if self.radius is None else float(self.radius),
+            "length": None if self.length is None else float(self.length),
+            "size": None if self.size is None else vector3(self.size),
+            "normal": None if self.normal is None else rotation[:, 2].copy(),
+        }
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
 
-    def center_at(self, t: float) -> np.ndarray:
-        return self.center + t * self.velocity
+    @property
+    def kind(self) -> int:
+        """The shape's code (:data:`deplan.world.shapes.SPHERE` ...)."""
+        return shapes.SHAPE_CODES[self.shape]
 
-
-@dataclass(frozen=True, eq=False)
-class ObstacleSet:
-    """The obstacles of a scenario as arrays: centres at t = 0 ``(J, 3)``, velocities, radii."""
-
-    centers: np.ndarray
-    velocities: np.ndarray
-    radii: np.ndarray
-
-    @classmethod
-    def of(cls, obstacles: Sequence[Obstacle]) -> ObstacleSet:
-        if not obstacles:
-            return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
-        return cls(
-            np.array([o.center for o in obstacles], dtype=float),
-            np.array([o.velocity for o in obstacles], dtype=float),
-            np.array([o.radius for o in obstacles], dtype=float),
-        )
-
-    def __len__(self) -> int:
-        return len(self.radii)
+    @property
+    def dims(self) -> np.ndarray:
+        """The shape's ``dims`` row (m), as :mod:`deplan.world.shapes` encodes it."""
+        return shapes.dims_of(self.shape, self.radius, self.size, self.length)
 
     @property
     def max_speed(self) -> float:
-        """Fastest obstacle speed (m/s); 0 without obstacles."""
-        return float(np.linalg.norm(self.velocities, axis=1).max()) if len(self) else 0.0
+        """Fastest speed at any time (m/s): ``|velocity|``, or the fastest keyframe segment."""
+        if self.keyframes is not None:
+            return self.keyframes.max_speed
+        return float(np.linalg.norm(self.velocity))
 
-    def at(self, times: np.ndarray | float) -> np.ndarray:
-        """Centres at each time, ``(S, J, 3)``."""
-        return geometry.obstacle_centers(self.centers, self.velocities, np.atleast_1d(times))
+    @property
+    def moves(self) -> bool:
+        return self.keyframes is not None or bool(np.any(self.velocity != 0))
+
+    def center_at(self, t: float) -> np.ndarray:
+        """The centre (m) at time ``t`` (s)."""
+        course = self.keyframes
+        if course is None:
+            return self.center + t * self.velocity
+        count = np.array([course.count])
+        return keyframe_centers(course.t[None], course.center[None], count, np.array([t]))[0, 0]
