@@ -25,6 +25,7 @@ def write(doc, tmp_path, name="edited.json"):
 def sweep_doc(doc, obstacle_centre, radius):
     """Two waypoints: the horizontal arm yaws from -0.5 to +0.5 rad in 1 s past a sphere."""
     doc = dict(doc)
+    doc.pop("trajectory", None)  # hand-made waypoints: checked joints-linear between them
     q0, q1 = [-0.5, np.pi / 2, 0.0], [0.5, np.pi / 2, 0.0]
     doc.update(
         dt=1.0,
@@ -84,6 +85,7 @@ def test_self_collision_is_found(paper_doc, tmp_path):
         obstacles=[],
         goal_tolerance=10.0,
     )
+    doc.pop("trajectory", None)  # hand-made waypoints: checked joints-linear between them
     report = validate_plan(write(doc, tmp_path))
     assert not report.checks["collision_free"]
     assert "(self)" in report.collisions[0].pairs[0]

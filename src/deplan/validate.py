@@ -14,7 +14,11 @@ planner's cost, backends or collision sweep:
   Coal at every sample.  Reported: the smallest signed clearance, where and
   when, and every interval of samples in collision.  Between two samples the
   clearance can dip at most ``spacing`` below the smaller of them;
-* the final goal error against the tolerance.
+* the final goal error against the tolerance;
+* when the plan has a ``trajectory`` (the executed motion), that motion instead of the
+  linear one for collisions, and its limits, consistency and rest
+  (:mod:`deplan.validate_motion`); a plan without one is checked the old way, with a
+  warning.
 
 The module is callable: ``deplan.validate(plan_or_path)`` (:func:`validate`) checks a
 :class:`~deplan.planning.result.Plan` just planned, a plan file read with
@@ -39,6 +43,7 @@ from deplan.errors import PlanFileError
 from deplan.io.plan_file import PlanFile, parse_plan, plan_to_dict, read_plan
 from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
+from deplan.validate_motion import check_motion, motion_samples
 
 if TYPE_CHECKING:
     from deplan.planning.result import Plan
@@ -78,6 +83,10 @@ class ValidationReport:
     spacing_m: float
     metrics: MotionMetrics
     checks: dict[str, bool] = field(default_factory=dict)
+    #: what was not checked, one sentence each (no trajectory, unknown limits)
+    warnings: tuple[str, ...] = ()
+    #: peak |qd| / v_max, |qdd| / a_max, |tau| / effort of the executed motion (NaN: unknown)
+    peak_fractions: dict[str, float] = field(default_factory=dict)
 
 
 def _geometry(robot: Robot, radii: np.ndarray) -> tuple[pin.GeometryModel, list[str], list]:
@@ -122,7 +131,25 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
     _check_start(plan, problems, checks)
     _check_limits(robot, plan, problems, checks)
 
-    collisions, low, low_t, low_pair, samples = _continuous_check(robot, plan, spacing)
+    warnings: list[str] = []
+    fractions: dict[str, float] = {}
+    if plan.trajectory is not None:
+        fractions = check_motion(robot, plan, problems, checks)
+        warnings += [
+            f"the {name} limits are unknown: not checked"
+            for name, value in fractions.items()
+            if math.isnan(value)
+        ]
+        times, configs = motion_samples(
+            plan.trajectory, robot.motion_radius(), plan.obstacles.max_speed, spacing
+        )
+    else:
+        warnings.append(
+            "the plan has no trajectory (executed motion): checked with joints linear "
+            "between waypoints, without acceleration or effort limits"
+        )
+        times, configs = _linear_samples(robot, plan, spacing)
+    collisions, low, low_t, low_pair, samples = _continuous_check(robot, plan, times, configs)
     checks["collision_free"] = not collisions
     for c in collisions:
         problems.append(
@@ -130,7 +157,8 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
             f"{-c.depth_m * 1000:.1f} mm deep ({', '.join(c.pairs)})"
         )
 
-    metrics = motion_metrics(robot.model, robot.ee_frame_id, plan.q, plan.dt, plan.goal)
+    scale = float(plan.document.get("time_scale", 1.0))
+    metrics = motion_metrics(robot.model, robot.ee_frame_id, plan.q, plan.dt, plan.goal, scale)
     checks["goal"] = metrics.goal_error_m <= plan.goal_tolerance + 1e-12
     if not checks["goal"]:
         problems.append(
@@ -151,6 +179,8 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
         spacing_m=spacing,
         metrics=metrics,
         checks=checks,
+        warnings=tuple(warnings),
+        peak_fractions=fractions,
     )
 
 
@@ -205,7 +235,7 @@ def _check_limits(
 ) -> None:
     """The plan's limits within the URDF's, and ``checks["position_limits"]`` and
     ``checks["velocity_limits"]``: every waypoint and step within the plan's limits."""
-    Q, dt = plan.q, plan.dt
+    Q = plan.q
     limits = plan.document.get("limits", {})
     lower = np.asarray(limits.get("lower", robot.lower), dtype=float)
     upper = np.asarray(limits.get("upper", robot.upper), dtype=float)
@@ -229,7 +259,7 @@ def _check_limits(
             f"waypoint {i}: joint '{robot.joint_names[j]}' = {Q[i, j]:.6f} rad is "
             f"outside [{lower[j]:.6f}, {upper[j]:.6f}]"
         )
-    speed = np.abs(np.diff(Q, axis=0)) / dt
+    speed = np.abs(np.diff(Q, axis=0)) / np.diff(plan.t)[:, None]
     fast = speed > velocity + LIMIT_TOLERANCE
     checks["velocity_limits"] = not fast.any()
     if fast.any():
@@ -240,28 +270,35 @@ def _check_limits(
         )
 
 
+def _linear_samples(robot: Robot, plan: PlanFile, spacing: float):
+    """Joints linear between waypoints at the plan's times, each step sampled at most
+    ``spacing`` (m) of motion apart."""
+    rho, speed = robot.motion_radius(), plan.obstacles.max_speed
+    Q, T = plan.q, plan.t
+    times, configs = [0.0], [Q[0]]
+    for i in range(1, len(Q)):
+        dt = T[i] - T[i - 1]
+        travel = max(float(np.abs(Q[i] - Q[i - 1]) @ rho), speed * dt)
+        k = max(1, math.ceil(travel / spacing))
+        for s in range(1, k + 1):
+            tau = s / k
+            times.append(T[i - 1] + tau * dt)
+            configs.append(Q[i - 1] + tau * (Q[i] - Q[i - 1]))
+    return times, configs
+
+
 def _continuous_check(
-    robot: Robot, plan: PlanFile, spacing: float
+    robot: Robot, plan: PlanFile, times, configs
 ) -> tuple[list[CollisionInterval], float, float, str, int]:
     """Collision intervals, smallest clearance (m), its time (s) and pair, and the number
-    of samples, sampling each step at most ``spacing`` (m) of motion apart."""
+    of samples, measured at ``times`` and ``configs``."""
     obstacles = plan.obstacles
     geom, labels, spheres = _geometry(robot, obstacles.radii)
     model, data, gdata = robot.model, robot.model.createData(), pin.GeometryData(geom)
     results = gdata.distanceResults
     if not labels:
         return [], math.inf, 0.0, "", 0
-    rho = robot.motion_radius()
-    speed = obstacles.max_speed
-    Q, dt = plan.q, plan.dt
-    times, configs = [0.0], [Q[0]]
-    for i in range(1, len(Q)):
-        travel = max(float(np.abs(Q[i] - Q[i - 1]) @ rho), speed * dt)
-        k = max(1, math.ceil(travel / spacing))
-        for s in range(1, k + 1):
-            tau = s / k
-            times.append((i - 1 + tau) * dt)
-            configs.append(Q[i - 1] + tau * (Q[i] - Q[i - 1]))
+    times = list(times)
     clearance = np.empty(len(times))
     closest = np.empty(len(times), dtype=int)
     centres = obstacles.at(np.array(times))

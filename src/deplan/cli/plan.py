@@ -35,6 +35,7 @@ from deplan.cli.common import (
     progress_bar,
 )
 from deplan.cli.live_view import add_viewer_arguments
+from deplan.errors import DeplanError
 
 if TYPE_CHECKING:
     from rich.table import Table
@@ -61,7 +62,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--backend", choices=backend_names(), help="override [planner] backend")
     p.add_argument("--method", choices=method_names(), help="override [planner] method")
     p.add_argument("--out", type=Path, help="write the plan JSON here")
-    p.add_argument("--csv", type=Path, help="write the joint trajectory CSV here")
+    p.add_argument("--csv", type=Path, help="write the waypoints CSV here")
+    p.add_argument(
+        "--trajectory",
+        type=Path,
+        metavar="FILE",
+        help="write the executed motion as a ROS 2 JointTrajectory (.json, or .yaml with PyYAML)",
+    )
+    p.add_argument(
+        "--trajectory-csv", type=Path, metavar="FILE", help="write the executed motion as CSV"
+    )
+    p.add_argument(
+        "--rate",
+        type=float,
+        default=125.0,
+        metavar="HZ",
+        help="sample rate of --trajectory and --trajectory-csv (default 125 Hz)",
+    )
     p.add_argument("--seed", type=int, help="override [planner] seed")
     p.add_argument("--max-steps", type=int, help="override [planner] max_steps")
     p.add_argument(
@@ -87,6 +104,16 @@ def check_outputs(args: argparse.Namespace) -> None:
     """Refuse output paths that cannot be written, before any planning."""
     check_output_file("--out", args.out)
     check_output_file("--csv", args.csv)
+    check_output_file("--trajectory", args.trajectory)
+    check_output_file("--trajectory-csv", args.trajectory_csv)
+    if args.trajectory is not None:
+        from deplan.io.trajectory_export import export_problem
+
+        problem = export_problem(args.trajectory)
+        if problem is not None:
+            raise DeplanError(problem)
+    if not (math.isfinite(args.rate) and args.rate > 0):
+        raise DeplanError(f"--rate {args.rate}: expected a number of Hz > 0")
     check_output_file("--html", args.html)
     check_output_dir("--plots", args.plots)
 
@@ -242,9 +269,7 @@ def _plan(
         lines = common.ProgressLines("planning")
 
         def log(wp: Waypoint) -> None:
-            lines.update(
-                f"step {wp.index}/{opts.max_steps}, {wp.goal_error * 1000:.1f} mm to go"
-            )
+            lines.update(f"step {wp.index}/{opts.max_steps}, {wp.goal_error * 1000:.1f} mm to go")
             if watch is not None:
                 watch(wp)
 
@@ -267,6 +292,28 @@ def _plan(
         return run_planner(scenario, on_waypoint=report, on_progress=phase)
 
 
+def _write_trajectory(plan: Plan, args: argparse.Namespace) -> None:
+    """``--trajectory`` and ``--trajectory-csv``: the executed motion at ``--rate``."""
+    if args.trajectory is None and args.trajectory_csv is None:
+        return
+    from deplan.io.plan_file import write_trajectory_csv
+    from deplan.io.trajectory_export import write_joint_trajectory
+    from deplan.motion.trajectory import executed_motion
+
+    motion = plan.trajectory
+    if motion is None:
+        print(
+            "deplan: no executed motion within the limits: no trajectory written", file=sys.stderr
+        )
+        return
+    if motion.rate_hz != args.rate:
+        motion = executed_motion(plan.robot, plan.q, plan.dt, args.rate, plan.time_scale)
+    if args.trajectory is not None:
+        write_joint_trajectory(motion, plan.joint_names, args.trajectory)
+    if args.trajectory_csv is not None:
+        write_trajectory_csv(motion, plan.joint_names, args.trajectory_csv)
+
+
 def _report(
     scenario: Scenario,
     result: Plan,
@@ -282,6 +329,7 @@ def _report(
         write_plan_json(result, args.out)
     if args.csv:
         write_plan_csv(result, args.csv)
+    _write_trajectory(result, args)
     if args.html:
         from deplan.viewer import write_html
 

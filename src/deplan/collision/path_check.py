@@ -75,3 +75,51 @@ def check_path(
         samples=len(t_all),
         step_clearance=step_clearance,
     )
+
+
+def check_timed(
+    backend: Backend,
+    t: np.ndarray,
+    qd: np.ndarray,
+    acc_peak: np.ndarray,
+    evaluate,
+    obstacles: ObstacleSet,
+    resolution: float,
+    knots: np.ndarray,
+) -> PathCheck:
+    """Check a smooth timed motion for collisions: ``t`` ``(N,)`` sample times (s) with
+    velocities ``qd`` ``(N, nq)``, ``acc_peak`` ``(nq,)`` a bound on ``|qdd|`` over the whole
+    motion, ``evaluate(times) -> q`` its positions.
+
+    Between samples ``t_k`` and ``t_{k+1}`` (``h`` apart) a joint's speed is at most
+    ``max(|qd_k|, |qd_{k+1}|) + h acc_peak / 2``, so its travel is at most ``h`` times that;
+    each interval is split so that no point of the arm (``Robot.motion_radius``) and no
+    obstacle moves more than ``resolution`` between samples, and the clearance bound is
+    that of :func:`check_path`.  ``step_clearance[i]`` covers ``(knots[i-1], knots[i]]``.
+    """
+    t = np.asarray(t, dtype=float)
+    rho = backend.robot.motion_radius()
+    h = np.diff(t)
+    speed = np.maximum(np.abs(qd[:-1]), np.abs(qd[1:])) + h[:, None] * acc_peak / 2
+    travel = (speed * h[:, None]) @ rho + obstacles.max_speed * h
+    counts = np.maximum(1, np.ceil(travel / resolution).astype(int))
+    start = np.repeat(t[:-1], counts)
+    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 1
+    times = np.concatenate(
+        [t[:1], start + within / np.repeat(counts, counts) * np.repeat(h, counts)]
+    )
+    q_all = evaluate(times)
+    clearance = backend.min_clearance(q_all[:, None, :], obstacles.at(times))[:, 0]
+    step_of = np.clip(np.searchsorted(knots, times - 1e-12, side="left"), 0, len(knots) - 1)
+    step_clearance = np.full(len(knots), np.inf)
+    np.minimum.at(step_clearance, step_of, clearance)
+    k_min = int(np.argmin(clearance))
+    lowest = float(clearance[k_min])
+    return PathCheck(
+        min_clearance=lowest,
+        time_of_min=float(times[k_min]),
+        lower_bound=lowest - resolution / 2.0,
+        resolution=resolution,
+        samples=len(times),
+        step_clearance=step_clearance,
+    )

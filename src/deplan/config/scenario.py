@@ -42,10 +42,21 @@ ROBOT_KEYS = {
     "limits",
     "capsule",
 }
-LIMIT_KEYS = {"lower", "upper", "velocity", "lower_deg", "upper_deg", "velocity_deg"}
+LIMIT_KEYS = {
+    "lower",
+    "upper",
+    "velocity",
+    "acceleration",
+    "lower_deg",
+    "upper_deg",
+    "velocity_deg",
+    "acceleration_deg",
+}
 CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
 OBSTACLE_KEYS = {"center", "velocity", "radius", "cube_edge"}
+
+
 def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
     """What is wrong with ``start`` (rad) as the start of ``robot``, in the words of the
     scenario reader (``[start] ...``), or None: one finite number per joint, each within
@@ -148,7 +159,8 @@ def _limits(source: str, data: Any) -> LimitOverrides | None:
         return None
     table = _Reader(source, "robot.limits", data, LIMIT_KEYS)
     values: dict[str, np.ndarray | None] = {}
-    for key, unit in (("lower", "rad"), ("upper", "rad"), ("velocity", "rad/s")):
+    units = (("lower", "rad"), ("upper", "rad"), ("velocity", "rad/s"), ("acceleration", "rad/s^2"))
+    for key, unit in units:
         if table.has(key) and table.has(f"{key}_deg"):
             table.fail(f"[robot.limits] give '{key}' ({unit}) or '{key}_deg', not both")
         if table.has(key):
@@ -157,8 +169,9 @@ def _limits(source: str, data: Any) -> LimitOverrides | None:
             values[key] = np.radians(_numbers(table, f"{key}_deg", "degrees"))
         else:
             values[key] = None
-    if values["velocity"] is not None and np.any(values["velocity"] <= 0):
-        table.fail(f"[robot.limits] velocity = {values['velocity'].tolist()}: expected > 0")
+    for key in ("velocity", "acceleration"):
+        if values[key] is not None and np.any(values[key] <= 0):
+            table.fail(f"[robot.limits] {key} = {values[key].tolist()}: expected > 0")
     return LimitOverrides(**values)
 
 

@@ -75,6 +75,10 @@ def robot_table(robot, folder: Path) -> dict[str, Any]:
     ):
         if not np.array_equal(used, urdf):
             limits[key] = used.tolist()
+    default = robots.default_acceleration(out.get("name"), robot.nq)
+    default = np.full(robot.nq, np.inf) if default is None else np.asarray(default)
+    if not np.array_equal(robot.acceleration_limit, default):
+        limits["acceleration"] = robot.acceleration_limit.tolist()
     if limits:
         out["limits"] = limits
     capsules = [

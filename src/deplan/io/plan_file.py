@@ -91,8 +91,13 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
             "lower": _floats(plan.robot.lower),
             "upper": _floats(plan.robot.upper),
             "velocity": _floats(plan.robot.velocity_limit),
+            "acceleration": _floats(plan.robot.acceleration_limit),
+            "effort": _floats(plan.robot.effort_limit),
         },
+        "time_scale": plan.time_scale,
     }
+    if plan.trajectory is not None:
+        doc["trajectory"] = trajectory_block(plan)
     if plan.start is not None:
         doc["start"] = _floats(plan.start)
     if plan.safety_margin is not None:
@@ -113,9 +118,22 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         doc["search_energy_J"] = _number(plan.search_energy)
     if check is not None:
         doc["collision_check"] = _check_block(check)
+    if plan.motion_check is not None:
+        doc["trajectory_check"] = _check_block(plan.motion_check)
     if plan.scenario is not None:
         doc.update(provenance_blocks(plan.scenario, folder))
     return doc
+
+
+def trajectory_block(plan: Plan) -> dict[str, Any]:
+    """The ``trajectory`` block: the executed motion's samples and its peak fractions."""
+    trajectory, robot = plan.trajectory, plan.robot
+    fractions = trajectory.peak_fractions(
+        robot.velocity_limit, robot.acceleration_limit, robot.effort_limit
+    )
+    block = {key: _floats(value) for key, value in trajectory.as_dict().items()}
+    block["peak_fraction"] = {k: _number(v) for k, v in fractions.items()}
+    return block
 
 
 def _goal_block(plan: Plan) -> dict[str, Any]:
@@ -174,6 +192,23 @@ def write_plan_csv(plan: Plan, path: str | Path) -> Path:
     return path
 
 
+def write_trajectory_csv(trajectory, joint_names, path: str | Path) -> Path:
+    """The executed motion: ``t_s``, then per joint ``<joint>_rad``, ``<joint>_rad_s``,
+    ``<joint>_rad_s2`` and ``<joint>_Nm``, one row per sample."""
+    path = Path(path)
+    units = (("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2"), ("tau", "Nm"))
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["t_s"] + [f"{n}_{u}" for _, u in units for n in joint_names])
+        columns = [getattr(trajectory, key) for key, _ in units]
+        for k, t in enumerate(trajectory.t):
+            row = [repr(float(t))]
+            for values in columns:
+                row += [repr(float(v)) for v in values[k]]
+            writer.writerow(row)
+    return path
+
+
 @dataclass(frozen=True, eq=False)
 class PlanFile:
     """The contract fields of a plan JSON, as arrays; ``urdf`` resolved to an absolute path."""
@@ -198,6 +233,9 @@ class PlanFile:
     self_pairs: tuple[tuple[int, int], ...] | None = None
     #: the ways to find the robot, tried in this order by :meth:`load_robot`
     robot_refs: tuple[RobotRef, ...] = ()
+    #: the executed motion's arrays (``t``, ``q``, ``qd``, ``qdd``, ``tau``) and ``rate_hz``;
+    #: None for plans written before it existed
+    trajectory: dict[str, Any] | None = None
 
     def load_robot(self) -> Robot:
         """The plan's robot, with exactly the plan's capsules.
@@ -275,8 +313,7 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
         candidate = Path(value)
         return candidate if candidate.is_absolute() else (path.parent / candidate).resolve()
 
-    dirs = robot.get("package_dirs", [])
-    locked = robot.get("locked_joints", {})
+    dirs, locked = robot.get("package_dirs", []), robot.get("locked_joints", {})
     pairs = robot.get("self_pairs")
     if not isinstance(dirs, list) or not isinstance(locked, dict):
         raise PlanFileError(f"{path}: 'robot.package_dirs' or 'robot.locked_joints' is malformed")
@@ -301,4 +338,18 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
         locked_joints={str(k): float(v) for k, v in locked.items()},
         self_pairs=None if pairs is None else tuple(tuple(int(i) for i in p) for p in pairs),
         robot_refs=robot_refs(robot, path, urdf, package_dirs, srdf),
+        trajectory=_trajectory(doc.get("trajectory"), len(names), array, path),
     )
+
+
+def _trajectory(block: Any, nq: int, array, path: Path) -> dict[str, Any] | None:
+    """The optional ``trajectory`` block as arrays, shapes checked."""
+    if block is None:
+        return None
+    if not isinstance(block, dict) or not isinstance(block.get("rate_hz"), (int, float)):
+        raise PlanFileError(f"{path}: 'trajectory' needs 'rate_hz' and the sample arrays")
+    t = array("trajectory.t", block.get("t"), (None,))
+    out: dict[str, Any] = {"rate_hz": float(block["rate_hz"]), "t": t}
+    for key in ("q", "qd", "qdd", "tau"):
+        out[key] = array(f"trajectory.{key}", block.get(key), (len(t), nq))
+    return out

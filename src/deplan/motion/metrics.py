@@ -34,7 +34,10 @@ class MotionMetrics:
             "energy_J": self.energy.energy,
             "peak_torque_Nm": self.energy.peak_torque.tolist(),
             "peak_speed_rad_s": self.energy.peak_speed.tolist(),
-            "time_law": "clamped cubic spline through the waypoints, zero end velocities",
+            "time_law": (
+                "clamped cubic spline through the waypoints at their times t_i = i dt s, "
+                "zero end velocities"
+            ),
         }
 
 
@@ -49,11 +52,17 @@ def end_effector_path(model: pin.Model, frame_id: int, Q: np.ndarray) -> np.ndar
 
 
 def motion_metrics(
-    model: pin.Model, frame_id: int, Q: np.ndarray, dt: float, goal: np.ndarray
+    model: pin.Model,
+    frame_id: int,
+    Q: np.ndarray,
+    dt: float,
+    goal: np.ndarray,
+    time_scale: float = 1.0,
 ) -> MotionMetrics:
-    """:class:`MotionMetrics` of waypoints ``Q`` at ``t_i = i dt``."""
+    """:class:`MotionMetrics` of waypoints ``Q`` at ``t_i = i dt time_scale`` (the executed
+    motion's times, :mod:`deplan.motion.trajectory`)."""
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
-    t = np.arange(len(Q)) * dt
+    t = np.arange(len(Q)) * dt * time_scale
     ee = end_effector_path(model, frame_id, Q)
     return MotionMetrics(
         steps=len(Q) - 1,

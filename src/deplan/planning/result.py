@@ -12,6 +12,7 @@ import numpy as np
 from deplan.collision.path_check import PathCheck
 from deplan.config.scenario import Scenario
 from deplan.motion.metrics import MotionMetrics
+from deplan.motion.trajectory import Trajectory
 from deplan.robot import Capsule, Robot
 from deplan.world import ObstacleSet
 
@@ -22,7 +23,10 @@ STATUSES = ("reached", "not_reached", "collision", "start_in_collision", "goal_u
 class Plan:
     """A planned path and how it was found; SI units (rad, m, s, J).
 
-    ``q[i]`` is waypoint i at ``t[i] = i dt`` (``q[0]`` the start).  Per-step
+    ``q[i]`` is waypoint i at ``t[i] = i dt s`` (``q[0]`` the start), ``s = time_scale``
+    (>= 1) the uniform slow-down that keeps the executed motion (``trajectory``, the
+    clamped spline through the waypoints at those times) within the robot's velocity,
+    acceleration and effort limits (:mod:`deplan.motion.trajectory`).  Per-step
     arrays (``potential_change``, ``kinetic``, ``obstacle_term``, ``cost``,
     ``history``) have one entry per step i >= 1; ``goal_distance`` and
     ``ee`` have one per waypoint.
@@ -66,10 +70,15 @@ class Plan:
     goal_joint_error: float | None = None
     #: the scenario that was planned (options included): what the plan file records
     scenario: Scenario | None = None
+    #: the executed motion, sampled (None when no time scale keeps it within the limits)
+    trajectory: Trajectory | None = None
+    time_scale: float = 1.0
+    #: the collision check of the executed motion on its own time law (None: not made)
+    motion_check: PathCheck | None = None
 
     @property
     def t(self) -> np.ndarray:
-        return np.arange(len(self.q)) * self.dt
+        return np.arange(len(self.q)) * self.dt * self.time_scale
 
     @property
     def urdf(self) -> Path:

@@ -7,7 +7,11 @@ start overlaps an obstacle (or itself) at t = 0.  After planning the whole path 
 checked for collisions continuously in time (:mod:`deplan.collision.path_check`),
 whatever obstacle model drove the search, and the status is ``reached`` only when the
 goal was reached and the check passed; ``collision`` when the path collides;
-``not_reached`` otherwise.
+``not_reached`` otherwise.  The executed motion (:mod:`deplan.motion.trajectory`: the
+clamped spline through the waypoints, slowed down uniformly to the robot's velocity,
+acceleration and effort limits) is checked too, on its own time law
+(:func:`deplan.collision.path_check.check_timed`): a motion that collides once retimed is
+``collision``, one that no time scale brings within the effort limits ``not_reached``.
 """
 
 from __future__ import annotations
@@ -21,9 +25,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from deplan.backends import Backend, make_backend
-from deplan.collision.path_check import check_path
+from deplan.collision.path_check import PathCheck, check_path, check_timed
 from deplan.config.scenario import Scenario
+from deplan.motion.energy import ClampedSpline
 from deplan.motion.metrics import motion_metrics
+from deplan.motion.trajectory import LimitError, Trajectory, executed_motion
 from deplan.planning import ik
 from deplan.planning.budget import Budget
 from deplan.planning.goal import goal_errors, orientation_reach
@@ -67,6 +73,9 @@ class Run:
     records: dict[str, list] = field(
         default_factory=lambda: {k: [] for k in ("dP", "K", "A", "F", "history")}
     )
+    #: the executed motion of the final waypoints and its collision check (conclude)
+    trajectory: Trajectory | None = None
+    motion_check: PathCheck | None = None
 
     @classmethod
     def start(cls, scenario: Scenario, backend: Backend | None = None) -> Run:
@@ -153,18 +162,57 @@ class Run:
                 f"orientation, {math.degrees(spec.joint_tolerance):.2f} deg per joint)",
                 check,
             )
+        refused = self.check_executed(Q)  # only a plan that is otherwise reached
+        if refused is not None:
+            return self.finish(*refused, check)
         return self.finish(
             "reached",
             f"goal reached in {steps} steps ({steps * opts.dt:.2f} s), "
             f"{errors.describe() if not spec.is_position_only else f'{error * 1000:.2f} mm'} "
-            f"from it, collision-free (min clearance {check.min_clearance:.4f} m)",
+            f"from it, collision-free (min clearance {check.min_clearance:.4f} m; executed "
+            f"motion {self.motion_check.min_clearance:.4f} m, {self.trajectory.duration:.2f} s)",
             check,
+        )
+
+    def check_executed(self, Q: np.ndarray) -> tuple[str, str] | None:
+        """Build the executed motion of ``Q`` and check it for collisions on its own time
+        law; ``(status, message)`` when it fails, else None."""
+        opts = self.scenario.options
+        try:
+            self.trajectory = trajectory = executed_motion(self.scenario.robot, Q, opts.dt)
+        except LimitError as exc:
+            return "not_reached", f"the executed motion cannot keep within the limits: {exc}"
+        knots = np.arange(len(Q)) * opts.dt * trajectory.time_scale
+        spline = ClampedSpline(knots, Q)
+        self.motion_check = check = check_timed(
+            self.backend,
+            trajectory.t,
+            trajectory.qd,
+            np.abs(spline.m).max(axis=0),
+            lambda times: spline(times)[0],
+            self.scenario.obstacle_set,
+            opts.check_resolution,
+            knots,
+        )
+        if check.collision_free:
+            return None
+        return (
+            "collision",
+            f"the executed motion (the spline through the waypoints, slowed down "
+            f"{trajectory.time_scale:.2f}x to the robot's limits) collides: clearance "
+            f"{check.min_clearance:.4f} m at t = {check.time_of_min:.3f} s",
         )
 
     def finish(self, status: str, message: str, path_check=None) -> Plan:
         scenario, backend, opts = self.scenario, self.backend, self.scenario.options
         robot, goal = scenario.robot, scenario.goal
         Q = np.array(self.q)
+        if self.trajectory is None:  # conclude builds it; a plan stopped earlier gets it here
+            try:
+                self.trajectory = executed_motion(robot, Q, opts.dt)
+            except LimitError:
+                self.trajectory = None
+        scale = 1.0 if self.trajectory is None else self.trajectory.time_scale
         final = goal_errors(robot, goal, scenario.goal_spec, Q[-1])
         ee = backend.ee_position(Q)
         distances = np.linalg.norm(ee - goal, axis=1)
@@ -201,7 +249,10 @@ class Run:
             safety_margin=opts.cost.safety_margin,
             search_history=self.search_history,
             scenario=scenario,
-            metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal),
+            metrics=motion_metrics(robot.model, robot.ee_frame_id, Q, opts.dt, goal, scale),
+            trajectory=self.trajectory,
+            time_scale=scale,
+            motion_check=self.motion_check,
             goal_orientation_error=final.orientation,
             goal_joint_error=final.joint,
         )

@@ -45,7 +45,17 @@ class KnownArm:
     locked_joints: dict[str, float] = field(default_factory=dict)
     description: str = ""
     source: str = EXAMPLE_ROBOT_DATA
+    acceleration: tuple[float, ...] | None = None
+    acceleration_source: str = ""
 
+
+#: Franka's "Robot and interface specifications" (FCI documentation), joint limits table
+PANDA_ACCELERATION = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
+#: an estimate, not a published limit: pi rad/s^2 (180 deg/s^2) per joint
+ESTIMATE = "estimate: pi rad/s^2 per joint, no published limit used"
+UR_ESTIMATE = "estimate: pi rad/s^2 per joint, above UR's default movej acceleration 1.4 rad/s^2"
+PAPER_ESTIMATE = "estimate: 2 rad/s^2 per joint (the 1 rad/s limit in 0.5 s)"
+PI_EACH = (3.141592653589793,)
 
 KNOWN_ARMS: dict[str, KnownArm] = {
     arm.name: arm
@@ -56,6 +66,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "ee",
             description="the paper's 3-DOF arm (shipped with deplan)",
             source=PACKAGE,
+            acceleration=(2.0,),
+            acceleration_source=PAPER_ESTIMATE,
         ),
         KnownArm(
             "ur3",
@@ -63,6 +75,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "tool0",
             "ur_description/srdf/ur5.srdf",
             description="Universal Robots UR3",
+            acceleration=PI_EACH,
+            acceleration_source=UR_ESTIMATE,
         ),
         KnownArm(
             "ur5",
@@ -70,6 +84,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "tool0",
             "ur_description/srdf/ur5.srdf",
             description="Universal Robots UR5",
+            acceleration=PI_EACH,
+            acceleration_source=UR_ESTIMATE,
         ),
         KnownArm(
             "ur10",
@@ -77,6 +93,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "tool0",
             "ur_description/srdf/ur5.srdf",
             description="Universal Robots UR10",
+            acceleration=PI_EACH,
+            acceleration_source=UR_ESTIMATE,
         ),
         KnownArm(
             "panda",
@@ -85,6 +103,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "panda_description/srdf/panda.srdf",
             {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0},
             description="Franka Emika Panda, fingers closed",
+            acceleration=PANDA_ACCELERATION,
+            acceleration_source="Franka 'Robot and interface specifications'",
         ),
         KnownArm(
             "so100",
@@ -92,6 +112,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "gripper",
             locked_joints={"gripper": 0.0},
             description="SO-100, jaw locked",
+            acceleration=PI_EACH,
+            acceleration_source=ESTIMATE,
         ),
         KnownArm(
             "so101",
@@ -99,6 +121,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "gripper_frame_link",
             locked_joints={"gripper": 0.0},
             description="SO-101, jaw locked",
+            acceleration=PI_EACH,
+            acceleration_source=ESTIMATE,
         ),
         KnownArm(
             "z1",
@@ -107,6 +131,8 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "z1_description/srdf/z1.srdf",
             {"jointGripper": 0.0},
             description="Unitree Z1, gripper locked",
+            acceleration=PI_EACH,
+            acceleration_source=ESTIMATE,
         ),
         KnownArm(
             "xarm7",
@@ -114,10 +140,21 @@ KNOWN_ARMS: dict[str, KnownArm] = {
             "link_eef",
             "xarm_description/srdf/xarm7.srdf",
             description="UFACTORY xArm 7",
+            acceleration=PI_EACH,
+            acceleration_source=ESTIMATE,
         ),
     )
 }
 # The UR3 and UR10 share the UR5's link names, so the UR5's SRDF applies to them.
+
+
+def default_acceleration(name: str | None, nq: int):
+    """The known arm ``name``'s acceleration limits (rad/s^2) for ``nq`` joints, or None."""
+    arm = KNOWN_ARMS.get(name) if name else None
+    if arm is None or arm.acceleration is None:
+        return None
+    values = arm.acceleration * nq if len(arm.acceleration) == 1 else arm.acceleration
+    return values if len(values) == nq else None
 
 
 def robots_dir() -> Path:

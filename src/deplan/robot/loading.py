@@ -26,6 +26,7 @@ from deplan.robot.capsules import (
     link_capsules,
     place_capsules,
 )
+from deplan.robot.known import default_acceleration
 from deplan.robot.model import REVOLUTE_JOINTS, CapsuleSpec, LimitOverrides, Robot, frame_id
 from deplan.robot.urdf_checks import (
     check_inertials,
@@ -145,6 +146,26 @@ def _checked_limits(model: pin.Model, overrides: LimitOverrides | None, path: Pa
     return lower, upper, velocity
 
 
+def _dynamic_limits(
+    model: pin.Model, overrides: LimitOverrides | None, name: str | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(acceleration, effort)`` limits: the scenario's acceleration, else the known arm's
+    default (:func:`deplan.robot.known.default_acceleration`), else unknown (inf); the
+    URDF's effort, unknown (inf) where it is 0 or missing."""
+    given = None if overrides is None else overrides.acceleration
+    if given is None:
+        given = default_acceleration(name, model.nq)
+    acceleration = np.full(model.nq, np.inf) if given is None else np.asarray(given, float)
+    if acceleration.shape != (model.nq,):
+        raise RobotModelError(
+            f"[robot.limits] acceleration has {acceleration.size} values; the arm has "
+            f"{model.nq} joints ({', '.join(model.names[1:])})"
+        )
+    effort = np.asarray(model.effortLimit, dtype=float).copy()
+    effort[~(np.isfinite(effort) & (effort > 0))] = np.inf
+    return acceleration, effort
+
+
 def load_robot(
     urdf: str | Path,
     ee_frame: str,
@@ -178,6 +199,7 @@ def load_robot(
     model = _lock_joints(full_model, locked, path)
     _check_joints(model, path)
     lower, upper, velocity = _checked_limits(model, limits, path)
+    acceleration, effort = _dynamic_limits(model, limits, name)
     specs, bare = _capsule_specs(full_model, root, path, dirs, capsules, use_cache)
     placed = place_capsules(model, specs, path)
 
@@ -202,6 +224,8 @@ def load_robot(
         lower=lower,
         upper=upper,
         velocity_limit=velocity,
+        acceleration_limit=acceleration,
+        effort_limit=effort,
         package_dirs=dirs,
         self_pairs=pairs,
         srdf_path=srdf_path,

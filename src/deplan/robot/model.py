@@ -67,18 +67,23 @@ class CapsuleSpec:
 
 @dataclass(frozen=True, eq=False)
 class LimitOverrides:
-    """Joint limits that replace the URDF's (rad, rad/s); None keeps the URDF's."""
+    """Joint limits that replace the URDF's (rad, rad/s, rad/s^2); None keeps the URDF's
+    (for ``acceleration``, which URDFs do not hold: the known arm's default, or unknown)."""
 
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
     velocity: np.ndarray | None = None
+    acceleration: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
 class Robot:
     """A fixed-base arm of revolute joints with capsule collision geometry.
 
-    Attributes are SI: joint limits in rad, velocity limits in rad/s.
+    Attributes are SI: joint limits in rad, velocity limits in rad/s, acceleration
+    limits in rad/s^2, effort limits in N m.  An acceleration or effort limit of
+    ``inf`` is *unknown* (a URDF effort of 0 or none, an arm without a known
+    acceleration limit): the executed motion is not checked against it.
     ``self_pairs`` are the capsule index pairs checked for self-collision: links
     that are not adjacent (not moved by the same joint or by a joint and its
     parent) and whose pair the SRDF does not disable.
@@ -99,8 +104,19 @@ class Robot:
     srdf_path: Path | None = None
     locked_joints: Mapping[str, float] = field(default_factory=dict)
     bare_links: tuple[str, ...] = field(default=())
+    #: rad/s^2 per joint (inf: unknown); see :mod:`deplan.robot.known` for the defaults
+    acceleration_limit: np.ndarray | None = None
+    #: N m per joint, from the URDF (inf: unknown)
+    effort_limit: np.ndarray | None = None
     #: whether self-collision is checked at all (``[robot] self_collision``)
     self_collision: bool = True
+
+    def __post_init__(self) -> None:
+        unknown = np.full(self.model.nq, np.inf)
+        if self.acceleration_limit is None:
+            object.__setattr__(self, "acceleration_limit", unknown)
+        if self.effort_limit is None:
+            object.__setattr__(self, "effort_limit", unknown.copy())
 
     @property
     def nq(self) -> int:
