@@ -5,7 +5,10 @@ is the DE minimiser of the step cost (:mod:`deplan.planning.cost`) over the box
 
     [max(lower, q_{i-1} - w_max dt), min(upper, q_{i-1} + w_max dt)]
 
-(joint limits intersected with what the velocity limits allow in one step),
+(joint limits intersected with what the velocity limits allow in one step; tightened
+by :func:`step_bounds` so that the spline through the waypoints keeps within the
+velocity and acceleration limits: ``w_max dt / SPLINE_OVERSHOOT`` and a change of step of
+at most ``a_max dt^2``),
 until the end effector is within ``goal_tolerance`` of the goal or ``max_steps``
 waypoints were placed.  A *rescuer* (:mod:`deplan.planning.rescue`) may take over
 when the loop stalls (``stall_steps`` steps without 1 mm of progress) or is
@@ -64,11 +67,35 @@ class Rescuer(Protocol):
     def __call__(self, run: Run, number: int, why: str) -> int | None: ...
 
 
-def step_bounds(backend: Backend, q_prev: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """The DE box of one step: joint limits intersected with ``q_prev +- w_max dt``."""
+#: The velocity box is ``w_max dt / SPLINE_OVERSHOOT``: the spline through the waypoints
+#: peaks above the step velocity where the steps change (1.37x from rest without the
+#: acceleration box, 1.05x with it on the paper example).
+SPLINE_OVERSHOOT = 1.06
+#: Without an acceleration limit, the step changes by at most ``w_max dt / RAMP_STEPS``.
+RAMP_STEPS = 3.0
+
+
+def step_bounds(
+    backend: Backend, q_prev: np.ndarray, dt: float, q_before: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The DE box of one step: joint limits intersected with ``q_prev +- w_max dt / k``
+    (``k`` = :data:`SPLINE_OVERSHOOT`) and, around the previous step's continuation
+    ``q_prev + (q_prev - q_before)`` (``q_before`` None: from rest), ``+- a_max dt^2``
+    (``a_max`` the acceleration limit, or ``w_max / (RAMP_STEPS dt)`` where unknown)."""
     robot = backend.robot
-    reach_ = robot.velocity_limit * dt
-    return np.maximum(robot.lower, q_prev - reach_), np.minimum(robot.upper, q_prev + reach_)
+    reach_ = robot.velocity_limit * dt / SPLINE_OVERSHOOT
+    lower, upper = (
+        np.maximum(robot.lower, q_prev - reach_),
+        np.minimum(robot.upper, q_prev + reach_),
+    )
+    accel = np.asarray(robot.acceleration_limit, dtype=float)
+    accel = np.where(np.isfinite(accel), accel, robot.velocity_limit / (RAMP_STEPS * dt))
+    ahead = q_prev if q_before is None else 2.0 * q_prev - q_before
+    change = accel * dt * dt
+    low, high = np.maximum(lower, ahead - change), np.minimum(upper, ahead + change)
+    # where the continuation leaves the velocity box, brake as hard as allowed
+    low, high = np.minimum(low, upper), np.maximum(high, lower)
+    return low, high
 
 
 def plan_greedy(request: Request) -> Plan:
@@ -128,7 +155,7 @@ def run_greedy(
         cost = StepCost(
             backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid, extra
         )
-        lower, upper = step_bounds(backend, q_prev, opts.dt)
+        lower, upper = step_bounds(backend, q_prev, opts.dt, q[-2] if len(q) > 1 else None)
         result = optimizer(cost, lower, upper, rng, opts.de)
         run.evaluations += result.nfev
         terms = cost.terms(result.x[None])
