@@ -32,6 +32,7 @@ from deplan.optimize.result import OptimizeResult
 from deplan.planning.budget import Budget
 from deplan.planning.cost import StepCost
 from deplan.planning.goal import goal_errors, goal_term, pose_kinematics
+from deplan.planning.ik import solve_ik
 from deplan.planning.result import Plan
 from deplan.planning.run import Request, Run
 
@@ -73,25 +74,60 @@ class Rescuer(Protocol):
 SPLINE_OVERSHOOT = 1.06
 #: Without an acceleration limit, the step changes by at most ``w_max dt / RAMP_STEPS``.
 RAMP_STEPS = 3.0
+#: Damped least-squares iterations of :func:`goal_configuration` (from the last waypoint).
+BRAKE_IK_ITERATIONS = 50
+
+
+def step_change(robot, dt: float) -> np.ndarray:
+    """How much one step may differ from the previous one, per joint (rad): ``a_max dt^2``
+    (``a_max`` the acceleration limit, or ``w_max / (RAMP_STEPS dt)`` where unknown)."""
+    accel = np.asarray(robot.acceleration_limit, dtype=float)
+    accel = np.where(np.isfinite(accel), accel, robot.velocity_limit / (RAMP_STEPS * dt))
+    return accel * dt * dt
+
+
+def braking_reach(remaining: np.ndarray, change: np.ndarray) -> np.ndarray:
+    """The largest step per joint (rad) from which the joint still comes to rest within
+    ``remaining`` (rad), slowing by ``change`` a step: a step ``u`` takes ``n = u / change``
+    steps to stop and covers about ``u (n + 1) / 2``, so ``u (u / change + 1) / 2 <= d``;
+    zero at the target (the acceleration box then brakes as hard as it allows)."""
+    d = np.abs(np.asarray(remaining, dtype=float))
+    return change * (np.sqrt(1.0 + 8.0 * d / change) - 1.0) / 2.0
+
+
+def goal_configuration(scenario: Scenario, q: np.ndarray) -> np.ndarray:
+    """Where the joints are headed: the joint goal, or the position IK solution nearest
+    ``q`` (damped least squares from ``q``, a few iterations)."""
+    spec = scenario.goal_spec
+    if spec.q is not None:
+        return np.asarray(spec.q, dtype=float)
+    return solve_ik(scenario.robot, scenario.goal, q, iterations=BRAKE_IK_ITERATIONS)[0]
 
 
 def step_bounds(
-    backend: Backend, q_prev: np.ndarray, dt: float, q_before: np.ndarray | None = None
+    backend: Backend,
+    q_prev: np.ndarray,
+    dt: float,
+    q_before: np.ndarray | None = None,
+    target: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The DE box of one step: joint limits intersected with ``q_prev +- w_max dt / k``
     (``k`` = :data:`SPLINE_OVERSHOOT`) and, around the previous step's continuation
     ``q_prev + (q_prev - q_before)`` (``q_before`` None: from rest), ``+- a_max dt^2``
-    (``a_max`` the acceleration limit, or ``w_max / (RAMP_STEPS dt)`` where unknown)."""
+    (:func:`step_change`).  Given the configuration the joints are headed for
+    (``target``, :func:`goal_configuration`), the velocity part shrinks per joint to
+    :func:`braking_reach` of the joint's remaining distance, so that the arm can still
+    stop at the goal within the acceleration box."""
     robot = backend.robot
+    change = step_change(robot, dt)
     reach_ = robot.velocity_limit * dt / SPLINE_OVERSHOOT
+    if target is not None:
+        reach_ = np.minimum(reach_, braking_reach(target - q_prev, change))
     lower, upper = (
         np.maximum(robot.lower, q_prev - reach_),
         np.minimum(robot.upper, q_prev + reach_),
     )
-    accel = np.asarray(robot.acceleration_limit, dtype=float)
-    accel = np.where(np.isfinite(accel), accel, robot.velocity_limit / (RAMP_STEPS * dt))
     ahead = q_prev if q_before is None else 2.0 * q_prev - q_before
-    change = accel * dt * dt
     low, high = np.maximum(lower, ahead - change), np.minimum(upper, ahead + change)
     # where the continuation leaves the velocity box, brake as hard as allowed
     low, high = np.minimum(low, upper), np.maximum(high, lower)
@@ -155,7 +191,9 @@ def run_greedy(
         cost = StepCost(
             backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid, extra
         )
-        lower, upper = step_bounds(backend, q_prev, opts.dt, q[-2] if len(q) > 1 else None)
+        before = q[-2] if len(q) > 1 else None
+        target = goal_configuration(scenario, q_prev)
+        lower, upper = step_bounds(backend, q_prev, opts.dt, before, target)
         result = optimizer(cost, lower, upper, rng, opts.de)
         run.evaluations += result.nfev
         terms = cost.terms(result.x[None])
