@@ -9,7 +9,8 @@ is the DE minimiser of the step cost (:mod:`deplan.planning.cost`) over the box
 by :func:`step_bounds` so that the spline through the waypoints keeps within the
 velocity and acceleration limits: ``w_max dt / SPLINE_OVERSHOOT`` and a change of step of
 at most ``a_max dt^2``),
-until the end effector is within ``goal_tolerance`` of the goal or ``max_steps``
+until the end effector is within ``goal_tolerance`` of the goal with the last step no
+larger than the acceleration box's change (so the arm can stop there), or ``max_steps``
 waypoints were placed.  A *rescuer* (:mod:`deplan.planning.rescue`) may take over
 when the loop stalls (``stall_steps`` steps without 1 mm of progress) or is
 cornered (its best step comes closer than the safety margin to a collision).
@@ -72,6 +73,11 @@ class Rescuer(Protocol):
 #: peaks above the step velocity where the steps change (1.37x from rest without the
 #: acceleration box, 1.05x with it on the paper example).
 SPLINE_OVERSHOOT = 1.06
+#: The spline through the waypoints peaks above their step-to-step acceleration
+#: ``|q_{i+1} - 2 q_i + q_{i-1}| / dt^2``: up to 3x where the second differences alternate
+#: (the spline's knot accelerations solve ``(1, 4, 1) M = 6 D``), measured 2.3-4.7x on the
+#: UR5 and Panda examples' greedy plans; the acceleration box uses ``a_max / k``.
+SPLINE_ACCELERATION = 3.0
 #: Without an acceleration limit, the step changes by at most ``w_max dt / RAMP_STEPS``.
 RAMP_STEPS = 3.0
 #: Damped least-squares iterations of :func:`goal_configuration` (from the last waypoint).
@@ -79,9 +85,10 @@ BRAKE_IK_ITERATIONS = 50
 
 
 def step_change(robot, dt: float) -> np.ndarray:
-    """How much one step may differ from the previous one, per joint (rad): ``a_max dt^2``
-    (``a_max`` the acceleration limit, or ``w_max / (RAMP_STEPS dt)`` where unknown)."""
-    accel = np.asarray(robot.acceleration_limit, dtype=float)
+    """How much one step may differ from the previous one, per joint (rad): ``a_max dt^2 / k``
+    (``a_max`` the acceleration limit, ``k`` = :data:`SPLINE_ACCELERATION`), or
+    ``w_max dt / RAMP_STEPS`` where the acceleration limit is unknown."""
+    accel = np.asarray(robot.acceleration_limit, dtype=float) / SPLINE_ACCELERATION
     accel = np.where(np.isfinite(accel), accel, robot.velocity_limit / (RAMP_STEPS * dt))
     return accel * dt * dt
 
@@ -176,9 +183,13 @@ def run_greedy(
     spec = scenario.goal_spec
     extra = None if spec.is_position_only else goal_term(pose_kinematics(scenario.robot), spec)
 
+    change = step_change(scenario.robot, opts.dt)
+
     def arrived(error: float) -> bool:
         if error > opts.goal_tolerance:
             return False
+        if len(q) > 1 and (np.abs(q[-1] - q[-2]) > change * (1.0 + 1e-9)).any():
+            return False  # still moving: the spline could not stop within a_max at the end
         return spec.is_position_only or goal_errors(scenario.robot, goal, spec, q[-1]).met(
             opts.goal_tolerance, spec
         )
