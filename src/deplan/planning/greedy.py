@@ -186,13 +186,7 @@ def run_greedy(
     change = step_change(scenario.robot, opts.dt)
 
     def arrived(error: float) -> bool:
-        if error > opts.goal_tolerance:
-            return False
-        if len(q) > 1 and (np.abs(q[-1] - q[-2]) > change * (1.0 + 1e-9)).any():
-            return False  # still moving: the spline could not stop within a_max at the end
-        return spec.is_position_only or goal_errors(scenario.robot, goal, spec, q[-1]).met(
-            opts.goal_tolerance, spec
-        )
+        return _arrived(scenario, q, error, change)
 
     while len(q) - 1 < opts.max_steps and not arrived(error):
         if budget.expired():
@@ -238,3 +232,17 @@ def run_greedy(
             progress_at = i  # give the greedy loop another stall period
     result = run.conclude()
     return dataclasses.replace(result, method=opts.method, rescued_at_step=rescued_at)
+
+
+def _arrived(scenario: Scenario, q: list, error: float, change: np.ndarray) -> bool:
+    """Within the goal tolerance (position, and orientation or joints where asked), with
+    the last step no larger than ``change``: still moving, the spline could not stop
+    within a_max at the end."""
+    opts, spec = scenario.options, scenario.goal_spec
+    if error > opts.goal_tolerance:
+        return False
+    if len(q) > 1 and (np.abs(q[-1] - q[-2]) > change * (1.0 + 1e-9)).any():
+        return False
+    return spec.is_position_only or goal_errors(scenario.robot, scenario.goal, spec, q[-1]).met(
+        opts.goal_tolerance, spec
+    )
