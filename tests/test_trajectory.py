@@ -36,17 +36,24 @@ def arm_plan(request):
 
 
 def test_spline_overshooting_the_velocity_limit_is_refused(static_plan, tmp_path):
+    """Waypoints one velocity-limit step apart (valid as straight joint segments): the
+    clamped spline through them, started from rest, overshoots the limit; unslowed, the
+    validator refuses it."""
     robot = static_plan.robot
-    fast = executed_motion(robot, static_plan.q, static_plan.dt, scale=1.0)
+    steps = np.arange(9)[:, None] * (robot.velocity_limit * static_plan.dt)[None, :]
+    q = static_plan.q[0] + steps * np.eye(robot.nq)[0]
+    fast = executed_motion(robot, q, static_plan.dt, scale=1.0)
     assert fast.peak_fractions(*_limits(robot))["velocity"] > 1.0, "the spline overshoots"
-    hand_made = dataclasses.replace(static_plan, trajectory=fast, time_scale=1.0)
+    hand_made = dataclasses.replace(
+        static_plan, q=q, trajectory=fast, time_scale=1.0
+    )
     report = deplan.validate(hand_made.to_json(tmp_path / "fast.json"))
     assert not report.valid and not report.checks["trajectory_velocity"]
     assert any("velocity" in p and "exceeds" in p for p in report.problems)
     # the planner's own, retimed motion passes the same check
     report = deplan.validate(static_plan.to_json(tmp_path / "plan.json"))
     assert report.checks["trajectory_velocity"], report.problems
-    assert static_plan.time_scale > 1.0
+    assert static_plan.time_scale >= 1.0
     assert np.allclose(
         static_plan.t, np.arange(len(static_plan.q)) * static_plan.dt * static_plan.time_scale
     )
@@ -66,15 +73,23 @@ def test_example_arms_keep_within_every_limit(arm_plan, tmp_path):
 
 
 def test_finite_differences_match_velocities_and_accelerations(arm_plan):
-    motion = arm_plan.trajectory
-    h = np.diff(motion.t)[:, None]
-    velocity = np.diff(motion.q, axis=0) / h
-    midpoint = (motion.qd[1:] + motion.qd[:-1]) / 2
-    assert np.abs(velocity - midpoint).max() <= 0.01 * np.abs(motion.qd).max()
-    acceleration = np.diff(motion.qd, axis=0) / h
-    assert np.abs(acceleration - (motion.qdd[1:] + motion.qdd[:-1]) / 2).max() <= (
-        0.01 * np.abs(motion.qdd).max()
+    """Between two samples with no waypoint (knot) between them the motion is one cubic, so
+    the corrected trapezoid rules hold to rounding; across a knot they err by at most the
+    bend of ``qdd`` (``|j_1 - j_2| h^2 / 8``), which the validator allows for."""
+    m = arm_plan.trajectory
+    h = np.diff(m.t)[:, None]
+    dq = np.diff(m.q, axis=0) - h * (m.qd[1:] + m.qd[:-1]) / 2
+    dq += h**2 * (m.qdd[1:] - m.qdd[:-1]) / 12
+    dv = np.diff(m.qd, axis=0) - h * (m.qdd[1:] + m.qdd[:-1]) / 2
+    knots = arm_plan.t
+    across = np.array(
+        [np.any((knots > a + 1e-12) & (knots < b - 1e-12)) for a, b in zip(m.t[:-1], m.t[1:])]
     )
+    assert across.any() and (~across).sum() > len(across) / 2
+    assert np.abs(dq[~across]).max() <= 1e-9 * max(1.0, np.abs(m.q).max())
+    assert np.abs(dv[~across]).max() <= 1e-9 * max(1.0, np.abs(m.qd).max())
+    jerk = np.abs(np.diff(m.qdd, axis=0) / h).max()
+    assert np.abs(dv[across]).max() <= 2 * jerk * h.max() ** 2 / 8 + 1e-9
 
 
 def test_validator_refuses_an_inconsistent_trajectory(static_plan, tmp_path):

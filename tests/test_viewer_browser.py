@@ -99,11 +99,15 @@ def test_browser_animation_ends_at_the_goal(rendered):
     end = source.t[-1]
     orange = hue_mask(image, PALETTE.obstacle)
     red = hue_mask(image, PALETTE.warning)
+    # what may stand in front of an obstacle: the arm, the goal marker, the path line
+    front = hue_mask(image, PALETTE.robot) | hue_mask(image, PALETTE.path)
+    front |= hue_mask(image, PALETTE.goal)
     close = scene.obstacle_clearance(source.q[-1:], np.array([end]))[0] < source.margin
     for j, centre in enumerate(source.obstacles.at(end)[0]):
         x, y = project(scene.camera, centre, W, H)
         mask = red if close[j] else orange
-        assert share(mask, x, y, 4) > 0.8, f"obstacle {j} not at its final place"
+        assert share(mask, x, y, 4) > 0.5, f"obstacle {j} not at its final place"
+        assert share(mask | front, x, y, 4) > 0.8, f"obstacle {j} not at its final place"
     # The end effector sits at the goal: robot colour right next to the green marker.
     tip = source.ee()[-1]
     link = scene._robot_placements(source.q[-1])[2][:3, 3]  # last link's centre

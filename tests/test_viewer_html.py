@@ -93,16 +93,25 @@ def test_animation_moves_obstacles_where_they_are(plan_file):
         assert np.max(np.diff(times)) <= 1 / 30 + 1e-9
 
 
-def test_animation_places_the_arm_at_each_waypoint(plan_file):
+def test_animation_follows_the_executed_motion(plan_file):
     _, scene, source = offline.record_plan(plan_file)
     animation = animation_of(decoded_commands(offline.plan_html(plan_file)))
     entry = next(a for a in animation["animations"] if a["path"].endswith("link3_0"))
     fps = entry["clip"]["fps"]
     keys = next(t for t in entry["clip"]["tracks"] if t["name"] == ".position")["keys"]
     positions = {round(k["time"] / fps, 9): np.array(k["value"]) for k in keys}
-    placements = [p[:3, 3] for p in (scene._robot_placements(q)[2] for q in source.q)]
-    for t, expected in zip(source.t, placements):
-        np.testing.assert_allclose(positions[round(float(t), 9)], expected, atol=1e-9)
+    # the keyframes follow the executed motion (the trajectory's samples, interpolated)
+    motion_t, motion_q = source.motion()
+    assert len(motion_t) > len(source.t)  # the plan has its executed motion
+    times = np.array(sorted(positions))
+    assert times[0] == 0.0 and times[-1] == pytest.approx(source.t[-1], abs=1e-9)
+    frames_q = interpolate_path(motion_t, motion_q, times)
+    for time, q in zip(times, frames_q):
+        expected = scene._robot_placements(q)[2][:3, 3]
+        np.testing.assert_allclose(positions[time], expected, atol=1e-9)
+    # and it ends at the last waypoint
+    last = scene._robot_placements(source.q[-1])[2][:3, 3]
+    np.testing.assert_allclose(positions[times[-1]], last, atol=1e-9)
 
 
 def test_obstacle_turns_warning_colour_within_the_margin(plan_file):

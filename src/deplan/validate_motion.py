@@ -8,7 +8,11 @@ Coal, none of the planner's code:
 * consistency: over every sample interval (``h``), the corrected trapezoid rules
   ``q_b - q_a = h (qd_a + qd_b) / 2 - h^2 (qdd_b - qdd_a) / 12`` and
   ``qd_b - qd_a = h (qdd_a + qdd_b) / 2`` hold within ``FD_TOLERANCE`` times
-  ``h max |qd_j|`` (resp. ``h max |qdd_j|``) plus 1e-9 (both exact for a cubic);
+  ``h max |qd_j|`` (resp. ``h max |qdd_j|``) plus 1e-9 (both exact for a cubic), plus
+  what a knot of a piecewise cubic inside the interval allows: there ``qdd`` bends from
+  jerk ``j_1`` to ``j_2`` and the velocity rule errs by at most ``|j_1 - j_2| h^2 / 8``
+  (the position rule by ``h`` times that), with ``j_1, j_2`` the jerks
+  ``(qdd_b - qdd_a) / h`` of the neighbouring intervals;
 * velocity, acceleration and effort limits at every sample, the effort from its own
   RNEA (``pin.rnea``) on the samples' ``q, qd, qdd`` (the stored ``tau`` must agree
   within ``TAU_TOLERANCE``); limits recorded as null are unknown and not checked;
@@ -117,6 +121,15 @@ def _check_shape(plan, traj: dict, problems: list[str], checks: dict[str, bool])
     problems.extend(f"executed motion: {f}" for f in faults)
 
 
+def _kink_slack(h: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+    """``|j_(k-1) - j_(k+1)| h_k^2 / 8`` per interval ``k`` and joint (rad/s): the most the
+    trapezoid rule for ``qd`` can err when ``qdd``, linear on each side, bends once inside
+    interval ``k`` (jerks ``j`` of the neighbouring intervals; zero beyond the ends)."""
+    jerk = np.diff(qdd, axis=0) / h
+    padded = np.vstack([np.zeros((1, jerk.shape[1])), jerk, np.zeros((1, jerk.shape[1]))])
+    return np.abs(padded[:-2] - padded[2:]) * h**2 / 8
+
+
 def _check_consistency(traj: dict, problems: list[str], checks: dict[str, bool]) -> None:
     t, q, qd, qdd = traj["t"], traj["q"], traj["qd"], traj["qdd"]
     if len(t) < 2:
@@ -125,8 +138,9 @@ def _check_consistency(traj: dict, problems: list[str], checks: dict[str, bool])
     h = np.diff(t)[:, None]
     dq = np.diff(q, axis=0) - h * (qd[1:] + qd[:-1]) / 2 + h**2 * (qdd[1:] - qdd[:-1]) / 12
     dv = np.diff(qd, axis=0) - h * (qdd[1:] + qdd[:-1]) / 2
-    q_tol = FD_TOLERANCE * h * np.abs(qd).max(axis=0) + 1e-9
-    v_tol = FD_TOLERANCE * h * np.abs(qdd).max(axis=0) + 1e-9
+    kink = _kink_slack(h, qdd)
+    q_tol = FD_TOLERANCE * h * np.abs(qd).max(axis=0) + h * kink + 1e-9
+    v_tol = FD_TOLERANCE * h * np.abs(qdd).max(axis=0) + kink + 1e-9
     bad_q, bad_v = np.abs(dq) > q_tol, np.abs(dv) > v_tol
     checks["trajectory_consistent"] = not (bad_q.any() or bad_v.any())
     for bad, what in ((bad_q, "positions and velocities"), (bad_v, "velocities and accelerations")):

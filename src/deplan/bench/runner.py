@@ -66,9 +66,19 @@ def run_one(job: tuple[str, str, int, int | None]) -> dict:
         "energy_proxy_J": doc["energy_proxy_J"],
         "energy_J": metrics.energy.energy,
         "peak_torque_Nm": float(metrics.energy.peak_torque.max(initial=0.0)),
+        "duration_s": float(plan.t[-1]) if len(plan.t) else 0.0,
+        **{
+            f"peak_{name}_fraction": _finite_or_none(report.peak_fractions.get(name))
+            for name in ("velocity", "acceleration", "effort")
+        },
         "planning_time_s": plan.planning_time_s,
         "evaluations": plan.evaluations,
     }
+
+
+def _finite_or_none(value: float | None) -> float | None:
+    """A peak fraction as JSON keeps it: None where unknown (no limit, or no trajectory)."""
+    return None if value is None or not math.isfinite(value) else float(value)
 
 
 def scenario_files(paths: Iterable[str | Path]) -> list[Path]:
@@ -171,6 +181,9 @@ def summarise(rows: list[dict], reference: str | None = None) -> list[dict]:
                 "median_time_s": _median([r["planning_time_s"] for r in group]),
                 "p95_time_s": _p95([r["planning_time_s"] for r in group]),
                 "median_energy_J": _median([r["energy_J"] for r in good]),
+                "median_duration_s": _median(
+                    [r.get("duration_s") for r in good if r.get("duration_s") is not None]
+                ),
                 "median_path_rad": _median([r["joint_path_length_rad"] for r in good]),
                 "median_ee_path_m": _median([r["ee_path_length_m"] for r in good]),
                 "min_clearance_m": min(
@@ -178,6 +191,17 @@ def summarise(rows: list[dict], reference: str | None = None) -> list[dict]:
                     default=None,
                 ),
                 "median_evaluations": _median([r["evaluations"] for r in group]),
+                **{
+                    f"max_peak_{name}_fraction": max(
+                        (
+                            r[f"peak_{name}_fraction"]
+                            for r in group
+                            if r.get(f"peak_{name}_fraction") is not None
+                        ),
+                        default=None,
+                    )
+                    for name in ("velocity", "acceleration", "effort")
+                },
                 "reference": reference,
                 "energy_vs_ref": None if planner == reference else vs_ref,
                 "pairs_with_ref": pairs,
@@ -190,6 +214,14 @@ def _fmt(value, spec: str, unit: str = "") -> str:
     return "–" if value is None else f"{value:{spec}}{unit}"
 
 
+def _peaks(summary: dict) -> str:
+    """``v / a / effort``: each limit's largest peak fraction over the group's runs."""
+    return " / ".join(
+        _fmt(summary.get(f"max_peak_{name}_fraction"), ".2f")
+        for name in ("velocity", "acceleration", "effort")
+    )
+
+
 def markdown(summary: list[dict]) -> str:
     """The summary as a markdown table.  "energy vs REF" is the median, over the runs both
     got right, of each run's energy against the reference planner's on the same scenario
@@ -199,8 +231,8 @@ def markdown(summary: list[dict]) -> str:
         "| robot | family | planner | runs | success | collisions | median time (s) | "
         "p95 time (s) | median energy (J) | energy vs " + str(reference) + " (paired runs) | "
         "median joint path (rad) | median EE path (m) | min clearance (mm) | "
-        "median evaluations |",
-        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "median evaluations | median duration (s) | max peak fraction v / a / effort |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for s in summary:
         clearance = None if s["min_clearance_m"] is None else s["min_clearance_m"] * 1000
@@ -211,7 +243,8 @@ def markdown(summary: list[dict]) -> str:
             f"{s['success_pct']:.0f} % | {s['collisions']} | {_fmt(s['median_time_s'], '.2f')} | "
             f"{_fmt(s['p95_time_s'], '.2f')} | {_fmt(s['median_energy_J'], '.1f')} | {paired} | "
             f"{_fmt(s['median_path_rad'], '.2f')} | {_fmt(s['median_ee_path_m'], '.2f')} | "
-            f"{_fmt(clearance, '.0f')} | {_fmt(s['median_evaluations'], ',.0f')} |"
+            f"{_fmt(clearance, '.0f')} | {_fmt(s['median_evaluations'], ',.0f')} | "
+            f"{_fmt(s.get('median_duration_s'), '.2f')} | {_peaks(s)} |"
         )
     return "\n".join(lines) + "\n"
 

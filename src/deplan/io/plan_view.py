@@ -49,6 +49,22 @@ class PlanSource:
     plan_file: PlanFile | None = None
     _robot: Robot | None = field(default=None, repr=False)
 
+    def motion(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(t, q)`` of the motion the robot runs: the ``trajectory`` block's samples
+        (s, rad) when the plan has one, else the waypoints (an older plan, whose joints
+        move linearly between waypoints)."""
+        block = self.document.get("trajectory")
+        if isinstance(block, dict):
+            try:
+                t = np.asarray(block["t"], dtype=float)
+                q = np.asarray(block["q"], dtype=float)
+            except (KeyError, TypeError, ValueError):
+                t = q = None
+            if t is not None and q.ndim == 2 and q.shape == (len(t), self.q.shape[1]) and len(t):
+                return t, q
+            log.warning("the plan's trajectory block is malformed: showing its waypoints")
+        return self.t, self.q
+
     @property
     def margin(self) -> float:
         """The safety margin (m): the document's ``safety_margin_m``, else 0.05 m."""

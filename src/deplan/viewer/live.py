@@ -92,7 +92,8 @@ class LiveViewer:
         live = self.scene is not None
         if self.scene is None:
             self.scene = make_scene(source, collision=self.collision, margin=margin)
-        self.scene.draw_plan(self.vis, source.t, source.q, source.ee(), static=not live)
+        t, q = source.motion()
+        self.scene.draw_plan(self.vis, t, q, source.ee(), static=not live)
         return self.scene
 
     def watch(self, scenario: Scenario) -> Callable[[Waypoint], None]:

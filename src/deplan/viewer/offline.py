@@ -58,7 +58,8 @@ def record_plan(
     source = plan_source(plan)
     scene = make_scene(source, collision=collision, margin=margin)
     window = RecordingWindow()
-    scene.draw_plan(visualizer(window), source.t, source.q, source.ee(), play=autoplay)
+    t, q = source.motion()
+    scene.draw_plan(visualizer(window), t, q, source.ee(), play=autoplay)
     return window, scene, source
 
 

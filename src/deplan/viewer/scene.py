@@ -354,12 +354,14 @@ class PlanScene:
     # -- animation ------------------------------------------------------------------------
 
     def animation(self, vis: meshcat.Visualizer, t: np.ndarray, q: np.ndarray) -> Animation:
-        """Keyframes of the arm and the obstacles moving along waypoints ``q`` at times ``t``.
+        """Keyframes of the arm and the obstacles moving along ``q`` at times ``t``: the
+        executed motion's samples (:meth:`PlanSource.motion`, 125 Hz by default), or an
+        older plan's waypoints.
 
-        The joints move linearly between waypoints, as the planner and its collision
-        check assume; keyframes come at least :data:`ANIMATION_RATE` times a second and
-        a whole number of times per step, so the animation plays in real time and hits
-        every waypoint.  The obstacles' keyframes are their true positions (they move
+        The joints move linearly between the rows given; keyframes come at least
+        :data:`ANIMATION_RATE` times a second and a whole number of times per row
+        interval, evenly spaced, so the animation plays in real time (and hits every
+        row when they are evenly spaced, as waypoints are).  The obstacles' keyframes are their true positions (they move
         in straight lines, so meshcat's interpolation is exact between keyframes).
         An obstacle shows its warning colour over each frame interval in which the arm
         comes within the margin of it (checked :data:`WARNING_SUBSAMPLES` times a frame).
@@ -369,8 +371,8 @@ class PlanScene:
         frames_t, frames_q = sample_path(t, q, ANIMATION_RATE)
         steps = max(len(t) - 1, 1)
         per_step = (len(frames_t) - 1) // steps if len(t) > 1 else 1
-        dt = float(t[1] - t[0]) if len(t) > 1 else 1.0
-        fps = per_step / dt
+        span = float(t[-1] - t[0]) if len(t) > 1 else 0.0
+        fps = (len(frames_t) - 1) / span if span > 0 else float(per_step)
         anim = Animation(default_framerate=fps)
         centres = self.obstacles.at(frames_t)
         warn = warning_frames(self.obstacle_clearance, self.margin, frames_t, frames_q, t, q)

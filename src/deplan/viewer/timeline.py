@@ -23,7 +23,8 @@ def sample_path(t: np.ndarray, q: np.ndarray, rate: float) -> tuple[np.ndarray, 
     """Times (s) and configurations (rad) of keyframes along waypoints ``q`` at times ``t``.
 
     Each step gets the same whole number of keyframes, at least ``rate`` per second,
-    so every waypoint is a keyframe.
+    evenly spaced from ``t[0]`` to ``t[-1]``, so evenly spaced waypoints are keyframes
+    (an executed motion's samples, whose last interval may be shorter, are interpolated).
     """
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
@@ -33,7 +34,8 @@ def sample_path(t: np.ndarray, q: np.ndarray, rate: float) -> tuple[np.ndarray, 
     per_step = max(1, math.ceil(dt * rate - 1e-9))
     steps = len(t) - 1
     frames_t = t[0] + np.arange(steps * per_step + 1) * (t[-1] - t[0]) / (steps * per_step)
-    frames_t[::per_step] = t  # waypoints exactly
+    if np.ptp(np.diff(t)) <= 1e-9:  # evenly spaced rows (waypoints): each one a keyframe
+        frames_t[::per_step] = t
     return frames_t, interpolate_path(t, q, frames_t)
 
 
