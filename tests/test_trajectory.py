@@ -29,9 +29,15 @@ def static_plan():
     return deplan.plan(scenario)
 
 
-@pytest.fixture(scope="module", params=["ur5.toml", "panda.toml"])
+@pytest.fixture(
+    scope="module",
+    params=[("ur5.toml", "greedy"), ("panda.toml", "greedy"), ("ur5.toml", "path"),
+            ("panda.toml", "path")],
+    ids=lambda p: f"{p[0]}-{p[1]}",
+)
 def arm_plan(request):
-    scenario = deplan.load_scenario(EXAMPLES / request.param).with_options(method="greedy")
+    example, method = request.param
+    scenario = deplan.load_scenario(EXAMPLES / example).with_options(method=method)
     return deplan.plan(scenario)
 
 
