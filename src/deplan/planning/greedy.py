@@ -5,8 +5,12 @@ is the DE minimiser of the step cost (:mod:`deplan.planning.cost`) over the box
 
     [max(lower, q_{i-1} - w_max dt), min(upper, q_{i-1} + w_max dt)]
 
-(joint limits intersected with what the velocity limits allow in one step),
-until the end effector is within ``goal_tolerance`` of the goal or ``max_steps``
+(joint limits intersected with what the velocity limits allow in one step; tightened
+by :func:`step_bounds` so that the spline through the waypoints keeps within the
+velocity and acceleration limits: ``w_max dt / SPLINE_OVERSHOOT`` and a change of step of
+at most ``a_max dt^2``),
+until the end effector is within ``goal_tolerance`` of the goal with the last step no
+larger than the acceleration box's change (so the arm can stop there), or ``max_steps``
 waypoints were placed.  A *rescuer* (:mod:`deplan.planning.rescue`) may take over
 when the loop stalls (``stall_steps`` steps without 1 mm of progress) or is
 cornered (its best step comes closer than the safety margin to a collision).
@@ -29,6 +33,7 @@ from deplan.optimize.result import OptimizeResult
 from deplan.planning.budget import Budget
 from deplan.planning.cost import StepCost
 from deplan.planning.goal import goal_errors, goal_term, pose_kinematics
+from deplan.planning.ik import solve_ik
 from deplan.planning.result import Plan
 from deplan.planning.run import Request, Run
 
@@ -64,11 +69,76 @@ class Rescuer(Protocol):
     def __call__(self, run: Run, number: int, why: str) -> int | None: ...
 
 
-def step_bounds(backend: Backend, q_prev: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """The DE box of one step: joint limits intersected with ``q_prev +- w_max dt``."""
+#: The velocity box is ``w_max dt / SPLINE_OVERSHOOT``: the spline through the waypoints
+#: peaks above the step velocity where the steps change (1.37x from rest without the
+#: acceleration box, 1.05x with it on the paper example).
+SPLINE_OVERSHOOT = 1.06
+#: The spline through the waypoints peaks above their step-to-step acceleration
+#: ``|q_{i+1} - 2 q_i + q_{i-1}| / dt^2``: up to 3x where the second differences alternate
+#: (the spline's knot accelerations solve ``(1, 4, 1) M = 6 D``), measured 2.3-4.7x on the
+#: UR5 and Panda examples' greedy plans; the acceleration box uses ``a_max / k``.
+SPLINE_ACCELERATION = 3.0
+#: Without an acceleration limit, the step changes by at most ``w_max dt / RAMP_STEPS``.
+RAMP_STEPS = 3.0
+#: Damped least-squares iterations of :func:`goal_configuration` (from the last waypoint).
+BRAKE_IK_ITERATIONS = 50
+
+
+def step_change(robot, dt: float) -> np.ndarray:
+    """How much one step may differ from the previous one, per joint (rad): ``a_max dt^2 / k``
+    (``a_max`` the acceleration limit, ``k`` = :data:`SPLINE_ACCELERATION`), or
+    ``w_max dt / RAMP_STEPS`` where the acceleration limit is unknown."""
+    accel = np.asarray(robot.acceleration_limit, dtype=float) / SPLINE_ACCELERATION
+    accel = np.where(np.isfinite(accel), accel, robot.velocity_limit / (RAMP_STEPS * dt))
+    return accel * dt * dt
+
+
+def braking_reach(remaining: np.ndarray, change: np.ndarray) -> np.ndarray:
+    """The largest step per joint (rad) from which the joint still comes to rest within
+    ``remaining`` (rad), slowing by ``change`` a step: a step ``u`` takes ``n = u / change``
+    steps to stop and covers about ``u (n + 1) / 2``, so ``u (u / change + 1) / 2 <= d``;
+    zero at the target (the acceleration box then brakes as hard as it allows)."""
+    d = np.abs(np.asarray(remaining, dtype=float))
+    return change * (np.sqrt(1.0 + 8.0 * d / change) - 1.0) / 2.0
+
+
+def goal_configuration(scenario: Scenario, q: np.ndarray) -> np.ndarray:
+    """Where the joints are headed: the joint goal, or the position IK solution nearest
+    ``q`` (damped least squares from ``q``, a few iterations)."""
+    spec = scenario.goal_spec
+    if spec.q is not None:
+        return np.asarray(spec.q, dtype=float)
+    return solve_ik(scenario.robot, scenario.goal, q, iterations=BRAKE_IK_ITERATIONS)[0]
+
+
+def step_bounds(
+    backend: Backend,
+    q_prev: np.ndarray,
+    dt: float,
+    q_before: np.ndarray | None = None,
+    target: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The DE box of one step: joint limits intersected with ``q_prev +- w_max dt / k``
+    (``k`` = :data:`SPLINE_OVERSHOOT`) and, around the previous step's continuation
+    ``q_prev + (q_prev - q_before)`` (``q_before`` None: from rest), ``+- a_max dt^2``
+    (:func:`step_change`).  Given the configuration the joints are headed for
+    (``target``, :func:`goal_configuration`), the velocity part shrinks per joint to
+    :func:`braking_reach` of the joint's remaining distance, so that the arm can still
+    stop at the goal within the acceleration box."""
     robot = backend.robot
-    reach_ = robot.velocity_limit * dt
-    return np.maximum(robot.lower, q_prev - reach_), np.minimum(robot.upper, q_prev + reach_)
+    change = step_change(robot, dt)
+    reach_ = robot.velocity_limit * dt / SPLINE_OVERSHOOT
+    if target is not None:
+        reach_ = np.minimum(reach_, braking_reach(target - q_prev, change))
+    lower, upper = (
+        np.maximum(robot.lower, q_prev - reach_),
+        np.minimum(robot.upper, q_prev + reach_),
+    )
+    ahead = q_prev if q_before is None else 2.0 * q_prev - q_before
+    low, high = np.maximum(lower, ahead - change), np.minimum(upper, ahead + change)
+    # where the continuation leaves the velocity box, brake as hard as allowed
+    low, high = np.minimum(low, upper), np.maximum(high, lower)
+    return low, high
 
 
 def plan_greedy(request: Request) -> Plan:
@@ -113,12 +183,10 @@ def run_greedy(
     spec = scenario.goal_spec
     extra = None if spec.is_position_only else goal_term(pose_kinematics(scenario.robot), spec)
 
+    change = step_change(scenario.robot, opts.dt)
+
     def arrived(error: float) -> bool:
-        if error > opts.goal_tolerance:
-            return False
-        return spec.is_position_only or goal_errors(scenario.robot, goal, spec, q[-1]).met(
-            opts.goal_tolerance, spec
-        )
+        return _arrived(scenario, q, error, change)
 
     while len(q) - 1 < opts.max_steps and not arrived(error):
         if budget.expired():
@@ -128,7 +196,9 @@ def run_greedy(
         cost = StepCost(
             backend, obstacles, goal, q_prev, (i - 1) * opts.dt, opts.dt, opts.cost, grid, extra
         )
-        lower, upper = step_bounds(backend, q_prev, opts.dt)
+        before = q[-2] if len(q) > 1 else None
+        target = goal_configuration(scenario, q_prev)
+        lower, upper = step_bounds(backend, q_prev, opts.dt, before, target)
         result = optimizer(cost, lower, upper, rng, opts.de)
         run.evaluations += result.nfev
         terms = cost.terms(result.x[None])
@@ -162,3 +232,17 @@ def run_greedy(
             progress_at = i  # give the greedy loop another stall period
     result = run.conclude()
     return dataclasses.replace(result, method=opts.method, rescued_at_step=rescued_at)
+
+
+def _arrived(scenario: Scenario, q: list, error: float, change: np.ndarray) -> bool:
+    """Within the goal tolerance (position, and orientation or joints where asked), with
+    the last step no larger than ``change``: still moving, the spline could not stop
+    within a_max at the end."""
+    opts, spec = scenario.options, scenario.goal_spec
+    if error > opts.goal_tolerance:
+        return False
+    if len(q) > 1 and (np.abs(q[-1] - q[-2]) > change * (1.0 + 1e-9)).any():
+        return False
+    return spec.is_position_only or goal_errors(scenario.robot, scenario.goal, spec, q[-1]).met(
+        opts.goal_tolerance, spec
+    )
