@@ -7,13 +7,19 @@ planner's cost, backends or collision sweep:
 * every waypoint within the joint position limits, every step within the
   velocity limits (``|dq| <= w_max dt``);
 * collisions **continuously in time**: between waypoints the joints move
-  linearly and the obstacles move on their lines.  Each step is sampled so
-  that no point of any link moves more than ``spacing`` (default 5 mm) between
-  samples (bound: ``sum_j |dq_j| R_j``, ``Robot.motion_radius``) and no obstacle
-  either; every capsule-obstacle and self-collision pair is measured with
-  Coal at every sample.  Reported: the smallest signed clearance, where and
-  when, and every interval of samples in collision.  Between two samples the
+  linearly and the obstacles on their true motion (velocity or keyframes).  Each
+  step is sampled so that no point of any link moves more than ``spacing``
+  (default 5 mm) between samples (bound: ``sum_j |dq_j| R_j``,
+  ``Robot.motion_radius``) and no obstacle either (its speed bound
+  ``ObstacleSet.max_speed``: the largest velocity or fastest keyframe segment);
+  every capsule-obstacle pair (spheres, boxes, capsules, cylinders, half-spaces and
+  the floor) and self-collision pair is measured with Coal at every sample
+  (:mod:`deplan.validate_world`).  Reported: the smallest signed clearance, where
+  and when, and every interval of samples in collision.  Between two samples the
   clearance can dip at most ``spacing`` below the smaller of them;
+* the floor: capsules its entry exempts (``exempt_capsules``) are left out of the
+  floor check only when no joint can change their height, and the goal must not be
+  below it (:func:`deplan.validate_world.check_floor`);
 * the final goal error against the tolerance;
 * when the plan has a ``trajectory`` (the executed motion), that motion instead of the
   linear one for collisions, and its limits, consistency and rest
@@ -35,7 +41,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import coal
 import numpy as np
 import pinocchio as pin
 
@@ -44,6 +49,7 @@ from deplan.io.plan_file import PlanFile, parse_plan, plan_to_dict, read_plan
 from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
 from deplan.validate_motion import check_motion, motion_samples
+from deplan.validate_world import CollisionInterval, WorldScene, check_floor, continuous_check
 
 if TYPE_CHECKING:
     from deplan.planning.result import Plan
@@ -52,23 +58,14 @@ DEFAULT_SPACING = 0.005  # m
 LIMIT_TOLERANCE = 1e-9  # rad, rad/s
 
 
-@dataclass(frozen=True)
-class CollisionInterval:
-    """Samples in collision from ``start_s`` to ``end_s``; the deepest clearance and its pairs."""
-
-    start_s: float
-    end_s: float
-    depth_m: float
-    pairs: tuple[str, ...]
-
-
 @dataclass(frozen=True, eq=False)
 class ValidationReport:
     """What :func:`validate_plan` found: the verdict (``valid``), each problem in words
     (``problems``, empty when valid) and the measurements, in SI units (m, s).
 
     ``checks`` names each check made (``start``, ``position_limits``,
-    ``velocity_limits``, ``collision_free``, ``goal``) with whether it passed.
+    ``velocity_limits``, ``collision_free``, ``goal``, and with a floor
+    ``goal_above_floor`` and ``floor_exemptions``) with whether it passed.
     """
 
     valid: bool
@@ -87,38 +84,8 @@ class ValidationReport:
     warnings: tuple[str, ...] = ()
     #: peak |qd| / v_max, |qdd| / a_max, |tau| / effort of the executed motion (NaN: unknown)
     peak_fractions: dict[str, float] = field(default_factory=dict)
-
-
-def _geometry(robot: Robot, radii: np.ndarray) -> tuple[pin.GeometryModel, list[str], list]:
-    """A Coal scene of the plan's capsules, obstacle spheres and self pairs, with pair labels."""
-    geom = pin.GeometryModel()
-    for cap in robot.capsules:
-        axis = cap.b_joint - cap.a_joint
-        length = float(np.linalg.norm(axis))
-        centre = 0.5 * (cap.a_joint + cap.b_joint)
-        if length == 0.0:
-            shape, placement = coal.Sphere(cap.radius), pin.SE3(np.eye(3), centre)
-        else:
-            rot = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), axis / length)
-            shape, placement = coal.Capsule(cap.radius, length), pin.SE3(rot.matrix(), centre)
-        geom.addGeometryObject(pin.GeometryObject(cap.name, cap.joint_id, placement, shape))
-    ids = [
-        geom.addGeometryObject(
-            pin.GeometryObject(f"obstacle {j}", 0, pin.SE3.Identity(), coal.Sphere(radius))
-        )
-        for j, radius in enumerate(radii)
-    ]
-    # references taken once every object is in (adding objects may move the storage)
-    spheres = [geom.geometryObjects[sid].placement.translation for sid in ids]
-    labels = []
-    for i, cap in enumerate(robot.capsules):
-        for j in range(len(radii)):
-            geom.addCollisionPair(pin.CollisionPair(i, len(robot.capsules) + j))
-            labels.append(f"{cap.link} / obstacle {j}")
-    for i, j in robot.self_pairs:
-        geom.addCollisionPair(pin.CollisionPair(i, j))
-        labels.append(f"{robot.capsules[i].link} / {robot.capsules[j].link} (self)")
-    return geom, labels, spheres
+    #: the capsule-floor pairs left unmeasured (valid ``exempt_capsules``), as labels
+    exempt_pairs: tuple[str, ...] = ()
 
 
 def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> ValidationReport:
@@ -126,10 +93,12 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
     if not (math.isfinite(spacing) and spacing > 0):
         raise PlanFileError(f"spacing = {spacing}: expected a number > 0 (m)")
     robot = plan.load_robot()
+    world = plan.world_obstacles if plan.world_obstacles is not None else plan.obstacles
     problems: list[str] = []
     checks: dict[str, bool] = {}
     _check_start(plan, problems, checks)
     _check_limits(robot, plan, problems, checks)
+    exempt = check_floor(robot, plan, problems, checks)
 
     warnings: list[str] = []
     fractions: dict[str, float] = {}
@@ -141,15 +110,21 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
             if math.isnan(value)
         ]
         times, configs = motion_samples(
-            plan.trajectory, robot.motion_radius(), plan.obstacles.max_speed, spacing
+            plan.trajectory, robot.motion_radius(), world.max_speed, spacing
         )
     else:
         warnings.append(
             "the plan has no trajectory (executed motion): checked with joints linear "
             "between waypoints, without acceleration or effort limits"
         )
-        times, configs = _linear_samples(robot, plan, spacing)
-    collisions, low, low_t, low_pair, samples = _continuous_check(robot, plan, times, configs)
+        times, configs = _linear_samples(robot, plan, world.max_speed, spacing)
+    scene = WorldScene(robot, world, exempt)
+    collisions, low, low_t, low_pair, samples = continuous_check(scene, times, configs)
+    if scene.failures:
+        warnings.append(
+            f"Coal failed {scene.failures} distance queries with tight tolerances (near "
+            f"contact); they were measured with its defaults, or taken as contact"
+        )
     checks["collision_free"] = not collisions
     for c in collisions:
         problems.append(
@@ -181,6 +156,7 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
         checks=checks,
         warnings=tuple(warnings),
         peak_fractions=fractions,
+        exempt_pairs=tuple(f"{robot.capsules[i].name} / floor" for i, _ in sorted(exempt)),
     )
 
 
@@ -270,10 +246,11 @@ def _check_limits(
         )
 
 
-def _linear_samples(robot: Robot, plan: PlanFile, spacing: float):
-    """Joints linear between waypoints at the plan's times, each step sampled at most
-    ``spacing`` (m) of motion apart."""
-    rho, speed = robot.motion_radius(), plan.obstacles.max_speed
+def _linear_samples(robot: Robot, plan: PlanFile, speed: float, spacing: float):
+    """Joints linear between waypoints at the plan's times, each step sampled so that no
+    point of the arm, and no obstacle moving at up to ``speed`` (m/s), moves more than
+    ``spacing`` (m) between samples."""
+    rho = robot.motion_radius()
     Q, T = plan.q, plan.t
     times, configs = [0.0], [Q[0]]
     for i in range(1, len(Q)):
@@ -285,44 +262,6 @@ def _linear_samples(robot: Robot, plan: PlanFile, spacing: float):
             times.append(T[i - 1] + tau * dt)
             configs.append(Q[i - 1] + tau * (Q[i] - Q[i - 1]))
     return times, configs
-
-
-def _continuous_check(
-    robot: Robot, plan: PlanFile, times, configs
-) -> tuple[list[CollisionInterval], float, float, str, int]:
-    """Collision intervals, smallest clearance (m), its time (s) and pair, and the number
-    of samples, measured at ``times`` and ``configs``."""
-    obstacles = plan.obstacles
-    geom, labels, spheres = _geometry(robot, obstacles.radii)
-    model, data, gdata = robot.model, robot.model.createData(), pin.GeometryData(geom)
-    results = gdata.distanceResults
-    if not labels:
-        return [], math.inf, 0.0, "", 0
-    times = list(times)
-    clearance = np.empty(len(times))
-    closest = np.empty(len(times), dtype=int)
-    centres = obstacles.at(np.array(times))
-    for n, q in enumerate(configs):
-        for translation, centre in zip(spheres, centres[n]):
-            translation[:] = centre
-        k = pin.computeDistances(model, data, geom, gdata, q)
-        closest[n], clearance[n] = k, results[k].min_distance
-    collisions = []
-    inside = clearance < 0
-    n = 0
-    while n < len(times):
-        if not inside[n]:
-            n += 1
-            continue
-        m = n
-        while m + 1 < len(times) and inside[m + 1]:
-            m += 1
-        run = slice(n, m + 1)
-        pairs = tuple(dict.fromkeys(labels[k] for k in closest[run]))
-        collisions.append(CollisionInterval(times[n], times[m], float(clearance[run].min()), pairs))
-        n = m + 1
-    worst = int(np.argmin(clearance))
-    return collisions, float(clearance[worst]), times[worst], labels[closest[worst]], len(times)
 
 
 def validate(

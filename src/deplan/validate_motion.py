@@ -15,7 +15,8 @@ Coal, none of the planner's code:
   ``(qdd_b - qdd_a) / h`` of the neighbouring intervals;
 * velocity, acceleration and effort limits at every sample, the effort from its own
   RNEA (``pin.rnea``) on the samples' ``q, qd, qdd`` (the stored ``tau`` must agree
-  within ``TAU_TOLERANCE``); limits recorded as null are unknown and not checked;
+  within ``TAU_TOLERANCE``); limits recorded as null are unknown and not checked, limits
+  the plan does not record are the robot's;
 * the collision samples (see :func:`motion_samples`).
 """
 
@@ -68,9 +69,10 @@ def check_motion(robot, plan, problems: list[str], checks: dict[str, bool]) -> d
     _check_consistency(traj, problems, checks)
     limits = plan.document.get("limits", {})
     nq = robot.nq
+    # a limit the plan does not record is the robot's; one recorded as null is unknown
     velocity = limit_array(limits.get("velocity", robot.velocity_limit.tolist()), nq)
-    acceleration = limit_array(limits.get("acceleration"), nq)
-    effort = limit_array(limits.get("effort"), nq)
+    acceleration = limit_array(limits.get("acceleration", robot.acceleration_limit.tolist()), nq)
+    effort = limit_array(limits.get("effort", robot.effort_limit.tolist()), nq)
     urdf_effort = np.where(robot.model.effortLimit > 0, robot.model.effortLimit, np.inf)
     if np.any(effort > urdf_effort + LIMIT_SLACK):
         problems.append("the plan's effort limits are beyond the URDF's")

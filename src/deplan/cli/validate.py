@@ -36,6 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def report_table(report: ValidationReport) -> Table:
     from rich.table import Table
+
     table = Table(
         title=f"validation: {'valid' if report.valid else 'INVALID'}",
         show_header=False,
@@ -72,6 +73,10 @@ def report_table(report: ValidationReport) -> Table:
         ("mechanical energy", f"{m.energy.energy:.3f} J (clamped cubic spline time law)"),
         ("peak torque", ", ".join(f"{x:.1f}" for x in m.energy.peak_torque) + " N m"),
     ]
+    if report.exempt_pairs:
+        rows.insert(
+            1, ("not measured", ", ".join(report.exempt_pairs) + " (they cannot change height)")
+        )
     for key, value in rows:
         table.add_row(key, value)
     return table
