@@ -1,8 +1,11 @@
 """Clearance against time: sampled between waypoints, with the plan's own check and the margin.
 
 The samples come from :mod:`deplan.collision.clearance` (joints linear between
-waypoints, obstacles on their lines), measured by the ``pinocchio`` backend, which
-loads any URDF arm.
+waypoints, obstacles along their motions: constant velocity or keyframes).  The arm's
+capsules come from the ``pinocchio`` backend, which loads any URDF arm; their distances
+to obstacles of every shape (sphere, box, capsule, cylinder, plane) from
+:func:`deplan.kernel.shape_distance.clearances`, and to the arm itself from the backend.
+The floor is not measured (the links that stand on it touch it).
 """
 
 from __future__ import annotations
@@ -16,9 +19,12 @@ from matplotlib.lines import Line2D
 from matplotlib.transforms import offset_copy
 
 from deplan.backends import make_backend
-from deplan.collision.clearance import interpolate_path, obstacle_clearances, self_clearance
+from deplan.backends.base import Backend
+from deplan.collision.clearance import interpolate_path, self_clearance
 from deplan.io.plan_view import PlanSource, plan_source
+from deplan.kernel.shape_distance import clearances
 from deplan.plots.base import HIGHLIGHT, MARGIN_COLOR, PlanLike, empty_figure, new_figure
+from deplan.world.obstacles import ObstacleSet
 
 #: Clearance samples per step for the clearance figure (between the waypoints).
 CLEARANCE_SAMPLES_PER_STEP = 20
@@ -26,13 +32,46 @@ CLEARANCE_SAMPLES_PER_STEP = 20
 MM = 1000.0
 
 
+def shape_clearances(
+    backend: Backend, Q: np.ndarray, times: np.ndarray, obstacles: ObstacleSet
+) -> np.ndarray:
+    """Signed distance (m) from the arm at ``Q[s]`` to each obstacle at ``times[s]``:
+    ``(S, J)``, the smallest over the arm's capsules (segments from ``backend.segments``);
+    +inf without obstacles or capsules.  Each obstacle moves by translation only, so the
+    arm is moved the other way instead: one kernel call per obstacle for all samples."""
+    Q = np.asarray(Q, dtype=float).reshape(-1, backend.robot.model.nq)
+    S, J = len(Q), len(obstacles)
+    radii = np.array([c.radius for c in backend.robot.capsules], dtype=float)
+    if J == 0 or len(radii) == 0 or S == 0:
+        return np.full((S, J), np.inf)
+    A, B = backend.segments(Q[:, None, :])
+    A, B = A[:, 0], B[:, 0]  # (S, C, 3)
+    shifts = obstacles.at(np.asarray(times, dtype=float)) - obstacles.centers[None]
+    out = np.empty((S, J))
+    for j in range(J):
+        shift = shifts[:, j, None, :]
+        table = clearances(
+            (A - shift).reshape(-1, 3),
+            (B - shift).reshape(-1, 3),
+            np.tile(radii, S),
+            obstacles.kinds[j : j + 1],
+            obstacles.centers[j : j + 1],
+            obstacles.rotations[j : j + 1],
+            obstacles.dims[j : j + 1],
+        )
+        out[:, j] = table.reshape(S, len(radii)).min(axis=1)
+    return out
+
+
 def clearance_series(
     source: PlanSource, samples_per_step: int = CLEARANCE_SAMPLES_PER_STEP
-) -> dict[str, np.ndarray] | None:
+) -> dict[str, Any] | None:
     """Clearances (m) sampled along the path, joints moving linearly between waypoints.
 
-    Returns ``{"t": (S,), "min": (S,), "obstacles": (S, J), "self": (S,)}`` (``self``
-    is +inf without self-collision pairs), or None when the robot cannot be loaded.
+    Returns ``{"t": (S,), "min": (S,), "obstacles": (S, J), "self": (S,), "labels": [J]}``
+    (``self`` is +inf without self-collision pairs; ``labels`` name the obstacles, as
+    ``"obstacle 1 (box)"``), or None when the robot cannot be loaded.  The obstacles are
+    the plan's, of any shape, without the floor.
     """
     robot = source.robot_or_none()
     if robot is None:
@@ -41,11 +80,17 @@ def clearance_series(
     steps = max(len(t) - 1, 0)
     times = np.linspace(t[0], t[-1], steps * samples_per_step + 1) if steps else np.array([t[0]])
     Q = interpolate_path(t, source.q, times)
-    backend = make_backend("pinocchio", robot, source.obstacles.radii)
-    obstacles = obstacle_clearances(backend, Q, times, source.obstacles)
+    # The backend gives the capsules' segments and the self-collision pairs; it knows no
+    # obstacle, whose clearances (every shape) come from the shape kernel.
+    backend = make_backend("pinocchio", robot, np.zeros(0))
+    world = source.obstacles.without_floor()
+    obstacles = shape_clearances(backend, Q, times, world)
     self_ = self_clearance(backend, Q)
     lowest = np.minimum(obstacles.min(axis=1, initial=np.inf), self_)
-    return {"t": times, "min": lowest, "obstacles": obstacles, "self": self_}
+    labels = list(world.labels)
+    if not world.all_spheres:
+        labels = [f"{label} ({name})" for label, name in zip(labels, world.shape_names)]
+    return {"t": times, "min": lowest, "obstacles": obstacles, "self": self_, "labels": labels}
 
 
 def clearance_figure(plan: PlanLike, *, margin: float | None = None) -> Figure:
@@ -112,7 +157,7 @@ def _draw_samples(ax: Axes, series: dict[str, np.ndarray]) -> None:
             series["obstacles"][:, j] * MM,
             lw=1.0,
             marker=marker,
-            label=f"to obstacle {j + 1}",
+            label=f"to {series['labels'][j]}",
         )
     if np.isfinite(series["self"]).any():
         ax.plot(

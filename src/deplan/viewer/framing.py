@@ -62,8 +62,11 @@ def frame_camera(points: np.ndarray, radii: np.ndarray) -> Camera:
     return Camera(position=centre + distance * direction, target=centre)
 
 
-def floor_grid(points: np.ndarray, radii: np.ndarray, spacing: float = 0.1) -> np.ndarray:
-    """Segment ends ``(2 L, 3)`` of a square grid on z = 0 under the balls and the origin (m).
+def floor_grid(
+    points: np.ndarray, radii: np.ndarray, spacing: float = 0.1, height: float = 0.0
+) -> np.ndarray:
+    """Segment ends ``(2 L, 3)`` of a square grid on z = ``height`` (m, the floor's; 0 when
+    the plan has no floor) under the balls and the origin (m).
 
     The grid covers their horizontal extent plus one square, in ``spacing`` squares
     (made coarser, by factors of 5, while it would need more than 60 lines a side).
@@ -78,6 +81,7 @@ def floor_grid(points: np.ndarray, radii: np.ndarray, spacing: float = 0.1) -> n
     hi = (np.ceil(hi / spacing) + 1) * spacing
     xs = np.arange(round((hi[0] - lo[0]) / spacing) + 1) * spacing + lo[0]
     ys = np.arange(round((hi[1] - lo[1]) / spacing) + 1) * spacing + lo[1]
-    ends = [((x, lo[1], 0.0), (x, hi[1], 0.0)) for x in xs]
-    ends += [((lo[0], y, 0.0), (hi[0], y, 0.0)) for y in ys]
+    z = float(height)
+    ends = [((x, lo[1], z), (x, hi[1], z)) for x in xs]
+    ends += [((lo[0], y, z), (hi[0], y, z)) for y in ys]
     return np.array(ends, dtype=float).reshape(-1, 3)

@@ -102,7 +102,7 @@ class LiveViewer:
         opts = scenario.options
         self.scene = PlanScene(
             scenario.robot,
-            scenario.obstacle_set,
+            scenario.world_obstacles,
             scenario.goal,
             opts.goal_tolerance,
             opts.cost.safety_margin,

@@ -6,12 +6,15 @@ import logging
 import math
 from pathlib import Path
 
+from deplan.errors import DeplanError
 from deplan.io.plan_file import PlanFile
+from deplan.io.plan_obstacles import read_obstacles
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.windows import RecordingWindow
+from deplan.world.obstacles import ObstacleSet
 
 log = logging.getLogger(__name__)
 
@@ -33,13 +36,34 @@ def plan_caption(source: PlanSource, name: str | None = None) -> str:
     return ", ".join(parts)
 
 
+def scene_obstacles(source: PlanSource) -> ObstacleSet:
+    """The plan's obstacles, and its floor appended (flagged ``is_floor``) when it has one:
+    the plan file's ``world_obstacles``, else the floor found in the document's
+    ``obstacles`` (``floor: true``).  The obstacles keep their indices."""
+    own = source.obstacles
+    if own.is_floor.any():
+        return own
+    plan_file = source.plan_file
+    world = getattr(plan_file, "world_obstacles", None) if plan_file is not None else None
+    if world is None:
+        doc = source.document
+        try:
+            _, world = read_obstacles(
+                doc.get("obstacles", []), Path(source.name), doc.get("format")
+            )
+        except DeplanError:
+            return own
+    floors = world.centers[world.is_floor]
+    return own.with_floor(float(floors[0, 2])) if len(floors) else own
+
+
 def make_scene(
     source: PlanSource, *, collision: bool = False, margin: float | None = None
 ) -> PlanScene:
-    """The :class:`PlanScene` of a plan (its robot, goal and obstacles)."""
+    """The :class:`PlanScene` of a plan (its robot, goal, obstacles and floor)."""
     return PlanScene(
         source.robot(),
-        source.obstacles,
+        scene_obstacles(source),
         source.goal,
         source.goal_tolerance,
         source.margin if margin is None else margin,
@@ -89,7 +113,7 @@ def plan_html(
         caption,
         capsules=scene.shows_capsules,
         robot_colored=scene.robot_colored,
-        obstacles=len(source.obstacles) > 0,
+        obstacles=len(scene.drawn) > 0,
     )
     if at_time is None and not autoplay:
         at_time = 0.0  # paused at the start, its time slider live at once

@@ -5,12 +5,17 @@ The scene, in the plan's world frame (m):
 * the robot: its URDF visual geometry (meshes or primitives) when it loads, else
   (or with ``collision=True``) its collision capsules;
 * the goal as a green marker (with its tolerance ball when that is larger);
-* the obstacles, each drawn twice (a normal and a warning sphere) so that the
-  warning colour can be switched on while the arm is within the safety margin
-  of that obstacle; a faint line shows where each moving obstacle goes;
+* the obstacles, each in its own shape and rotation (:mod:`~deplan.viewer.shapes`),
+  drawn twice (in the normal and in the warning colour) so that the warning colour
+  can be switched on while the arm is within the safety margin of that obstacle; a
+  faint line shows where each moving obstacle goes (through its keyframes);
+* the floor (a plane flagged ``is_floor``) as the floor grid at its height, never in
+  the warning colour: the links that stand on it touch it;
 * the end-effector path as a line with a mark at each waypoint;
 * an animation (meshcat's ``set_animation``, which gives play/pause/scrub in its
-  panel) in which the arm and the obstacles move together at the plan's times.
+  panel) in which the arm and the obstacles move together at the plan's times; a
+  keyframed obstacle has an animation key at each of its key times too, so that
+  meshcat's linear interpolation between keys is its motion exactly.
 
 meshcat's orbit camera always looks at the world origin, and Pinocchio's camera
 helpers do not work with meshcat 0.3.2, so the scene is framed by moving the
@@ -20,7 +25,9 @@ centre of the scene sits at the origin, and the camera is placed through the
 
 This module holds :class:`PlanScene`; the colours are in :mod:`~deplan.viewer.palette`,
 the camera and floor in :mod:`~deplan.viewer.framing`, the meshes and materials in
-:mod:`~deplan.viewer.shapes`, the keyframe and warning times in
+:mod:`~deplan.viewer.shapes`, the obstacles' nodes, routes and animation keys in
+:mod:`~deplan.viewer.obstacle_view`, their clearances in
+:mod:`~deplan.viewer.clearances`, the keyframe and warning times in
 :mod:`~deplan.viewer.timeline` (all re-exported here), and the ``.dae`` files sent in
 parts so that meshcat draws all their materials in :mod:`~deplan.viewer.collada`.
 """
@@ -35,8 +42,9 @@ import pinocchio as pin
 
 from deplan.backends import make_backend
 from deplan.backends.pinocchio_backend import capsule_geometry
-from deplan.collision.clearance import interpolate_path, obstacle_clearances
+from deplan.collision.clearance import interpolate_path
 from deplan.robot import Robot
+from deplan.viewer.clearances import shape_clearances
 from deplan.viewer.collada import MeshcatVisualizer
 from deplan.viewer.framing import (
     CAMERA_ELEVATION_DEG,
@@ -46,6 +54,7 @@ from deplan.viewer.framing import (
     frame_camera,
 )
 from deplan.viewer.meshcat_compat import Animation, meshcat, mg
+from deplan.viewer.obstacle_view import ObstacleView
 from deplan.viewer.palette import PALETTE, RGB, Palette, hex_color
 from deplan.viewer.shapes import capsule_mesh, phong, translation
 from deplan.viewer.timeline import (
@@ -120,9 +129,11 @@ def _visual_model(robot: Robot) -> pin.GeometryModel | None:
 class PlanScene:
     """Draws one robot, goal and obstacle set into meshcat visualizers, and animates a path.
 
-    ``margin`` (m) is the safety margin: an obstacle is drawn in the warning colour
-    while the arm is closer to it than that.  ``collision`` draws the collision
-    capsules instead of the URDF's visual geometry.
+    ``obstacles`` may hold the floor (a plane flagged ``is_floor``): it is drawn as the
+    floor grid at its height.  ``margin`` (m) is the safety margin: an obstacle (other
+    than the floor) is drawn in the warning colour while the arm is closer to it than
+    that.  ``collision`` draws the collision capsules instead of the URDF's visual
+    geometry.
     """
 
     def __init__(
@@ -148,7 +159,15 @@ class PlanScene:
         self.model = robot.model
         self.data = robot.model.createData()
         self.geometry_data = pin.GeometryData(self.geometry)
-        self.backend = make_backend("pinocchio", robot, obstacles.radii)
+        # The backend gives the capsules' segments (and knows no obstacle): the clearances
+        # to obstacles of every shape come from the shape kernel (viewer.clearances).
+        self.backend = make_backend("pinocchio", robot, np.zeros(0))
+        #: The obstacles' nodes: each shape, its route, its warning colour, its keys.
+        self.obstacle_view = ObstacleView(obstacles, palette, ROOT)
+        #: Indices of the obstacles drawn as obstacles (all but the floor).
+        self.drawn = self.obstacle_view.drawn
+        #: Height (m) of the floor plane, None when the obstacles hold no floor.
+        self.floor_height = self.obstacle_view.floor_height
         self.camera: Camera | None = None
         self.offset = np.zeros(3)
         self._floor: np.ndarray | None = None
@@ -156,7 +175,6 @@ class PlanScene:
         self._scales: list[np.ndarray] = []
         #: Whether some robot geometry is drawn in the palette's robot colour.
         self.robot_colored = self.shows_capsules
-        self._warning: np.ndarray = np.zeros(len(obstacles), dtype=bool)
 
     # -- geometry -------------------------------------------------------------------------
 
@@ -174,23 +192,22 @@ class PlanScene:
         return points, np.tile(radii, 2 * A.shape[0])
 
     def obstacle_clearance(self, Q: np.ndarray, times: np.ndarray) -> np.ndarray:
-        """Signed distance (m) from the arm at ``Q[s]`` to each obstacle at ``times[s]``: (S, J)."""
-        return obstacle_clearances(self.backend, Q, times, self.obstacles)
+        """Signed distance (m) from the arm at ``Q[s]`` to each obstacle at ``times[s]``: (S, J)
+        (the floor's column included; it never warns)."""
+        return shape_clearances(self.backend, Q, times, self.obstacles)
 
     def frame(self, Q: np.ndarray, duration: float, ee: np.ndarray | None = None) -> Camera:
         """Choose the camera (and the scene shift) to show the arm over ``Q`` and the rest."""
         points, radii = self._capsule_balls(Q)
         parts = [(points, radii), (self.goal[None], np.array([max(self.goal_tolerance, 0.02)]))]
-        if len(self.obstacles):
-            for t in (0.0, duration):
-                parts.append((self.obstacles.at(t)[0], self.obstacles.radii))
+        parts.append(self.obstacle_view.framing(duration))  # a plane is infinite: not framed
         if ee is not None and len(ee):
             parts.append((np.asarray(ee, dtype=float), np.zeros(len(ee))))
         points = np.concatenate([p for p, _ in parts])
         radii = np.concatenate([r for _, r in parts])
         self.camera = frame_camera(points, radii)
         self.offset = -self.camera.target
-        self._floor = floor_grid(points, radii)
+        self._floor = floor_grid(points, radii, height=self.floor_height or 0.0)
         return self.camera
 
     # -- drawing --------------------------------------------------------------------------
@@ -228,7 +245,7 @@ class PlanScene:
         )
         self._draw_robot(vis)
         self._draw_goal(vis)
-        self._draw_obstacles(vis, duration)
+        self.obstacle_view.draw(vis, self.camera.target, duration)
         self.show(vis, q, 0.0)
 
     def _draw_robot(self, vis: meshcat.Visualizer) -> None:
@@ -270,32 +287,10 @@ class PlanScene:
             node["tolerance"].set_object(mg.Sphere(self.goal_tolerance), phong(pal.goal, 0.3))
         node.set_transform(translation(self.goal))
 
-    def _draw_obstacles(self, vis: meshcat.Visualizer, duration: float) -> None:
-        pal = self.palette
-        obstacles = self.obstacles
-        for j in range(len(obstacles)):
-            node = vis[f"{ROOT}/obstacles/{j}"]
-            radius = float(obstacles.radii[j])
-            node["normal"].set_object(mg.Sphere(radius), phong(pal.obstacle))
-            # A hair larger, so that it covers the normal sphere when both show.
-            node["warning"].set_object(mg.Sphere(radius * 1.002), phong(pal.warning))
-            node["warning"].set_property("visible", False)
-        self._warning = np.zeros(len(obstacles), dtype=bool)
-        self.draw_obstacle_paths(vis, duration)
-
     def draw_obstacle_paths(self, vis: meshcat.Visualizer, duration: float) -> None:
-        """A line along each moving obstacle's route from t = 0 to ``duration`` (s)."""
-        if duration <= 0:
-            return
-        color = hex_color(self.palette.obstacle)
-        for j, (start, end) in enumerate(
-            zip(self.obstacles.at(0.0)[0], self.obstacles.at(duration)[0])
-        ):
-            if np.linalg.norm(end - start) > 1e-6:
-                line = np.array([start, end], dtype=np.float32).T
-                vis[f"{ROOT}/obstacle_paths/{j}"].set_object(
-                    mg.Line(mg.PointsGeometry(line), mg.LineBasicMaterial(color=color))
-                )
+        """A line along each moving obstacle's route from t = 0 to ``duration`` (s): straight
+        for a constant velocity, through its keyframes for a keyframed one."""
+        self.obstacle_view.draw_paths(vis, duration)
 
     def draw_plan(
         self,
@@ -342,14 +337,8 @@ class PlanScene:
             vis[node].set_transform(T @ np.diag([*scale, 1.0]))
         if len(self.obstacles) == 0:
             return
-        centres = self.obstacles.at(t)[0]
-        for j, centre in enumerate(centres):
-            vis[f"{ROOT}/obstacles/{j}"].set_transform(translation(centre))
-        warn = self.obstacle_clearance(np.asarray(q, dtype=float)[None], np.array([t]))[0]
-        warn = warn < self.margin
-        for j in np.flatnonzero(warn != self._warning):
-            vis[f"{ROOT}/obstacles/{j}/warning"].set_property("visible", bool(warn[j]))
-        self._warning = warn
+        clearance = self.obstacle_clearance(np.asarray(q, dtype=float)[None], np.array([t]))[0]
+        self.obstacle_view.show(vis, t, clearance < self.margin)
 
     # -- animation ------------------------------------------------------------------------
 
@@ -358,11 +347,20 @@ class PlanScene:
         executed motion's samples (:meth:`PlanSource.motion`, 125 Hz by default), or an
         older plan's waypoints.
 
-        The joints move linearly between the rows given; keyframes come at least
+        The joints move linearly between the rows given; animation frames come at least
         :data:`ANIMATION_RATE` times a second and a whole number of times per row
         interval, evenly spaced, so the animation plays in real time (and hits every
-        row when they are evenly spaced, as waypoints are).  The obstacles' keyframes are their true positions (they move
-        in straight lines, so meshcat's interpolation is exact between keyframes).
+        row when they are evenly spaced, as waypoints are).
+
+        The obstacles are placed at every frame where they are then
+        (:meth:`ObstacleSet.at`).  meshcat (three.js) interpolates linearly between an
+        object's animation keys, which is exact for a constant velocity; a keyframed
+        obstacle turns at its key times, so each key time within the motion that is not
+        a frame gets an animation key of its own, at its fractional frame (three.js's
+        keys may fall at any time): between two consecutive animation keys every
+        obstacle then moves in a straight line at constant speed, and the linear
+        interpolation is its motion exactly.
+
         An obstacle shows its warning colour over each frame interval in which the arm
         comes within the margin of it (checked :data:`WARNING_SUBSAMPLES` times a frame).
         """
@@ -374,18 +372,10 @@ class PlanScene:
         span = float(t[-1] - t[0]) if len(t) > 1 else 0.0
         fps = (len(frames_t) - 1) / span if span > 0 else float(per_step)
         anim = Animation(default_framerate=fps)
-        centres = self.obstacles.at(frames_t)
-        warn = warning_frames(self.obstacle_clearance, self.margin, frames_t, frames_q, t, q)
-        last = len(frames_t) - 1
         for k, qk in enumerate(frames_q):
             frame = anim.at_frame(vis, k)
             for node, T in zip(self._nodes, self._robot_placements(qk)):
                 frame[node].set_transform(T)
-            for j in range(len(self.obstacles)):
-                frame[f"{ROOT}/obstacles/{j}"].set_transform(translation(centres[k, j]))
-                # Boolean tracks are discrete: a key where the state changes is enough.
-                if k in (0, last) or warn[k, j] != warn[k - 1, j]:
-                    frame[f"{ROOT}/obstacles/{j}/warning"].set_property(
-                        "visible", "boolean", bool(warn[k, j])
-                    )
+        warn = warning_frames(self.obstacle_clearance, self.margin, frames_t, frames_q, t, q)
+        self.obstacle_view.animate(anim, vis, frames_t, fps, warn & ~self.obstacles.is_floor)
         return anim
