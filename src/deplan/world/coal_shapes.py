@@ -19,7 +19,7 @@ from __future__ import annotations
 import coal
 import numpy as np
 
-from deplan.kernel.shape_distance import BOX, CAPSULE, CYLINDER, PLANE, SPHERE
+from deplan.world.shapes import BOX, CAPSULE, CYLINDER, PLANE, SPHERE
 
 
 def coal_geometry(kind: int, dims: np.ndarray) -> coal.CollisionGeometry:
