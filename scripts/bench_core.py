@@ -27,11 +27,11 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan.backends import make_backend
 from deplan.collision.sweep import grid_size
 from deplan.optimize import adapters, de
 from deplan.planning.cost import StepCost
 from deplan.planning.greedy import step_bounds
+from deplan.planning.run import scenario_backend
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -56,8 +56,8 @@ def median_time(fn, repeats: int) -> float:
 
 def first_step(scenario, backend_name: str):
     """The cost and box of the scenario's first waypoint solve on ``backend_name``."""
-    obstacles, opts = scenario.obstacle_set, scenario.options
-    backend = make_backend(backend_name, scenario.robot, obstacles.radii)
+    obstacles, opts = scenario.world_obstacles, scenario.options
+    backend = scenario_backend(scenario, backend_name)
     grid = grid_size(scenario.robot, opts.dt, obstacles.max_speed, opts.cost.safety_margin)
     cost = StepCost(
         backend, obstacles, scenario.goal, scenario.start, 0.0, opts.dt, opts.cost, grid

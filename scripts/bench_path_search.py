@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan.backends import make_backend
+from deplan.planning.run import scenario_backend
 from deplan.planning.whole_path import PathProblem, plan_path
 
 
@@ -53,9 +53,7 @@ def main() -> None:
     gains, gaps = [], []
     for path in args.scenarios:
         scenario = deplan.load_scenario(path)
-        backend = make_backend(
-            scenario.options.backend, scenario.robot, scenario.obstacle_set.radii
-        )
+        backend = scenario_backend(scenario)
         greedy = deplan.plan(scenario.with_options(method="greedy"))
         generations = scenario.options.path.generations
         seed, final, took = search(scenario, backend, greedy.q, generations)

@@ -10,7 +10,6 @@ import pytest
 
 import deplan
 from conftest import EXAMPLES
-from deplan.backends import make_backend
 from deplan.collision.clearance import min_clearance_along
 from deplan.kernel import Kernel
 from deplan.motion.batch import energies, sample_knot_splines
@@ -18,6 +17,7 @@ from deplan.motion.energy import ClampedSpline, mechanical_energy
 from deplan.optimize.compass import refine
 from deplan.planning.ik import solve_ik, solve_ik_batch
 from deplan.planning.path_decode import PEAK_TO_MEAN, decode_batch
+from deplan.planning.run import scenario_backend
 from deplan.planning.whole_path import PathProblem
 
 
@@ -92,7 +92,7 @@ def _reference_decode(problem, x):
 @pytest.mark.parametrize("example", ["paper.toml", "ur5.toml"])
 def test_decode_batch_matches_the_one_candidate_decode(example):
     scenario = deplan.load_scenario(EXAMPLES / example)
-    backend = make_backend(scenario.options.backend, scenario.robot, scenario.obstacle_set.radii)
+    backend = scenario_backend(scenario)  # the world's obstacles: the UR5's floor included
     problem = PathProblem.for_scenario(scenario, backend, scenario.start, 0)
     rng = np.random.default_rng(3)
     seeds = np.array(problem.seeds(rng, None))

@@ -363,6 +363,7 @@ def test_plan_json_2_writes_shapes_motions_and_the_floor(sphere_plan, shapes_sce
     assert floor == {
         "shape": "plane", "center": [0.0, 0.0, -0.01], "normal": [0.0, 0.0, 1.0],
         "velocity": [0.0, 0.0, 0.0], "floor": True,
+        "exempt_capsules": [0], "resting_ends": [],  # the paper arm's column stands on it
     }  # fmt: skip
     assert doc["scenario"]["world"] == {"floor": True, "floor_height": -0.01}
 

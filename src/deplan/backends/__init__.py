@@ -3,7 +3,12 @@
 * ``analytic`` (:mod:`~deplan.backends.analytic`) -- the paper's closed forms, 3-DOF arm
   only: the oracle;
 * ``pinocchio`` (:mod:`~deplan.backends.pinocchio_backend`) -- any URDF arm, Pinocchio
-  and Coal per call: the reference.
+  and Coal per call: the reference;
+* ``kernel`` (:mod:`~deplan.backends.kernel_backend`) -- any revolute URDF arm, compiled:
+  the default.
+
+Each is built for one robot and one set of obstacles of any shape
+(:mod:`~deplan.backends.obstacles`: the shapes and the checked pairs it keeps).
 
 The registry (:mod:`~deplan.backends.registry`) lists them by name.
 """
@@ -18,6 +23,7 @@ from deplan.backends.base import Backend
 from deplan.backends.registry import BACKEND_NAMES, BACKENDS
 from deplan.errors import BackendError
 from deplan.robot import Robot
+from deplan.world.obstacle_set import ObstacleSet
 
 __all__ = ["BACKENDS", "BACKEND_NAMES", "Backend", "backend_class", "make_backend"]
 
@@ -33,6 +39,15 @@ def backend_class(name: str) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
-def make_backend(name: str, robot: Robot, obstacle_radius: np.ndarray) -> Backend:
-    """Build the backend called ``name`` for ``robot`` and obstacle spheres of the given radii."""
-    return backend_class(name)(robot, obstacle_radius)
+def make_backend(
+    name: str,
+    robot: Robot,
+    obstacles: ObstacleSet | np.ndarray,
+    floor_margin: float | None = None,
+) -> Backend:
+    """Build the backend called ``name`` for ``robot`` among ``obstacles``: an
+    :class:`ObstacleSet` (any shape, the floor included), or a 1-D array of sphere radii (m)
+    for callers that know only spheres.  ``floor_margin`` (m, default the default safety
+    margin) is the margin of the floor exemption
+    (:func:`deplan.robot.floor_contact.floor_exempt`); planning passes its safety margin."""
+    return backend_class(name)(robot, obstacles, floor_margin)

@@ -33,27 +33,52 @@ from deplan import geometry
 from deplan.backends import analytic_clearance, analytic_dynamics
 from deplan.backends.analytic_arm import MODEL_TOLERANCE, PaperArm
 from deplan.backends.base import as_samples
+from deplan.backends.obstacles import HeldObstacles
 from deplan.collision.sweep import StepFilter, SweepStep
+from deplan.errors import BackendError
+from deplan.kernel.obstacles import END_A, END_B
 from deplan.robot import GRAVITY, Robot
+from deplan.world import shapes
+from deplan.world.obstacle_set import ObstacleSet
+
+#: the obstacle shapes the closed forms cover
+ANALYTIC_SHAPES = (shapes.SPHERE, shapes.PLANE)
 
 __all__ = ["MODEL_TOLERANCE", "AnalyticBackend", "PaperArm"]
 
 
-class AnalyticBackend:
-    """The paper's closed forms, batched and compiled; the oracle for other backends."""
+class AnalyticBackend(HeldObstacles):
+    """The paper's closed forms, batched and compiled; the oracle for other backends.
+
+    Obstacles (:class:`ObstacleSet` or sphere radii; the floor exemption at
+    ``floor_margin``, m: :mod:`deplan.backends.obstacles`) may be spheres and planes (the
+    floor among them); another shape raises :class:`~deplan.errors.BackendError`.
+    """
 
     name = "analytic"
 
-    def __init__(self, robot: Robot, obstacle_radius: np.ndarray) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        obstacles: ObstacleSet | np.ndarray,
+        floor_margin: float | None = None,
+    ) -> None:
         self.robot = robot
         self.arm = PaperArm.from_robot(robot)
         self._p = self.arm._params()
         self.segment_radius = np.array([c.radius for c in robot.capsules])
-        self.obstacle_radius = np.asarray(obstacle_radius, dtype=float).reshape(-1)
+        self._hold_obstacles(robot, obstacles, floor_margin)
+        refuse_shapes(self.obstacles)
+        self._radius = np.ascontiguousarray(self.dims[:, 0])
+        self._normals = np.ascontiguousarray(self.rotations[:, :, 2])
+        self._planes = np.flatnonzero(self.kinds == shapes.PLANE)
+        self._is_plane = np.broadcast_to(self.kinds == shapes.PLANE, self.checked.shape)
+        self._sphere_checked = np.ascontiguousarray(self.checked & ~self._is_plane)
+        self._plane_checked = np.ascontiguousarray(self.checked & self._is_plane)
         self._pairs = np.array(robot.self_pairs, dtype=np.int64).reshape(-1, 2)
         # the only non-adjacent pair of three links in a chain is (link1, link3)
         self._check_self = len(self._pairs) > 0
-        self._step_filter = StepFilter(robot, len(self.obstacle_radius))
+        self._step_filter = StepFilter(robot, self.obstacle_count)
 
     def joint_positions(self, Q: np.ndarray) -> np.ndarray:
         return self.arm.joint_positions(Q)
@@ -75,40 +100,53 @@ class AnalyticBackend:
         return np.ascontiguousarray(P[:, :, :3, :]), np.ascontiguousarray(P[:, :, 1:, :])
 
     def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+        """Spheres ``d(x, AB) - r - R``, planes ``min(n . (A - x), n . (B - x)) - r`` (m);
+        ``+inf`` for the pairs not checked: ``(S, N, 3, J)``."""
         A, B = self.segments(Q)
-        return geometry.pair_clearance(A, B, self.segment_radius, centers, self.obstacle_radius)
+        centers = np.asarray(centers, dtype=float)
+        out = geometry.pair_clearance(A, B, self.segment_radius, centers, self._radius)
+        if self._planes.size:
+            x = centers[:, None, None, self._planes]  # (S, 1, 1, P, 3)
+            n = self._normals[self._planes]  # (P, 3)
+            height_a = ((A[:, :, :, None] - x) * n).sum(axis=-1)
+            height_b = ((B[:, :, :, None] - x) * n).sum(axis=-1)
+            ends = self.ends[:, self._planes]  # a link met by its ends, or by one of them
+            lowest = np.where(ends == END_A, height_a, np.minimum(height_a, height_b))
+            lowest = np.where(ends == END_B, height_b, lowest)
+            out[..., self._planes] = lowest - self.segment_radius[:, None]
+        out[..., ~self.checked] = np.inf
+        return out
 
     def sweep_clearance(self, step: SweepStep, Q: np.ndarray) -> np.ndarray:
         q_prev, start, t_prev, dt = step.q_prev, step.start, step.t_prev, step.dt
         obstacles, margin, grid = step.obstacles, step.margin, step.grid
         q_prev = np.asarray(q_prev, dtype=float)
         Q = np.asarray(Q, dtype=float)
-        C, J = 3, len(self.obstacle_radius)
+        C, J = 3, self.obstacle_count
         step = self._step_filter(self, q_prev, t_prev, dt, obstacles, margin)
         active, floor = step.active, step.floor
         if not active.any():
             return np.full(len(Q), floor)
-        obstacle_active = active[: C * J].reshape(C, J)
+        obstacle_active = active[: C * J].reshape(C, J) & self.checked
         self_active = bool(self._check_self and active[C * J :].any())
+        # the obstacles at every grid time k / grid, as obstacles.at(t_prev + k / grid * dt)
+        times = t_prev + (np.arange(1, grid + 1) / grid) * dt
         arm = self.arm
         return analytic_clearance.sweep_clearance(
             q_prev,
             Q,
             float(start),
-            float(t_prev),
-            float(dt),
-            obstacles.centers,
-            obstacles.velocities,
+            np.ascontiguousarray(obstacles.at(times)),
             step.lipschitz(Q - q_prev),
             float(margin),
             int(grid),
-            arm.L1,
-            arm.L2,
-            arm.L3,
-            self.segment_radius,
-            self.obstacle_radius,
-            obstacle_active,
+            (arm.L1, arm.L2, arm.L3, self.segment_radius),
+            self._radius,
+            obstacle_active & ~self._is_plane,
             self_active,
+            obstacle_active & self._is_plane,
+            self._normals,
+            self.ends,
             floor,
         )
 
@@ -125,6 +163,23 @@ class AnalyticBackend:
             arm.L2,
             arm.L3,
             self.segment_radius,
-            self.obstacle_radius,
+            self._radius,
+            self._sphere_checked,
             self._check_self,
+            self._plane_checked,
+            self._normals,
+            self.ends,
+        )
+
+
+def refuse_shapes(obstacles: ObstacleSet) -> None:
+    """BackendError naming the first obstacle the closed forms do not cover (anything but
+    a sphere or a plane), and the backends that do."""
+    other = ~np.isin(obstacles.kinds, ANALYTIC_SHAPES)
+    if other.any():
+        j = int(np.argmax(other))
+        raise BackendError(
+            f"backend 'analytic': {obstacles.labels[j]} is a {obstacles.shape_names[j]}; the "
+            f'paper\'s closed forms cover spheres and planes only; use backend = "kernel" or '
+            f'"pinocchio"'
         )

@@ -4,6 +4,13 @@ A backend turns a population of joint configurations into the physical
 quantities of the paper's cost.  Populations are ``(S, N, nq)`` arrays: S time
 samples (sub-steps of one motion step) of N candidates; a single time sample
 is ``S = 1``.  All quantities are SI (m, rad, kg, J).
+
+A backend is built for one robot and one set of J obstacles
+(``make_backend(name, robot, obstacles)``): it keeps their shapes and the pairs it checks
+(:mod:`deplan.backends.obstacles`) and is given their centres per call, ``(S, J, 3)``
+from ``obstacles.at(times)``.  Clearances are signed (negative: minus the penetration
+depth, as Coal's) capsule-obstacle distances for every shape: sphere, box, capsule,
+cylinder, plane (the analytic backend: spheres and planes).
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ import numpy as np
 
 from deplan.collision.sweep import SweepStep
 from deplan.robot import Robot
+from deplan.world.obstacle_set import ObstacleSet
 
 
 class Backend(Protocol):
@@ -24,8 +32,17 @@ class Backend(Protocol):
     robot: Robot
     #: Radius of each collision capsule (m), in the order of ``robot.capsules``.
     segment_radius: np.ndarray
-    #: Radius of each obstacle sphere (m), fixed when the backend is built.
-    obstacle_radius: np.ndarray
+    #: The obstacles the backend was built for (their shapes and motions); a backend built
+    #: from radii holds static spheres at the origin (centres come with each call).
+    obstacles: ObstacleSet
+    #: Shape codes ``(J,)``, dimensions ``(J, 3)`` (m) and rotations ``(J, 3, 3)`` of the
+    #: obstacles (:mod:`deplan.world.shapes`), fixed when the backend is built.
+    kinds: np.ndarray
+    dims: np.ndarray
+    rotations: np.ndarray
+    #: ``(C, J)``: whether the pair (capsule c, obstacle j) is checked; an unchecked pair
+    #: (a capsule exempt from the floor) has clearance ``+inf`` in every call.
+    checked: np.ndarray
 
     def ee_position(self, Q: np.ndarray) -> np.ndarray:
         """End-effector position in the world frame (m): ``(N, nq) -> (N, 3)``."""
@@ -44,7 +61,8 @@ class Backend(Protocol):
         ...
 
     def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
-        """Signed capsule-sphere clearance per pair (m): ``(S, N, nq), (S, J, 3) -> (S, N, C, J)``.
+        """Signed capsule-obstacle clearance per pair (m), every shape:
+        ``(S, N, nq), (S, J, 3) -> (S, N, C, J)``; ``+inf`` where the pair is not ``checked``.
 
         ``centers[s]`` are the obstacle centres at the time of sample s.
         """
@@ -55,7 +73,8 @@ class Backend(Protocol):
         ...
 
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
-        """Smallest signed clearance over all obstacle and self-collision pairs (m), ``(S, N)``.
+        """Smallest signed clearance over all checked obstacle pairs and self-collision pairs
+        (m), ``(S, N)``.
 
         ``+inf`` when there is no pair at all.
         """
@@ -66,8 +85,10 @@ class Backend(Protocol):
 
         Samples on a ``grid``-interval time grid, skipping what is certified safe
         (:mod:`deplan.collision.sweep`), from ``start``, the clearance of ``q_prev`` at ``t_prev``;
-        the motion lasts ``dt`` while ``obstacles`` move.  Every sample >= ``margin``
-        proves >= ``margin / 2`` along the whole motion, for candidates within the
+        the motion lasts ``dt`` while ``obstacles`` move (the step's obstacles: the
+        backend's shapes, in the same order, on their own motions, keyframes included).
+        Every sample >= ``margin`` proves >= ``margin / 2`` along the whole motion, for
+        candidates within the
         step's box (``|Q - q_prev| <= velocity_limit * dt``), which the grid and the
         pair prefilter are sized for.  Returns ``(N,)``.
         """

@@ -1,17 +1,20 @@
 """The kernel backend: any revolute URDF arm, everything compiled (:mod:`deplan.kernel`).
 
 The same quantities as the Pinocchio backend, to rounding (``tests/test_kernel_backend.py``),
-without a Python loop per configuration: forward kinematics, energies, signed capsule-sphere
-and capsule-capsule clearances are numba kernels over the whole population.
+without a Python loop per configuration: forward kinematics, energies, signed
+capsule-obstacle clearances (sphere, box, capsule, cylinder, plane:
+:mod:`deplan.kernel.shape_distance`) and capsule-capsule clearances are numba kernels over
+the whole population.
 
 :meth:`KernelBackend.sweep_clearance` follows the rules of
 :meth:`~deplan.backends.pinocchio_backend.PinocchioBackend.sweep_clearance`
 (:mod:`deplan.collision.sweep`: the step's pair prefilter and its floor, the shared grid,
 the skip rule) in one compiled loop over the candidates (:mod:`deplan.backends.kernel_sweep`).  It
 needs no pair deactivation: a pair the prefilter skips stays at or above its bound, which
-is at least the floor, so ``min(all pairs, floor) == min(checked pairs, floor)``.  Spheres
+is at least the floor, so ``min(all pairs, floor) == min(checked pairs, floor)``.  Obstacles
 with no checked pair and self pairs that are not checked are left out of the call anyway,
-which only saves work.
+which only saves work; pairs the backend never checks (``checked``, a link standing on
+the floor) stay out.
 """
 
 from __future__ import annotations
@@ -20,24 +23,33 @@ import numpy as np
 
 from deplan.backends.base import as_samples
 from deplan.backends.kernel_sweep import sweep_rows
+from deplan.backends.obstacles import HeldObstacles
 from deplan.collision.sweep import StepFilter, SweepStep, sweep_start
 from deplan.kernel import Kernel
 from deplan.robot import Robot
+from deplan.world.obstacle_set import ObstacleSet
 
 
-class KernelBackend:
-    """Batched quantities for any revolute :class:`Robot`, from :class:`deplan.kernel.Kernel`."""
+class KernelBackend(HeldObstacles):
+    """Batched quantities for any revolute :class:`Robot`, from :class:`deplan.kernel.Kernel`,
+    among ``obstacles`` (:class:`ObstacleSet` or sphere radii; the floor exemption at
+    ``floor_margin``, m: :mod:`deplan.backends.obstacles`)."""
 
     name = "kernel"
 
-    def __init__(self, robot: Robot, obstacle_radius: np.ndarray) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        obstacles: ObstacleSet | np.ndarray,
+        floor_margin: float | None = None,
+    ) -> None:
         self.robot = robot
         self.kernel = Kernel.for_robot(robot)
         self.segment_radius = np.array([c.radius for c in robot.capsules], dtype=float)
-        self.obstacle_radius = np.asarray(obstacle_radius, dtype=float).reshape(-1).copy()
+        self._hold_obstacles(robot, obstacles, floor_margin)
         self._pairs = self.kernel.pairs
-        self._n_pairs = len(robot.capsules) * len(self.obstacle_radius) + len(self._pairs)
-        self._step_filter = StepFilter(robot, len(self.obstacle_radius))
+        self._n_pairs = int(self.checked.sum()) + len(self._pairs)
+        self._step_filter = StepFilter(robot, self.obstacle_count)
 
     @property
     def nq(self) -> int:
@@ -65,14 +77,14 @@ class KernelBackend:
 
     def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         Q = as_samples(Q, self.nq)
-        return self.kernel.sphere_clearance(Q, centers, self.obstacle_radius)
+        return self.kernel.obstacle_clearance(Q, centers, self.shape_table)
 
     def self_clearances(self, Q: np.ndarray) -> np.ndarray:
         return self.kernel.self_clearance(as_samples(Q, self.nq))
 
     def min_clearance(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         Q = as_samples(Q, self.nq)
-        return self.kernel.min_clearance(Q, centers, self.obstacle_radius)
+        return self.kernel.min_clearance(Q, centers, self.shape_table)
 
     def sweep_clearance(self, step: SweepStep, Q: np.ndarray) -> np.ndarray:
         q_prev, t_prev, dt = np.asarray(step.q_prev, dtype=float), step.t_prev, step.dt
@@ -82,11 +94,11 @@ class KernelBackend:
         if pairs is None:
             return out
         active, floor = pairs.active, pairs.floor
-        spheres, self_pairs = self._checked(active)
-        radius = self.obstacle_radius[spheres]
-        # the spheres at every grid time k / grid, as obstacles.at(t_prev + k / grid * dt)
+        columns, self_pairs = self._checked(active)
+        table = self.shape_table.columns(columns)
+        # the obstacles at every grid time k / grid, as obstacles.at(t_prev + k / grid * dt)
         times = t_prev + (np.arange(1, grid + 1) / grid) * dt
-        centers = np.ascontiguousarray(obstacles.at(times)[:, spheres])  # (grid, J', 3)
+        centers = np.ascontiguousarray(obstacles.at(times)[:, columns])  # (grid, J', 3)
         dQ = np.ascontiguousarray(Q - q_prev)
         lipschitz = np.ascontiguousarray(pairs.lipschitz(dQ), dtype=float)
         sweep_rows(
@@ -99,7 +111,7 @@ class KernelBackend:
             float(margin),
             lipschitz,
             centers,
-            np.ascontiguousarray(radius),
+            table.args,
             self_pairs,
             float(floor),
             out,
@@ -107,9 +119,9 @@ class KernelBackend:
         return out
 
     def _checked(self, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The spheres with a checked capsule pair, and the checked self pairs (int64,
-        C-contiguous), of a step's ``active`` mask (capsule c with sphere j at ``c * J + j``,
-        then the self pairs)."""
-        C, J = len(self.segment_radius), len(self.obstacle_radius)
-        spheres = np.flatnonzero(active[: C * J].reshape(C, J).any(axis=0))
-        return spheres, np.ascontiguousarray(self._pairs[active[C * J :]])
+        """The obstacles with a checked capsule pair, and the checked self pairs (int64,
+        C-contiguous), of a step's ``active`` mask (capsule c with obstacle j at ``c * J +
+        j``, then the self pairs)."""
+        C, J = len(self.segment_radius), self.obstacle_count
+        columns = np.flatnonzero(active[: C * J].reshape(C, J).any(axis=0))
+        return columns, np.ascontiguousarray(self._pairs[active[C * J :]])

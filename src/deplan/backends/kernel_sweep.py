@@ -3,7 +3,8 @@
 The rules are :mod:`deplan.collision.sweep`'s (the shared grid, the skip rule
 ``next_sample``, the floor of the prefiltered pairs); for each candidate the loop visits
 its due grid times, computes forward kinematics and the smallest clearance over the
-checked spheres and self pairs there (the same expressions as
+checked obstacle pairs (any shape, :mod:`deplan.kernel.obstacles`) and self pairs there
+(the same expressions as
 :func:`deplan.kernel.distance.min_rows`), and jumps on -- no Python between grid times.
 """
 
@@ -13,7 +14,7 @@ import numba
 import numpy as np
 
 from deplan.collision.sweep import next_sample
-from deplan.kernel.distance import config_min
+from deplan.kernel.distance import shapes_min, sphere_min
 from deplan.kernel.fk import fk_one, segments_one
 
 
@@ -28,16 +29,18 @@ def sweep_rows(
     margin: float,
     lipschitz: np.ndarray,
     centers: np.ndarray,
-    sphere_radius: np.ndarray,
+    shapes: tuple,
     pairs: np.ndarray,
     floor: float,
     out: np.ndarray,
 ) -> None:
     """``out[n]``: the smallest sampled clearance (m, at most ``floor``) along
-    ``q_prev + tau dQ[n]``, sampling grid index k at ``centers[k - 1]`` (``(grid, J, 3)``)."""
+    ``q_prev + tau dQ[n]``, sampling grid index k at ``centers[k - 1]`` (``(grid, J, 3)``),
+    over the obstacles of ``shapes`` (:attr:`deplan.kernel.obstacles.ShapeTable.args`)."""
     nj, C = kin[0].shape[0], caps[0].shape[0]
     nq = q_prev.shape[0]
     cap_radius = caps[3]
+    kinds, rots, dims, mode, radius, plain = shapes
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
@@ -52,7 +55,11 @@ def sweep_rows(
                 q[j] = q_prev[j] + tau * dQ[n, j]
             fk_one(kin, q, nj - 1, R, p, L, E)
             segments_one(R, p, caps, A, B)
-            best = config_min(A, B, cap_radius, centers[k - 1], sphere_radius, pairs, half)
+            x = centers[k - 1]
+            if plain:
+                best = sphere_min(A, B, cap_radius, x, radius, pairs, half)
+            else:
+                best = shapes_min(A, B, cap_radius, x, kinds, rots, dims, mode, pairs, half)
             found = min(best, floor)
             if found < best_n:
                 best_n = found

@@ -2,9 +2,16 @@
 
 Positions come from ``pin.forwardKinematics``, energies from
 ``pin.computeKineticEnergy`` / ``pin.computePotentialEnergy``, and clearances
-from Coal's signed capsule-sphere distances (``pin.computeDistances``), with
-the obstacle spheres moved by mutating cached placements.  All Pinocchio and
-Coal workspaces are created once, in the constructor.
+from Coal's signed capsule-obstacle distances (``pin.computeDistances``; each obstacle
+its Coal shape, :func:`deplan.world.coal_shapes.coal_geometry`, placed by its
+rotation and centre), with the obstacles moved by mutating
+cached placements (Pinocchio clears each pair's result before it computes it).  All
+Pinocchio and Coal workspaces are created once, in the constructor.  Only the checked
+pairs (:mod:`deplan.backends.obstacles`) are in the geometry model; the others read
+``+inf``.  A pair checked by one capsule end pairs the obstacle with a ``coal.Sphere`` of
+the capsule's radius at that end, on the capsule's joint.  Cylinder pairs ask GJK for
+``CYLINDER_GJK_TOLERANCE`` (Coal's default, 1e-6, leaves micrometre errors on curved
+shapes; ``tests/test_shape_distance.py``).
 
 Where the time goes (measured, 3-DOF arm): one ``computeDistances`` over all
 pairs plus reading back the closest pair costs ~2 us per configuration;
@@ -19,8 +26,17 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.base import as_samples
+from deplan.backends.obstacles import HeldObstacles
 from deplan.collision.sweep import StepFilter, SweepStep, next_samples, sweep_start
+from deplan.kernel.obstacles import END_A, SEGMENT
 from deplan.robot import Capsule, Robot
+from deplan.world import shapes
+from deplan.world.coal_shapes import coal_geometry
+from deplan.world.obstacle_set import ObstacleSet
+
+#: GJK tolerance and iteration cap of the capsule-cylinder pairs (Coal: 1e-6, 128)
+CYLINDER_GJK_TOLERANCE = 1e-12
+CYLINDER_GJK_ITERATIONS = 1000
 
 
 def capsule_geometry(cap: Capsule) -> tuple[coal.CollisionGeometry, pin.SE3]:
@@ -34,46 +50,94 @@ def capsule_geometry(cap: Capsule) -> tuple[coal.CollisionGeometry, pin.SE3]:
     return coal.Capsule(cap.radius, length), pin.SE3(rotation, centre)
 
 
-class PinocchioBackend:
-    """Batched quantities for any :class:`Robot`, computed by Pinocchio and Coal."""
+class PinocchioBackend(HeldObstacles):
+    """Batched quantities for any :class:`Robot`, computed by Pinocchio and Coal, among
+    ``obstacles`` (:class:`ObstacleSet` or sphere radii; the floor exemption at
+    ``floor_margin``, m: :mod:`deplan.backends.obstacles`)."""
 
     name = "pinocchio"
 
-    def __init__(self, robot: Robot, obstacle_radius: np.ndarray) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        obstacles: ObstacleSet | np.ndarray,
+        floor_margin: float | None = None,
+    ) -> None:
         self.robot = robot
         self.model = robot.model
         self.data = self.model.createData()
         self.segment_radius = np.array([c.radius for c in robot.capsules])
-        self.obstacle_radius = np.asarray(obstacle_radius, dtype=float).reshape(-1)
-
+        self._hold_obstacles(robot, obstacles, floor_margin)
         geom = pin.GeometryModel()
         for cap in robot.capsules:
             shape, placement = capsule_geometry(cap)
             geom.addGeometryObject(pin.GeometryObject(cap.name, cap.joint_id, placement, shape))
-        n_caps = len(robot.capsules)
-        sphere_ids = []
-        for j, radius in enumerate(self.obstacle_radius):
-            obj = pin.GeometryObject(f"obstacle_{j}", 0, pin.SE3.Identity(), coal.Sphere(radius))
-            sphere_ids.append(geom.addGeometryObject(obj))
-        # Pair order: capsule i x obstacle j at i * J + j, then the self-collision pairs.
-        for i in range(n_caps):
-            for sid in sphere_ids:
-                geom.addCollisionPair(pin.CollisionPair(i, sid))
+        obstacle_ids = [geom.addGeometryObject(obj) for obj in self._obstacle_objects()]
+        # Pair order: the checked pairs capsule i x obstacle j (i * J + j increasing), then
+        # the self-collision pairs; _pair_ids maps that logical index to the model's pair.
+        checked = np.flatnonzero(self.checked.ravel())
+        J = self.obstacle_count
+        balls = self._end_balls(geom)
+        for k in checked:
+            c, j = int(k // J), int(k % J)
+            link = c if self.ends[c, j] == SEGMENT else balls[(c, int(self.ends[c, j]))]
+            geom.addCollisionPair(pin.CollisionPair(link, obstacle_ids[j]))
         for i, j in robot.self_pairs:
             geom.addCollisionPair(pin.CollisionPair(i, j))
-        self.n_obstacle_pairs = n_caps * len(sphere_ids)
+        self._checked_flat = checked
+        self.n_obstacle_pairs = len(checked)
+        ids = np.full(self.checked.size + len(robot.self_pairs), -1, dtype=np.int64)
+        ids[checked] = np.arange(len(checked))
+        ids[self.checked.size :] = len(checked) + np.arange(len(robot.self_pairs))
+        self._pair_ids = ids
         self.geometry_model = geom
         self.geometry_data = pin.GeometryData(geom)
-        # Cached references: mutating these arrays moves the spheres (no new SE3 per call).
-        self._sphere_translation = [
-            geom.geometryObjects[s].placement.translation for s in sphere_ids
+        cylinders = checked[self.kinds[checked % J] == shapes.CYLINDER] if J else checked
+        for k in cylinders:
+            request = self.geometry_data.distanceRequests[int(ids[k])]
+            request.gjk_tolerance = CYLINDER_GJK_TOLERANCE
+            request.gjk_max_iterations = CYLINDER_GJK_ITERATIONS
+        # Cached references: mutating these arrays moves the obstacles (no new SE3 per call).
+        self._obstacle_translation = [
+            geom.geometryObjects[s].placement.translation for s in obstacle_ids
         ]
         self._results = self.geometry_data.distanceResults
         self._ends = [(c.joint_id, c.a_joint, c.b_joint) for c in robot.capsules]
-        self._step_filter = StepFilter(robot, len(self.obstacle_radius))
+        self._step_filter = StepFilter(robot, J)
+
+    def _end_balls(self, geom: pin.GeometryModel) -> dict[tuple[int, int], int]:
+        """Adds a ball of the capsule's radius at each capsule end that a pair is checked by
+        (``ends``); ``{(capsule, END_A or END_B): geometry id}``."""
+        out = {}
+        used = {(int(c), int(self.ends[c, j])) for c, j in zip(*np.nonzero(self.ends))}
+        for c, end in sorted(used):
+            cap = self.robot.capsules[c]
+            point = cap.a_joint if end == END_A else cap.b_joint
+            obj = pin.GeometryObject(
+                f"{cap.name}_end_{'a' if end == END_A else 'b'}",
+                cap.joint_id,
+                pin.SE3(np.eye(3), np.asarray(point, dtype=float).copy()),
+                coal.Sphere(cap.radius),
+            )
+            out[(c, end)] = geom.addGeometryObject(obj)
+        return out
+
+    def _obstacle_objects(self) -> list[pin.GeometryObject]:
+        """One geometry object per obstacle: its Coal shape, placed by its rotation and its
+        centre at t = 0 (the translation is overwritten by every call)."""
+        obstacles = self.obstacles
+        return [
+            pin.GeometryObject(
+                f"obstacle_{j}",
+                0,
+                pin.SE3(obstacles.rotations[j].copy(), obstacles.centers[j].copy()),
+                coal_geometry(int(obstacles.kinds[j]), obstacles.dims[j]),
+            )
+            for j in range(len(obstacles))
+        ]
 
     def _place_obstacles(self, centers: np.ndarray) -> None:
-        for translation, centre in zip(self._sphere_translation, centers):
+        for translation, centre in zip(self._obstacle_translation, centers):
             translation[:] = centre
 
     def ee_position(self, Q: np.ndarray) -> np.ndarray:
@@ -123,16 +187,16 @@ class PinocchioBackend:
     def clearances(self, Q: np.ndarray, centers: np.ndarray) -> np.ndarray:
         Q = as_samples(Q, self.model.nq)
         S, N = Q.shape[:2]
-        C, J = len(self._ends), len(self.obstacle_radius)
-        out = np.empty((S, N, C, J))
-        results = self._results
+        C, J = len(self._ends), self.obstacle_count
+        out = np.full((S, N, C * J), np.inf)
+        results, checked = self._results, self._checked_flat
         pairs = range(self.n_obstacle_pairs)
 
         def read(s, n, _):
-            out[s, n] = np.array([results[k].min_distance for k in pairs]).reshape(C, J)
+            out[s, n, checked] = [results[k].min_distance for k in pairs]
 
         self._for_each(Q, centers, read)
-        return out
+        return out.reshape(S, N, C, J)
 
     def self_clearances(self, Q: np.ndarray) -> np.ndarray:
         Q = as_samples(Q, self.model.nq)
@@ -160,7 +224,9 @@ class PinocchioBackend:
         dQ = Q - q_prev
         lipschitz = pairs.lipschitz(dQ)
         due = next_samples(0, grid, np.full(len(Q), start), margin, lipschitz)
-        for k in np.flatnonzero(~active):
+        skipped = self._pair_ids[~active]
+        skipped = skipped[skipped >= 0]
+        for k in skipped:
             gd.deactivateCollisionPair(int(k))
         try:
             for k in range(1, grid + 1):  # one obstacle placement per grid time, for all due
@@ -177,7 +243,7 @@ class PinocchioBackend:
                 np.minimum.at(out, hit, found)
                 due[hit] = next_samples(k, grid, found, margin, lipschitz[hit])
         finally:
-            for k in np.flatnonzero(~active):
+            for k in skipped:
                 gd.activateCollisionPair(int(k))
         return out
 

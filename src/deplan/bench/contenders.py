@@ -11,12 +11,12 @@
 * ``straight`` -- straight joint interpolation, at the velocity limits, to the
   IK solution nearest the start; ignores obstacles;
 * ``rrt-connect`` -- OMPL's RRT-Connect in joint space, replanned every
-  ``horizon`` against the obstacles where they are, each inflated by the
-  distance it can travel before the next replan (and the safety margin), then
-  followed at the velocity limits.  Replanning was chosen over planning in
-  joint x time: RRT-Connect grows a tree from the goal too, and in joint x
-  time the goal's arrival time is unknown.  Not bit-reproducible: OMPL's
-  random generator is seeded once per process.
+  ``horizon`` against the obstacles (any shape, the floor included) where they are, each
+  held to clear the safety margin plus the distance it can travel before the next replan
+  (its speed bound, ``ObstacleSet.speeds``), then followed at the velocity limits.
+  Replanning was chosen over planning in joint x time: RRT-Connect grows a tree
+  from the goal too, and in joint x time the goal's arrival time is unknown.  Not
+  bit-reproducible: OMPL's random generator is seeded once per process.
 
 Every plan is then checked by the same final check (and, in the runner, by
 the independent validator).
@@ -31,7 +31,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from deplan.backends import make_backend
 from deplan.config.scenario import Scenario
 from deplan.errors import DeplanError, lookup
 from deplan.optimize import adapters as optimizers
@@ -125,11 +124,11 @@ def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.
     goal_q = _goal_configuration(attempt, rng)
     if goal_q is None:
         return attempt.conclude()
-    obstacles = scenario.obstacle_set
+    obstacles, backend = scenario.world_obstacles, attempt.backend
     margin = opts.cost.safety_margin
-    speeds = np.linalg.norm(obstacles.velocities, axis=1)
-    # each obstacle grown by how far it can move before the next replan
-    backend = make_backend(opts.backend, robot, obstacles.radii + speeds * horizon)
+    # each obstacle grown by how far it can move before the next replan (its speed bound,
+    # keyframes included): its clearance must exceed the margin by that much
+    grow = obstacles.speeds * horizon
     step = robot.velocity_limit * opts.dt
     period = max(1, int(round(horizon / opts.dt)))
     space = ob.RealVectorStateSpace(robot.nq)
@@ -149,8 +148,10 @@ def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.
         def valid(state, centres=centres) -> bool:
             nonlocal checks
             checks += 1
-            q = np.array([state[j] for j in range(robot.nq)])
-            return bool(backend.min_clearance(q[None, None], centres)[0, 0] >= margin)
+            q = np.array([state[j] for j in range(robot.nq)])[None, None]
+            clear = backend.clearances(q, centres)[0, 0] - grow
+            own = backend.self_clearances(q)[0, 0]
+            return bool(min(clear.min(initial=np.inf), own.min(initial=np.inf)) >= margin)
 
         setup = og.SimpleSetup(space)
         setup.setStateValidityChecker(valid)

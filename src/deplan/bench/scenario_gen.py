@@ -20,6 +20,12 @@ A scenario is drawn as follows (all from one ``numpy.random.Generator``):
    the start) is at least ``avoid_clearance`` from every obstacle -- an
    obstacle flying through the arm's base column, say, hits whatever the arm
    does.
+5. With the floor on (an arm known by name, :func:`~deplan.config.world_reader.default_world`),
+   a draw that passed is still rejected if the goal lies within ``goal_clearance`` of
+   the floor or below it, if the start is within ``start_clearance`` of it (the capsules
+   standing on it exempt, :mod:`deplan.robot.floor_contact`), or if no goal pose of
+   step 4 keeps ``goal_pose_clearance`` from it.  These come last, so that a draw they
+   pass takes the same random numbers as before the floor existed.
 """
 
 from __future__ import annotations
@@ -31,6 +37,7 @@ import numpy as np
 from deplan.backends import make_backend
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario import Scenario
+from deplan.config.world_reader import default_world
 from deplan.planning.ik import ik_solutions
 from deplan.robot import Robot
 from deplan.world.obstacles import Obstacle, ObstacleSet
@@ -96,7 +103,8 @@ def random_scenario(
             velocity = rng.uniform(*family.speed) * _random_direction(rng)
             obstacles.append(Obstacle(centre, rng.uniform(*family.radius), velocity))
         horizon = options.max_steps * options.dt
-        if _acceptable(robot, rng, q_start, goal, obstacles, duration, horizon, family):
+        margin = options.cost.safety_margin
+        if _acceptable(robot, rng, q_start, goal, obstacles, duration, horizon, family, margin):
             return Scenario(
                 robot=robot,
                 start=q_start,
@@ -123,8 +131,10 @@ def _acceptable(
     duration: float,
     horizon: float,
     family: Family,
+    margin: float,
 ) -> bool:
-    """Start clear at t = 0; goal point clear during [0, 3T]; every instant avoidable."""
+    """Start clear at t = 0; goal point clear during [0, 3T]; every instant avoidable; clear
+    of the floor when it is on (its exemption at ``margin``, m)."""
     obstacle_set = ObstacleSet.of(obstacles)
     backend = make_backend("pinocchio", robot, obstacle_set.radii)
     start = backend.min_clearance(q_start[None, None], obstacle_set.at(0.0))[0, 0]
@@ -148,4 +158,33 @@ def _acceptable(
     )
     Q = np.broadcast_to(probes, (len(times),) + probes.shape)
     best = backend.min_clearance(Q, obstacle_set.at(times)).max(axis=1)  # per time
-    return bool(best.min() >= family.avoid_clearance)
+    if best.min() < family.avoid_clearance:
+        return False
+    return _clear_of_floor(robot, q_start, goal, poses, family, margin)
+
+
+def _clear_of_floor(
+    robot: Robot,
+    q_start: np.ndarray,
+    goal: np.ndarray,
+    poses: list[np.ndarray],
+    family: Family,
+    margin: float,
+) -> bool:
+    """Step 5 of the module's notes: goal, start and a goal pose clear of the floor (true
+    without a floor)."""
+    world = default_world(robot)
+    if not world.floor:
+        return True
+    if goal[2] - world.floor_height < family.goal_clearance:
+        return False
+    floor = ObstacleSet.of([]).with_floor(world.floor_height)
+    backend = make_backend("pinocchio", robot, floor, margin)
+    at = floor.at(0.0)
+
+    def floor_clearance(q: np.ndarray) -> float:
+        return float(backend.clearances(q[None, None], at)[0, 0].min(initial=np.inf))
+
+    if floor_clearance(q_start) < family.start_clearance:
+        return False
+    return any(floor_clearance(q) >= family.goal_pose_clearance for q in poses)

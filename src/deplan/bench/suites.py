@@ -9,7 +9,11 @@ arm moves -- see :mod:`deplan.bench.scenario_gen`):
 * ``fast``    -- 3 spheres at 30-60 cm/s;
 * ``crowded`` -- 10 spheres of 4-10 cm at 5-25 cm/s;
 * ``blocker`` -- a static sphere of 10-15 cm on the straight end-effector route
-  (the crossing obstacle, standing still), plus 2 moving ones of the paper's kind.
+  (the crossing obstacle, standing still), plus 2 moving ones of the paper's kind;
+* ``table``   -- a floor, a table with legs under the goal, a ball rolling across it and a
+  forearm capsule crossing the route (:mod:`deplan.bench.world_gen`);
+* ``shelf``   -- a floor, a shelf around the goal, a forearm capsule sweeping in on
+  keyframes and stopping, and a moving sphere (:mod:`deplan.bench.world_gen`).
 """
 
 from __future__ import annotations
@@ -20,20 +24,26 @@ from pathlib import Path
 import numpy as np
 
 from deplan.bench.scenario_gen import PAPER, Family, random_scenario
+from deplan.bench.world_gen import WorldFamily
 from deplan.config.planner_options import PlannerOptions
+from deplan.config.scenario import Scenario
 from deplan.config.scenario_writer import write_scenario
 from deplan.errors import DeplanError, lookup
 from deplan.robot import Robot, load_robot
 from deplan.robot import known as robots
 from deplan.robot.model import PAPER_ARM_URDF
 
-FAMILIES: dict[str, Family] = {
+FAMILIES: dict[str, Family | WorldFamily] = {
     "static": replace(PAPER, name="static", speed=(0.0, 0.0)),
     "paper": PAPER,
     "fast": replace(PAPER, name="fast", speed=(0.3, 0.6)),
     "crowded": replace(PAPER, name="crowded", obstacles=10, radius=(0.04, 0.10)),
     "blocker": replace(PAPER, name="blocker", blocker_radius=(0.10, 0.15)),
+    "table": WorldFamily("table"),
+    "shelf": WorldFamily("shelf"),
 }
+#: The families drawn when none are named: the five sphere families of the paper's kind.
+DEFAULT_FAMILIES = ("static", "paper", "fast", "crowded", "blocker")
 #: Arms of the suites: the paper's (analytic backend) and the known ones (Pinocchio).
 SUITE_ROBOTS = ("arm3dof", "ur5", "panda")
 
@@ -45,7 +55,14 @@ def suite_robot(name: str) -> tuple[Robot, str]:
     return robots.load_known(name)[1], "kernel"
 
 
-def family(name: str) -> Family:
+def draw(robot: Robot, rng: np.random.Generator, fam: Family | WorldFamily, options) -> Scenario:
+    """One scenario of family ``fam``."""
+    if isinstance(fam, WorldFamily):
+        return fam.draw(robot, rng, options)
+    return random_scenario(robot, rng, fam, options)
+
+
+def family(name: str) -> Family | WorldFamily:
     return lookup(FAMILIES, name, "scenario family")
 
 
@@ -81,9 +98,7 @@ def generate(
             for k in range(count):
                 rng = np.random.default_rng([seed, r, f, k])
                 options = PlannerOptions(backend=backend, max_steps=max_steps, seed=k)
-                scenario = replace(
-                    random_scenario(robot, rng, fam, options), name=f"{family_name}-{k:03d}"
-                )
+                scenario = replace(draw(robot, rng, fam, options), name=f"{family_name}-{k:03d}")
                 path = out / f"{robot_name}-{family_name}-{k:03d}.toml"
                 write_scenario(
                     scenario,

@@ -85,7 +85,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
 
     if args.bench_command == "generate":
         check_output_dir("out", args.out)
-        families = list(suites.FAMILIES) if args.families is None else _names(args.families)
+        families = list(suites.DEFAULT_FAMILIES) if args.families is None else _names(args.families)
         paths = suites.generate(args.out, _names(args.robots), families, args.count, args.seed)
         console.print(f"wrote {len(paths)} scenarios to {args.out}")
         return EXIT_OK

@@ -2,14 +2,20 @@
 
 A candidate moves straight in joint space from ``q_prev`` (at ``t_prev``) to
 ``q`` (at ``t_prev + dt``), ``q(tau) = q_prev + tau (q - q_prev)``, while each
-obstacle moves on its line.  The signed clearance ``c_p(tau)`` of a pair p (an
-arm capsule and an obstacle, or two arm capsules) is Lipschitz in tau with
+obstacle moves on its course (constant velocity or keyframes).  The signed clearance
+``c_p(tau)`` of a pair p (an arm capsule and an obstacle of any shape, or two arm
+capsules) is Lipschitz in tau with
 
     L_p = sum_j |q_j - q_prev_j| R_p[j]  (+ v_max dt for a pair with an obstacle)
 
 where ``R_p[j]`` bounds how far joint j moves the pair's capsule(s) per radian
-(``Robot.capsule_reach``, ``Robot.self_pair_reach``), so the smallest
-clearance over a set of pairs is ``L = max_p L_p``-Lipschitz.  Between two
+(``Robot.capsule_reach``, ``Robot.self_pair_reach``) and ``v_max`` is the fastest
+obstacle's speed bound (``ObstacleSet.max_speed``: the largest ``|velocity|`` and the
+fastest keyframe segment).  This holds for every shape: a signed distance between two
+solids changes by no more than the farthest any point of either moves (it is 1-Lipschitz
+in the translation of one solid, and a capsule whose segment ends move by at most ``d``
+lies within ``d`` of where it was).  So the smallest clearance over a set of pairs is
+``L = max_p L_p``-Lipschitz.  Between two
 samples ``tau_a < tau_b`` it is at least ``(c_a + c_b - L (tau_b - tau_a)) / 2``.
 So with a safety margin ``m``, if both samples are ``>= m`` and
 ``L (tau_b - tau_a) <= max(c_a, m)``, it stays ``>= m / 2`` in between: a
@@ -23,8 +29,11 @@ and the last sample is always the waypoint (``k = G``).  Below the margin the
 jumps are one grid step, which finds the deepest violation to within ``m / 2``.
 
 Pairs that cannot come within the margin during the step, whatever the
-candidate, are not checked at all (:func:`prefilter`); their lower bound
-stands in for them, and ``L`` is the maximum over the pairs that are checked.
+candidate, are not checked at all (:func:`prefilter`): a pair's clearance at the step's
+start, less the most its capsules and obstacle can move in the step (the same bound,
+for any shape), is a lower bound over the step; it stands in for the pair, and ``L`` is
+the maximum over the pairs that are checked.  Pairs a backend never checks (a capsule
+exempt from the floor) have clearance ``+inf`` and drop out here.
 Candidates must lie within the step's box (``|q - q_prev| <= w_max dt``), as
 the planner's do.  Both backends implement these rules, so they sample the
 same times.
@@ -159,14 +168,7 @@ class StepFilter:
         self, backend, q_prev: np.ndarray, t_prev: float, dt: float, obstacles, margin: float
     ) -> StepPairs:
         q_prev = np.asarray(q_prev, dtype=float)
-        key = (
-            q_prev.tobytes(),
-            t_prev,
-            dt,
-            margin,
-            obstacles.centers.tobytes(),
-            obstacles.velocities.tobytes(),
-        )
+        key = (q_prev.tobytes(), t_prev, dt, margin, obstacles_key(obstacles))
         if key != self._key or self._value is None:
             joint_step = self.robot.velocity_limit * dt
             capsule = self.robot.capsule_reach_near(q_prev, joint_step)
@@ -184,6 +186,23 @@ class StepFilter:
             self._key = key
             self._value = StepPairs(active, floor, reach[active].T.copy(), drift[active])
         return self._value
+
+
+def obstacles_key(obstacles: ObstacleSet) -> tuple:
+    """What a step's pair data depends on of its obstacles: every shape and motion array
+    (centres, velocities, keyframes, shapes, dimensions, rotations, the floor flags)."""
+    arrays = (
+        obstacles.centers,
+        obstacles.velocities,
+        obstacles.key_t,
+        obstacles.key_centers,
+        obstacles.key_count,
+        obstacles.kinds,
+        obstacles.dims,
+        obstacles.rotations,
+        obstacles.is_floor,
+    )
+    return tuple(a.tobytes() for a in arrays)
 
 
 def sweep_start(

@@ -21,7 +21,14 @@ from deplan.collision.path_check import PathCheck
 from deplan.config.scenario import Scenario
 from deplan.config.scenario_writer import scenario_to_dict
 from deplan.errors import PlanFileError, path_of
-from deplan.io.plan_obstacles import FORMAT_1, FORMAT_2, obstacle_entries, read_obstacles
+from deplan.io.plan_obstacles import (
+    FORMAT_1,
+    FORMAT_2,
+    floor_contact,
+    obstacle_entries,
+    read_obstacles,
+    rule_floor_contact,
+)
 from deplan.io.plan_robot import RobotRef, load_plan_robot, robot_block, robot_refs
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
@@ -63,7 +70,7 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         "q": _floats(plan.q),
         "goal": _floats(plan.goal),
         "goal_tolerance": plan.goal_tolerance,
-        "obstacles": obstacle_entries(_world_obstacles(plan)),
+        "obstacles": obstacle_entries(_world_obstacles(plan), *_floor_contact(plan)),
         "capsules": [
             {"frame": c.link, "a": _floats(c.a), "b": _floats(c.b), "radius": c.radius}
             for c in plan.capsules
@@ -131,6 +138,14 @@ def _world_obstacles(plan: Plan) -> ObstacleSet:
     if scenario is None or not scenario.world.floor or obstacles.is_floor.any():
         return obstacles
     return obstacles.with_floor(scenario.world.floor_height)
+
+
+def _floor_contact(plan: Plan) -> tuple[tuple[int, ...], tuple[tuple[int, str], ...]]:
+    """The plan's capsules exempt from the floor and its resting capsule ends: as planning
+    recorded them, else by the rule (:func:`deplan.io.plan_obstacles.rule_floor_contact`)."""
+    if plan.floor_exempt is not None:
+        return plan.floor_exempt, plan.floor_resting_ends or ()
+    return rule_floor_contact(plan.robot, _world_obstacles(plan), plan.safety_margin)
 
 
 def trajectory_block(plan: Plan) -> dict[str, Any]:
@@ -248,6 +263,11 @@ class PlanFile:
     robot_refs: tuple[RobotRef, ...] = ()
     world_obstacles: ObstacleSet | None = None
     floor_height: float | None = None
+    #: the capsules (indices into ``capsules``) exempt from the floor and the resting
+    #: capsule ends ``(index, "a" or "b")``: the floor entry's ``exempt_capsules`` and
+    #: ``resting_ends`` (empty without a floor, and in plans written before them)
+    floor_exempt: tuple[int, ...] = ()
+    floor_resting_ends: tuple[tuple[int, str], ...] = ()
     #: the executed motion's arrays (``t``, ``q``, ``qd``, ``qdd``, ``tau``) and ``rate_hz``;
     #: None for plans written before it existed
     trajectory: dict[str, Any] | None = None
@@ -348,8 +368,15 @@ def parse_plan(doc: Any, path: str | Path) -> PlanFile:
         robot_refs=robot_refs(robot, path, urdf, package_dirs, srdf),
         world_obstacles=world,
         floor_height=float(floor[0, 2]) if len(floor) else None,
+        **_contact_fields(doc, path),
         trajectory=_trajectory(doc.get("trajectory"), len(names), array, path),
     )
+
+
+def _contact_fields(doc: dict[str, Any], path: Path) -> dict[str, tuple]:
+    """``floor_exempt`` and ``floor_resting_ends`` of a checked document."""
+    exempt, resting = floor_contact(doc["obstacles"], len(doc["capsules"]), path)
+    return {"floor_exempt": exempt, "floor_resting_ends": resting}
 
 
 def _trajectory(block: Any, nq: int, array, path: Path) -> dict[str, Any] | None:

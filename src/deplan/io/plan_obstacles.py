@@ -13,7 +13,11 @@
   normal);
 * ``velocity`` (m/s, ``c(t) = center + t velocity``; zeros when static) or
   ``keyframes`` ``{t, center}`` (linear between keys, held after the last);
-* ``floor``: ``true`` on the floor plane only.
+* ``floor``: ``true`` on the floor plane only, which also holds ``exempt_capsules``: the
+  indices (into the plan's ``capsules``) of the capsules exempt from the floor, whose
+  floor pair no check looks at; and ``resting_ends``: ``[capsule, "a" or "b"]`` for each
+  capsule end that rests within the margin of the floor without ever touching it, left
+  out of its capsule's floor pair (:mod:`deplan.robot.floor_contact`).
 
 ``deplan.plan/1`` obstacles are spheres ``{center, radius, velocity}``.
 """
@@ -25,7 +29,11 @@ from typing import Any
 
 import numpy as np
 
+from deplan.config.method_options import CostOptions
 from deplan.errors import ObstacleError, PlanFileError, shown
+from deplan.kernel.obstacles import END_B
+from deplan.robot import Robot
+from deplan.robot.floor_contact import floor_ends, floor_exempt
 from deplan.world import shapes
 from deplan.world.motion import Keyframes
 from deplan.world.obstacle_set import ObstacleSet
@@ -34,7 +42,7 @@ from deplan.world.obstacles import Obstacle
 FORMAT_1, FORMAT_2 = "deplan.plan/1", "deplan.plan/2"
 
 
-def _entry(obstacles: ObstacleSet, j: int) -> dict[str, Any]:
+def _entry(obstacles: ObstacleSet, j: int, contact: tuple = ((), ())) -> dict[str, Any]:
     kind, dims, rotation = int(obstacles.kinds[j]), obstacles.dims[j], obstacles.rotations[j]
     entry: dict[str, Any] = {
         "shape": shapes.SHAPE_NAMES[kind],
@@ -61,12 +69,72 @@ def _entry(obstacles: ObstacleSet, j: int) -> dict[str, Any]:
         entry["velocity"] = obstacles.velocities[j].tolist()
     if obstacles.is_floor[j]:
         entry["floor"] = True
+        entry["exempt_capsules"] = [int(c) for c in contact[0]]
+        entry["resting_ends"] = [[int(c), str(end)] for c, end in contact[1]]
     return entry
 
 
-def obstacle_entries(obstacles: ObstacleSet) -> list[dict[str, Any]]:
-    """The ``deplan.plan/2`` ``obstacles`` list of ``obstacles`` (see the module's notes)."""
-    return [_entry(obstacles, j) for j in range(len(obstacles))]
+def obstacle_entries(
+    obstacles: ObstacleSet,
+    floor_exempt: tuple[int, ...] = (),
+    resting_ends: tuple[tuple[int, str], ...] = (),
+) -> list[dict[str, Any]]:
+    """The ``deplan.plan/2`` ``obstacles`` list of ``obstacles`` (see the module's notes);
+    ``floor_exempt`` are the capsules exempt from the floor and ``resting_ends`` the
+    capsule ends left out of their floor pair (the floor's ``exempt_capsules`` and
+    ``resting_ends``)."""
+    contact = (floor_exempt, resting_ends)
+    return [_entry(obstacles, j, contact) for j in range(len(obstacles))]
+
+
+def rule_floor_contact(
+    robot: Robot, world: ObstacleSet, margin: float | None
+) -> tuple[tuple[int, ...], tuple[tuple[int, str], ...]]:
+    """The capsules exempt from the floor of ``world`` (if it has one) and the resting
+    capsule ends ``(c, "a" or "b")``, by the rule of :mod:`deplan.robot.floor_contact` at
+    ``margin`` (m; None: the default safety margin): for a plan that did not record them."""
+    if not world.is_floor.any():
+        return (), ()
+    height = float(world.centers[world.is_floor][0, 2])
+    margin = CostOptions().safety_margin if margin is None else float(margin)
+    exempt = np.flatnonzero(floor_exempt(robot, height, margin))
+    ends = floor_ends(robot, height, margin)
+    resting = [(int(c), "a" if ends[c] == END_B else "b") for c in np.flatnonzero(ends)]
+    return tuple(int(c) for c in exempt), tuple(resting)
+
+
+def _index(c: Any, capsules: int) -> bool:
+    return isinstance(c, int) and not isinstance(c, bool) and 0 <= c < capsules
+
+
+def floor_contact(
+    entries: Any, capsules: int, path: Path
+) -> tuple[tuple[int, ...], tuple[tuple[int, str], ...]]:
+    """The floor's ``exempt_capsules`` and ``resting_ends`` of a ``deplan.plan/2``
+    ``obstacles`` list (empty without a floor or without the keys, as in plans written
+    before them); PlanFileError unless they are distinct capsule indices in ``[0,
+    capsules)`` and ``[index, "a" or "b"]`` pairs."""
+    for j, entry in enumerate(entries if isinstance(entries, list) else []):
+        if not isinstance(entry, dict) or entry.get("floor") is not True:
+            continue
+        exempt, resting = entry.get("exempt_capsules", []), entry.get("resting_ends", [])
+        good = isinstance(exempt, list) and all(_index(c, capsules) for c in exempt)
+        if not good or len(set(exempt)) != len(exempt):
+            raise PlanFileError(
+                f"{path}: obstacles[{j}] exempt_capsules = {shown(exempt)}: expected a list "
+                f"of distinct capsule indices in [0, {capsules})"
+            )
+        pairs = isinstance(resting, list) and all(
+            isinstance(p, list) and len(p) == 2 and _index(p[0], capsules) and p[1] in "ab"
+            for p in resting
+        )
+        if not pairs:
+            raise PlanFileError(
+                f"{path}: obstacles[{j}] resting_ends = {shown(resting)}: expected a list of "
+                f'[capsule index in [0, {capsules}), "a" or "b"]'
+            )
+        return tuple(exempt), tuple((int(c), str(e)) for c, e in resting)
+    return (), ()
 
 
 def _spheres(entries: list[dict[str, Any]], path: Path) -> ObstacleSet:

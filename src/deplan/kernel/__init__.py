@@ -5,8 +5,9 @@ evaluates numba kernels over batches of configurations ``Q (..., nq)`` (rad):
 
 * :mod:`.fk` -- joint placements (``data.oMi``), frame positions, capsule segments, the
   end effector's position Jacobian (m, m/rad);
-* :mod:`.distance` -- signed capsule-sphere and capsule-capsule clearances and their
-  fused minimum (m);
+* :mod:`.distance` -- signed capsule-obstacle (sphere, box, capsule, cylinder, plane:
+  :mod:`.shape_distance`, the table of :mod:`.obstacles`) and capsule-capsule clearances
+  and their fused minimum (m);
 * :mod:`.dynamics` -- kinetic and potential energy (J) and inverse dynamics (N m).
 
 Each module's docstring states its formulas.  Results equal Pinocchio's and Coal's to
@@ -36,6 +37,7 @@ import pinocchio as pin
 from deplan.errors import BackendError
 from deplan.kernel import distance, dynamics, fk, ik
 from deplan.kernel.distance import point_segment_distance, segment_segment_distance
+from deplan.kernel.obstacles import ShapeTable, as_table
 from deplan.kernel.tree import (
     MIN_ROWS_PER_CHUNK,
     THREADS_ENV,
@@ -54,6 +56,7 @@ __all__ = [
     "MIN_ROWS_PER_CHUNK",
     "THREADS_ENV",
     "Kernel",
+    "ShapeTable",
     "Tree",
     "point_segment_distance",
     "segment_segment_distance",
@@ -164,11 +167,11 @@ class Kernel:
             raise ValueError(f"Q has shape {np.shape(Q)}; expected (N, nq) or (S, N, nq)")
         return Q2, lead, per_sample, writable(centers)
 
-    def _spheres(self, centers: np.ndarray, sphere_radius: np.ndarray) -> np.ndarray:
-        sphere_radius = writable(np.reshape(sphere_radius, -1))
-        if centers.shape[1] != len(sphere_radius):
-            raise ValueError("centers and sphere_radius disagree on the number of spheres")
-        return sphere_radius
+    def _table(self, centers: np.ndarray, obstacles: ShapeTable | np.ndarray) -> ShapeTable:
+        table = as_table(obstacles, len(self.cap_joint))
+        if centers.shape[1] != len(table):
+            raise ValueError("centers and the obstacles disagree on the number of obstacles")
+        return table
 
     def _frame(self, frame_id: int | None) -> tuple[int, np.ndarray]:
         return self.tree.frames[self.ee_frame_id if frame_id is None else int(frame_id)]
@@ -247,21 +250,27 @@ class Kernel:
 
     # -- clearances ----------------------------------------------------------------------
 
-    def sphere_clearance(
-        self, Q: np.ndarray, centers: np.ndarray, sphere_radius: np.ndarray
+    def obstacle_clearance(
+        self, Q: np.ndarray, centers: np.ndarray, obstacles: ShapeTable | np.ndarray
     ) -> np.ndarray:
-        """Signed capsule-sphere clearance ``d(x_j, A_c B_c) - r_c - R_j`` (m).
+        """Signed capsule-obstacle clearance of every pair (m; ``+inf`` where the pair is not
+        checked), :func:`deplan.kernel.distance.pair_clearance`.
 
-        ``Q (N, nq)`` with ``centers (J, 3)`` gives ``(N, C, J)``; ``Q (S, N, nq)`` with
-        ``centers (S, J, 3)`` (the spheres at each time sample) gives ``(S, N, C, J)``.
+        ``obstacles`` is a :class:`~deplan.kernel.obstacles.ShapeTable`, or sphere radii
+        ``(J,)`` (m).  ``Q (N, nq)`` with ``centers (J, 3)`` gives ``(N, C, J)``;
+        ``Q (S, N, nq)`` with ``centers (S, J, 3)`` (the obstacles at each time sample)
+        gives ``(S, N, C, J)``.
         """
         Q2, lead, per_sample, centers = self._samples(Q, centers)
-        radius = self._spheres(centers, sphere_radius)
-        M, C, J = Q2.shape[0], len(self.cap_joint), len(radius)
+        table = self._table(centers, obstacles)
+        M, C, J = Q2.shape[0], len(self.cap_joint), len(table)
         out = np.empty((M, C, J))
-        args = (self.tree.kin, self.caps, Q2, per_sample, centers, radius, out)
-        self._run(M, distance.sphere_rows, *args)
+        args = (self.tree.kin, self.caps, Q2, per_sample, centers, table.args, out)
+        self._run(M, distance.obstacle_rows, *args)
         return out.reshape(lead + (C, J))
+
+    #: the name of :meth:`obstacle_clearance` from when obstacles were spheres
+    sphere_clearance = obstacle_clearance
 
     def self_clearance(self, Q: np.ndarray, pairs: np.ndarray | None = None) -> np.ndarray:
         """Signed capsule-capsule clearance ``d(seg_i, seg_k) - r_i - r_k`` of each pair
@@ -278,25 +287,26 @@ class Kernel:
         self,
         Q: np.ndarray,
         centers: np.ndarray,
-        sphere_radius: np.ndarray,
+        obstacles: ShapeTable | np.ndarray,
         pairs: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Smallest signed clearance over every capsule-sphere pair and every self pair
-        (default the kernel's), ``(N,)`` or ``(S, N)`` (m); ``+inf`` when there is none.
+        """Smallest signed clearance over every checked capsule-obstacle pair (``obstacles``
+        a :class:`~deplan.kernel.obstacles.ShapeTable` or sphere radii, m) and every self
+        pair (default the kernel's), ``(N,)`` or ``(S, N)`` (m); ``+inf`` when there is none.
 
-        One fused pass, equal bit for bit to the minimum of :meth:`sphere_clearance` and
+        One fused pass, equal bit for bit to the minimum of :meth:`obstacle_clearance` and
         :meth:`self_clearance`.
         """
         pairs = self.pairs if pairs is None else self._pairs(pairs)
         Q2, lead, per_sample, centers = self._samples(Q, centers)
-        radius = self._spheres(centers, sphere_radius)
-        return self.min_clearance_rows(Q2, centers, radius, pairs, per_sample).reshape(lead)
+        table = self._table(centers, obstacles)
+        return self.min_clearance_rows(Q2, centers, table, pairs, per_sample).reshape(lead)
 
     def min_clearance_rows(
         self,
         Q: np.ndarray,
         centers: np.ndarray,
-        sphere_radius: np.ndarray,
+        table: ShapeTable,
         pairs: np.ndarray,
         per_sample: int = 0,
     ) -> np.ndarray:
@@ -308,7 +318,7 @@ class Kernel:
         """
         out = np.empty(Q.shape[0])
         per_sample = per_sample if per_sample > 0 else max(Q.shape[0], 1)
-        args = (self.tree.kin, self.caps, Q, per_sample, centers, sphere_radius, pairs, out)
+        args = (self.tree.kin, self.caps, Q, per_sample, centers, table.args, pairs, out)
         self._run(len(Q), distance.min_rows, *args)
         return out
 

@@ -1,22 +1,34 @@
-"""Compiled signed clearances of capsules: capsule-sphere, capsule-capsule, and their minimum.
+"""Compiled signed clearances of capsules: capsule-obstacle, capsule-capsule, and their minimum.
 
-A capsule is every point within ``r`` of a segment ``AB``; a sphere (centre ``x``,
-radius ``R``) is a capsule of zero length.  Signed clearances (m; negative values are
-penetration depths, as Coal's signed distances):
+A capsule is every point within ``r`` of a segment ``AB``.  Signed clearances (m;
+negative values are penetration depths, as Coal's signed distances):
 
     capsule c - sphere j:   d(x_j, A_c B_c) - r_c - R_j,   d(x, AB) = min_u |A + u (B - A) - x|
+    capsule c - obstacle j: :func:`deplan.kernel.shape_distance.capsule_obstacle_clearance`
+                            (box, capsule, cylinder, plane; signed as Coal's)
     capsule i - capsule k:  d(A_i B_i, A_k B_k) - r_i - r_k,
                             d(PQ, RS) = min_{u, v in [0, 1]} |P + u (Q - P) - R - v (S - R)|
 
-with ``u, v`` clamped to the segments.  The segment-segment minimiser is Ericson's
+with ``u, v`` clamped to the segments.  A sphere keeps its own expression
+(:func:`point_segment_distance`), so that plans among spheres stay bit for bit what they
+were.  The segment-segment minimiser is Ericson's
 (Real-Time Collision Detection, 5.1.9) with the cancellation-free line parameter
 ``u = (d1 x d2).(d2 x w) / |d1 x d2|^2`` (``d1 = Q - P``, ``d2 = S - R``, ``w = P - R``),
 so nearly parallel segments stay exact (:func:`deplan.geometry.segment_distance`, the one
 copy of it).  Segments shorter than ``sqrt(POINT_EPS2)`` are points.
 
-Row layout: for ``Q (S, N, nq)`` flattened to rows, row ``n`` sees the sphere centres
+Obstacles are a shape table (:mod:`deplan.kernel.obstacles`, passed to the kernels as the
+tuple ``ShapeTable.args``: ``kinds (J,)``, ``rots (J, 3, 3)``, ``dims (J, 3)``, ``mode (C,
+J)``, ``radius (J,)``, ``plain``): a pair of mode 0 is not checked (``+inf``), mode 1 is
+the capsule, modes 2 and 3 the ball of its radius at its end A or B.  A table of spheres
+checked whole (``plain``) takes the loop of spheres alone, as fast as before shapes.
+
+Row layout: for ``Q (S, N, nq)`` flattened to rows, row ``n`` sees the obstacle centres
 ``centers[n // N]`` (the obstacles at the time of its sample).  Rows are evaluated by
 ``*_rows`` kernels, serial or in parallel chunks as in :mod:`deplan.kernel.fk`.
+
+Compilation: numba keys its cache on each file alone; after editing
+``shape_distance.py`` (or what it compiles in) delete ``deplan/kernel/__pycache__``.
 """
 
 from __future__ import annotations
@@ -25,7 +37,19 @@ import numba
 import numpy as np
 
 from deplan.geometry import POINT_EPS2, segment_distance
+from deplan.kernel.box_distance import capsule_box_clearance
+from deplan.kernel.cylinder_distance import capsule_cylinder_clearance
 from deplan.kernel.fk import fk_one, segments_one
+from deplan.kernel.shape_distance import (
+    BOX,
+    CAPSULE,
+    CYLINDER,
+    PLANE,
+    SPHERE,
+    capsule_capsule_clearance,
+    capsule_plane_clearance,
+    capsule_sphere_clearance,
+)
 
 #: Slack (m) of the self-pair culling bound in :func:`min_rows`, far above rounding.
 CULL_MARGIN = 1e-9
@@ -54,13 +78,90 @@ def segment_segment_distance(P: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.
     return segment_distance(P[0], P[1], P[2], Q[0], Q[1], Q[2], R[0], R[1], R[2], S[0], S[1], S[2])
 
 
+@numba.njit(cache=True)
+def shape_clearance(a: tuple, b: tuple, r: float, kind: int, c: tuple, m: tuple, h: tuple) -> float:
+    """:func:`~deplan.kernel.shape_distance.capsule_obstacle_clearance` of scalars: the
+    capsule ``a``-``b`` (3-tuples, m) of radius ``r`` and the obstacle of shape ``kind``,
+    centre ``c``, rotation ``m`` (9 entries row by row) and dimensions ``h`` -- the same
+    per-shape functions.  Not inlined and free of arrays, so that the loops calling it
+    take no reference counts (an array argument past a shape branch costs two atomic
+    ones per call)."""
+    if kind == SPHERE:
+        return capsule_sphere_clearance(a, b, r, c, h[0])
+    if kind == BOX:
+        return capsule_box_clearance(a, b, r, c, m, h)
+    if kind == CAPSULE:
+        return capsule_capsule_clearance(a, b, r, c, m, h[0], h[1])
+    if kind == CYLINDER:
+        return capsule_cylinder_clearance(a, b, r, c, m, h)
+    if kind == PLANE:
+        return capsule_plane_clearance(a, b, r, c, m)
+    return np.nan
+
+
+@numba.njit(cache=True, inline="always")
+def pair_clearance(
+    A: np.ndarray,
+    B: np.ndarray,
+    c: int,
+    r: float,
+    j: int,
+    mode: int,
+    centers: np.ndarray,
+    kinds: np.ndarray,
+    rots: np.ndarray,
+    dims: np.ndarray,
+) -> float:
+    """Signed clearance (m) of capsule ``c`` (``A[c]``-``B[c]``, radius ``r``) and obstacle
+    ``j`` centred at ``centers[j]``, pair ``mode`` 1 (the capsule), 2 or 3 (the ball of
+    radius ``r`` at end A or B): ``d(x_j, A_c B_c) - r - R_j`` for a sphere of mode 1 (the
+    expression planning among spheres has always used), else :func:`shape_clearance`."""
+    kind = kinds[j]
+    if kind == SPHERE and mode == 1:
+        return point_segment_distance(A[c], B[c], centers[j]) - r - dims[j, 0]
+    a = (A[c, 0], A[c, 1], A[c, 2])
+    b = (B[c, 0], B[c, 1], B[c, 2])
+    if mode == 2:
+        b = a
+    elif mode == 3:
+        a = b
+    x = (centers[j, 0], centers[j, 1], centers[j, 2])
+    m = (rots[j, 0, 0], rots[j, 0, 1], rots[j, 0, 2], rots[j, 1, 0], rots[j, 1, 1])
+    m = m + (rots[j, 1, 2], rots[j, 2, 0], rots[j, 2, 1], rots[j, 2, 2])
+    return shape_clearance(a, b, r, kind, x, m, (dims[j, 0], dims[j, 1], dims[j, 2]))
+
+
+@numba.njit(cache=True)
+def shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, out) -> None:
+    """``out[c, j]``: :func:`pair_clearance` of every pair of one configuration (m), ``+inf``
+    where the pair is not checked (mode 0); the table's arrays as in :func:`shapes_min`."""
+    for c in range(A.shape[0]):
+        for j in range(kinds.shape[0]):
+            m = mode[c, j]
+            if m:
+                out[c, j] = pair_clearance(A, B, c, cap_radius[c], j, m, x, kinds, rots, dims)
+            else:
+                out[c, j] = np.inf
+
+
 @numba.njit(cache=True, nogil=True)
-def sphere_rows(lo: int, hi: int, kin: tuple, caps: tuple, Q: np.ndarray,  # fmt: skip
-                per_sample: int, centers: np.ndarray, sphere_radius: np.ndarray,
-                out: np.ndarray) -> None:
-    """``out[n, c, j] = d(x_j, A_c B_c) - r_c - R_j`` with ``x = centers[n // per_sample]``."""
-    nj, C, J = kin[0].shape[0], caps[0].shape[0], sphere_radius.shape[0]
+def obstacle_rows(
+    lo: int,
+    hi: int,
+    kin: tuple,
+    caps: tuple,
+    Q: np.ndarray,
+    per_sample: int,
+    centers: np.ndarray,
+    shapes: tuple,
+    out: np.ndarray,
+) -> None:
+    """``out[n, c, j]``: :func:`pair_clearance` with ``x = centers[n // per_sample]``,
+    ``+inf`` where the pair's mode is 0 (not checked); ``shapes`` is
+    :attr:`deplan.kernel.obstacles.ShapeTable.args`."""
+    nj, C = kin[0].shape[0], caps[0].shape[0]
     cap_radius = caps[3]
+    kinds, rots, dims, mode, radius, plain = shapes
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
@@ -68,11 +169,14 @@ def sphere_rows(lo: int, hi: int, kin: tuple, caps: tuple, Q: np.ndarray,  # fmt
         s = n // per_sample
         fk_one(kin, Q[n], nj - 1, R, p, L, E)
         segments_one(R, p, caps, A, B)
+        x = centers[s]
+        if not plain:
+            shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, out[n])
+            continue
         for c in range(C):
-            for j in range(J):
-                d = point_segment_distance(A[c], B[c], centers[s, j])
-                out[n, c, j] = d - cap_radius[c] - sphere_radius[j]
-
+            for j in range(radius.shape[0]):
+                d = point_segment_distance(A[c], B[c], x[j])
+                out[n, c, j] = d - cap_radius[c] - radius[j]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -92,7 +196,6 @@ def self_rows(
             i, m = pairs[k, 0], pairs[k, 1]
             d = segment_segment_distance(A[i], B[i], A[m], B[m])
             out[n, k] = d - cap_radius[i] - cap_radius[m]
-
 
 
 @numba.njit(cache=True, inline="always")
@@ -135,7 +238,7 @@ def _self_min(
 
 
 @numba.njit(cache=True, inline="always")
-def config_min(
+def sphere_min(
     A: np.ndarray,
     B: np.ndarray,
     cap_radius: np.ndarray,
@@ -145,13 +248,45 @@ def config_min(
     half: np.ndarray,
 ) -> float:
     """The smallest clearance (m) of one configuration's capsules ``A``-``B`` over every
-    sphere ``centers (J, 3)`` and self pair; ``half`` is scratch ``(C,)``."""
+    sphere ``centers (J, 3)`` of radius ``sphere_radius`` and every self pair; ``half`` is
+    scratch ``(C,)``: a plain table (spheres checked whole), as before other shapes."""
     best = np.inf
     for c in range(A.shape[0]):
         for j in range(sphere_radius.shape[0]):
             d = point_segment_distance(A[c], B[c], centers[j]) - cap_radius[c] - sphere_radius[j]
             if d < best:
                 best = d
+    if pairs.shape[0]:
+        _half_lengths(A, B, half)
+        best = _self_min(A, B, cap_radius, pairs, half, best)
+    return best
+
+
+@numba.njit(cache=True)
+def shapes_min(
+    A: np.ndarray,
+    B: np.ndarray,
+    cap_radius: np.ndarray,
+    centers: np.ndarray,
+    kinds: np.ndarray,
+    rots: np.ndarray,
+    dims: np.ndarray,
+    mode: np.ndarray,
+    pairs: np.ndarray,
+    half: np.ndarray,
+) -> float:
+    """:func:`sphere_min` of any table (:func:`pair_clearance` of every checked pair, the
+    table's arrays of :attr:`~deplan.kernel.obstacles.ShapeTable.args`).  Not inlined:
+    callers branch on ``plain`` between the two, and an array argument used past a branch
+    of an inlined function costs reference counts on every call."""
+    best = np.inf
+    for c in range(A.shape[0]):
+        for j in range(kinds.shape[0]):
+            m = mode[c, j]
+            if m:
+                d = pair_clearance(A, B, c, cap_radius[c], j, m, centers, kinds, rots, dims)
+                if d < best:
+                    best = d
     if pairs.shape[0]:
         _half_lengths(A, B, half)
         best = _self_min(A, B, cap_radius, pairs, half, best)
@@ -167,19 +302,20 @@ def min_rows(
     Q: np.ndarray,
     per_sample: int,
     centers: np.ndarray,
-    sphere_radius: np.ndarray,
+    shapes: tuple,
     pairs: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """``out[n]``: the smallest clearance over every capsule-sphere and self pair (m),
-    ``+inf`` when there is none.
+    """``out[n]``: the smallest clearance over every checked capsule-obstacle pair and
+    every self pair (m), ``+inf`` when there is none.
 
-    The same per-pair expressions as :func:`sphere_rows` and :func:`self_rows`, so the
-    result equals the minimum of their arrays bit for bit.  Sphere pairs go first, so
+    The same per-pair expressions as :func:`obstacle_rows` and :func:`self_rows`, so the
+    result equals the minimum of their arrays bit for bit.  Obstacle pairs go first, so
     that the self-pair cull of :func:`_self_min` starts from a low ``best``.
     """
     nj, C = kin[0].shape[0], caps[0].shape[0]
     cap_radius = caps[3]
+    kinds, rots, dims, mode, radius, plain = shapes
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
@@ -188,5 +324,8 @@ def min_rows(
         s = n // per_sample
         fk_one(kin, Q[n], nj - 1, R, p, L, E)
         segments_one(R, p, caps, A, B)
-        out[n] = config_min(A, B, cap_radius, centers[s], sphere_radius, pairs, half)
-
+        x = centers[s]
+        if plain:
+            out[n] = sphere_min(A, B, cap_radius, x, radius, pairs, half)
+        else:
+            out[n] = shapes_min(A, B, cap_radius, x, kinds, rots, dims, mode, pairs, half)

@@ -70,9 +70,17 @@ def _body_kinetic(
 
 
 @numba.njit(cache=True, nogil=True)
-def energy_rows(lo: int, hi: int, kin: tuple, dyn: tuple, Q: np.ndarray,  # fmt: skip
-                V: np.ndarray, kinetic: np.ndarray, potential: np.ndarray,
-                want_kinetic: bool) -> None:
+def energy_rows(
+    lo: int,
+    hi: int,
+    kin: tuple,
+    dyn: tuple,
+    Q: np.ndarray,  # fmt: skip
+    V: np.ndarray,
+    kinetic: np.ndarray,
+    potential: np.ndarray,
+    want_kinetic: bool,
+) -> None:
     """``kinetic[n] = T(Q[n], V[n])`` (when ``want_kinetic``) and ``potential[n] = U(Q[n])`` (J)."""
     parents, axis, idx_q = kin[0], kin[3], kin[4]
     mass, lever, inertia, gravity = dyn
@@ -96,7 +104,6 @@ def energy_rows(lo: int, hi: int, kin: tuple, dyn: tuple, Q: np.ndarray,  # fmt:
         if want_kinetic:
             kinetic[n] = T
         potential[n] = U
-
 
 
 @numba.njit(cache=True, inline="always")
@@ -219,4 +226,3 @@ def rnea_rows(
             _forward_body(kin, dyn, j, Q[n], V[n], Acc[n], Rl, v, a, f, E)
         for j in range(nj - 1, 0, -1):
             _backward_body(kin, j, Rl, f, tau[n])
-

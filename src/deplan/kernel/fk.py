@@ -102,7 +102,6 @@ def placements_rows(
         fk_one(kin, Q[n], upto, R[n], p[n], L, E)
 
 
-
 @numba.njit(cache=True, nogil=True)
 def frame_rows(
     lo: int, hi: int, kin: tuple, Q: np.ndarray, joint: int, offset: np.ndarray, out: np.ndarray
@@ -120,7 +119,6 @@ def frame_rows(
                 + R[joint, r, 1] * offset[1]
                 + R[joint, r, 2] * offset[2]
             )
-
 
 
 @numba.njit(cache=True, inline="always")
@@ -177,4 +175,3 @@ def segments_rows(
     for n in range(lo, hi):
         fk_one(kin, Q[n], nj - 1, R, p, L, E)
         segments_one(R, p, caps, A[n], B[n])
-

@@ -31,7 +31,8 @@ def plan(
     optimizer: WaypointOptimizer | None = None,
     on_progress: Callable[[str], None] | None = None,
 ) -> Plan:
-    """Plan ``scenario`` with its options; ``backend`` overrides the one the options name.
+    """Plan ``scenario`` with its options; ``backend`` overrides the one the options name
+    (built for ``scenario.world_obstacles``: :func:`deplan.planning.run.scenario_backend`).
 
     Planning stops at ``[planner] time_limit`` (s) with the best motion found so far; the
     plan then says so (``time_limit_hit``).  ``[planner] method`` picks the method
@@ -42,15 +43,13 @@ def plan(
     waypoint (deplan's DE/rand/1/bin by default) -- the benchmark swaps in other
     optimisers with the same evaluation budget.
     """
-    from deplan.backends import make_backend
     from deplan.optimize import de
     from deplan.planning.budget import Budget
-    from deplan.planning.run import Request
+    from deplan.planning.run import Request, check_backend, scenario_backend
 
     if backend is None:
-        backend = make_backend(
-            scenario.options.backend, scenario.robot, scenario.obstacle_set.radii
-        )
+        backend = scenario_backend(scenario)
+    check_backend(scenario, backend)
     method = METHODS[scenario.options.method].load()
     budget = Budget.start(scenario.options.time_limit)
     request = Request(scenario, backend, on_waypoint, optimizer or de.minimize, budget, on_progress)

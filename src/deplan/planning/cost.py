@@ -48,7 +48,11 @@ Obstacle models (``obstacle_model``):
     ``grid`` is :func:`deplan.collision.sweep.grid_size` of the step.
 
 Thresholds of the paper models: ``Th_ij = r_i + R_j + m`` (capsule radius,
-obstacle radius, safety margin); the paper leaves them to the user.
+obstacle radius, safety margin); the paper leaves them to the user.  The paper's
+obstacles are spheres: its models see the spherical obstacles only, leave the floor out
+(the paper's arm stands on it; the final check still holds every plan to it), and refuse
+any other shape (:class:`~deplan.errors.UnsupportedShapeError`, use ``clearance``).  The
+``clearance`` model handles every shape and the floor.
 """
 
 from __future__ import annotations
@@ -61,6 +65,8 @@ from deplan import geometry
 from deplan.backends.base import Backend
 from deplan.collision.sweep import SweepStep
 from deplan.config.method_options import OBSTACLE_MODELS, CostOptions  # noqa: F401
+from deplan.errors import UnsupportedShapeError
+from deplan.world import shapes
 from deplan.world.obstacles import ObstacleSet
 
 
@@ -120,9 +126,11 @@ class StepCost:
         self.sweep_step = SweepStep(
             self.q_prev, self.start_clearance, t_prev, dt, obstacles, margin, grid
         )
-        self.threshold = (
-            backend.segment_radius[:, None] + obstacles.radii[None, :] + margin
-        )  # (C, J)
+        if options.obstacle_model != "clearance":
+            self.spheres = paper_spheres(obstacles, options.obstacle_model)
+            radii = obstacles.dims[self.spheres, 0]
+            self.threshold = backend.segment_radius[:, None] + radii[None, :] + margin  # (C, J')
+            self.has_obstacles = len(self.spheres) > 0
 
     def terms(self, Q: np.ndarray) -> StepTerms:
         Q = np.asarray(Q, dtype=float)
@@ -157,7 +165,8 @@ class StepCost:
         if not self.has_obstacles:
             return np.zeros(n), np.full(n, np.nan)
         A, B = self.backend.segments(Q[None])
-        d, on_segment = geometry.perpendicular_distance(A, B, self.centers_end)
+        centers = np.ascontiguousarray(self.centers_end[:, self.spheres])
+        d, on_segment = geometry.perpendicular_distance(A, B, centers)
         d, on_segment = d[0], on_segment[0]  # (N, C, J)
         threat = d < self.threshold
         if opt.obstacle_model == "paper-basic":
@@ -165,3 +174,17 @@ class StepCost:
         else:  # "paper"
             per_pair = np.where(threat & on_segment, opt.penalty + d / scale, d / scale)
         return per_pair.sum(axis=(1, 2)), np.full(n, np.nan)
+
+
+def paper_spheres(obstacles: ObstacleSet, model: str) -> np.ndarray:
+    """The obstacles the paper's models see (indices): the spheres; the floor left out.
+    Raises UnsupportedShapeError naming the first other shape."""
+    other = (obstacles.kinds != shapes.SPHERE) & ~obstacles.is_floor
+    if other.any():
+        j = int(np.argmax(other))
+        raise UnsupportedShapeError(
+            f"[planner.cost] obstacle_model = {model!r}: the paper's models handle spherical "
+            f"obstacles only, and {obstacles.labels[j]} is a {obstacles.shape_names[j]}; "
+            f'expected obstacle_model = "clearance"'
+        )
+    return np.flatnonzero(obstacles.kinds == shapes.SPHERE)

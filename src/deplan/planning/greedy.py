@@ -169,7 +169,7 @@ def run_greedy(
     budget = budget or Budget()
     run = Run.start(scenario, backend)
     run.on_progress = progress
-    opts, obstacles, goal = scenario.options, scenario.obstacle_set, scenario.goal
+    opts, obstacles, goal = scenario.options, scenario.world_obstacles, scenario.goal
     rng = np.random.default_rng(opts.seed)
     stopped = run.precheck(rng)
     if stopped is not None:

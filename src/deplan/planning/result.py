@@ -75,6 +75,12 @@ class Plan:
     time_scale: float = 1.0
     #: the collision check of the executed motion on its own time law (None: not made)
     motion_check: PathCheck | None = None
+    #: the capsules (indices into ``capsules``) exempt from the floor, whose floor pair no
+    #: check looked at, and the resting capsule ends ``(capsule, "a" or "b")`` left out of
+    #: their floor pair (:mod:`deplan.robot.floor_contact`); None when the plan was not
+    #: checked against a floor (the plan file then applies the rule itself)
+    floor_exempt: tuple[int, ...] | None = None
+    floor_resting_ends: tuple[tuple[int, str], ...] | None = None
 
     @property
     def t(self) -> np.ndarray:

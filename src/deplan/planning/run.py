@@ -1,9 +1,12 @@
 """A planning run: the pre-checks, the waypoints so far, the final check and the plan.
 
-Before planning, ``goal_unreachable`` if no configuration within the joint limits
-puts the end effector within tolerance of the goal
+Every check runs against the world's obstacles (``Scenario.world_obstacles``: the
+scenario's obstacles and, when the floor is on, the floor plane, which the capsules
+standing on it are exempt from, :mod:`deplan.robot.floor_contact`).  Before planning,
+``goal_unreachable`` if the goal lies below the floor, or if no configuration within the
+joint limits puts the end effector within tolerance of the goal
 (:func:`deplan.planning.ik.closest_configuration`), ``start_in_collision`` if the
-start overlaps an obstacle (or itself) at t = 0.  After planning the whole path is
+start overlaps an obstacle, the floor or itself at t = 0.  After planning the whole path is
 checked for collisions continuously in time (:mod:`deplan.collision.path_check`),
 whatever obstacle model drove the search, and the status is ``reached`` only when the
 goal was reached and the check passed; ``collision`` when the path collides;
@@ -27,6 +30,8 @@ import numpy as np
 from deplan.backends import Backend, make_backend
 from deplan.collision.path_check import PathCheck, check_path, check_timed
 from deplan.config.scenario import Scenario
+from deplan.errors import BackendError
+from deplan.kernel.obstacles import END_B
 from deplan.motion.energy import ClampedSpline
 from deplan.motion.metrics import motion_metrics
 from deplan.motion.trajectory import LimitError, Trajectory, executed_motion
@@ -79,15 +84,23 @@ class Run:
 
     @classmethod
     def start(cls, scenario: Scenario, backend: Backend | None = None) -> Run:
-        opts = scenario.options
-        if backend is None:
-            backend = make_backend(opts.backend, scenario.robot, scenario.obstacle_set.radii)
+        """A run of ``scenario`` on ``backend`` (default :func:`scenario_backend`), which
+        must have been built for the scenario's world obstacles."""
+        backend = scenario_backend(scenario) if backend is None else backend
+        check_backend(scenario, backend)
         return cls(scenario, backend, time.perf_counter(), [scenario.start.copy()])
 
     def precheck(self, rng: np.random.Generator) -> Plan | None:
-        """The plan of a scenario that cannot be planned (goal out of reach, start in
-        collision), or None."""
+        """The plan of a scenario that cannot be planned (goal below the floor or out of
+        reach, start in collision), or None."""
         opts, goal, spec = self.scenario.options, self.scenario.goal, self.scenario.goal_spec
+        world = self.scenario.world
+        if world.floor and goal[2] < world.floor_height:
+            return self.finish(
+                "goal_unreachable",
+                f"goal {np.round(goal, 4).tolist()} m is below the floor (z = "
+                f"{world.floor_height:g} m): no configuration can put the end effector there",
+            )
         if spec.q is None:  # a joint goal is reachable by construction (within limits)
             closest_q, closest = ik.closest_configuration(self.backend, goal, rng)
             self.evaluations += ik.SEARCH.population * (ik.SEARCH.generations + 1)
@@ -112,14 +125,14 @@ class Run:
             self.backend,
             self.q[0][None],
             opts.dt,
-            self.scenario.obstacle_set,
+            self.scenario.world_obstacles,
             opts.check_resolution,
         )
         if check.min_clearance < 0:
             return self.finish(
                 "start_in_collision",
-                f"the start configuration is in collision at t = 0 (with an obstacle or itself), "
-                f"by {-check.min_clearance:.4f} m",
+                f"the start configuration is in collision at t = 0 (with an obstacle, the floor "
+                f"or itself), by {-check.min_clearance:.4f} m",
                 check,
             )
         if check.min_clearance < opts.cost.safety_margin:
@@ -137,7 +150,7 @@ class Run:
         error = float(np.linalg.norm(self.backend.ee_position(Q[-1:])[0] - self.scenario.goal))
         errors = goal_errors(self.scenario.robot, self.scenario.goal, spec, Q[-1])
         check = check_path(
-            self.backend, Q, opts.dt, self.scenario.obstacle_set, opts.check_resolution
+            self.backend, Q, opts.dt, self.scenario.world_obstacles, opts.check_resolution
         )
         steps = len(Q) - 1
         if not check.collision_free:
@@ -190,7 +203,7 @@ class Run:
             trajectory.qd,
             np.abs(spline.m).max(axis=0),
             lambda times: spline(times)[0],
-            self.scenario.obstacle_set,
+            self.scenario.world_obstacles,
             opts.check_resolution,
             knots,
         )
@@ -255,6 +268,7 @@ class Run:
             motion_check=self.motion_check,
             goal_orientation_error=final.orientation,
             goal_joint_error=final.joint,
+            **floor_contact_of(backend),
         )
 
 
@@ -266,3 +280,44 @@ def step_energies(backend: Backend, Q: np.ndarray, dt: float) -> tuple[np.ndarra
     potential = backend.potential_energy(Q)
     kinetic = backend.kinetic_energy(Q[1:], np.diff(Q, axis=0) / dt)
     return np.abs(np.diff(potential)), kinetic
+
+
+def scenario_backend(scenario: Scenario, name: str | None = None) -> Backend:
+    """The backend ``name`` (default ``[planner] backend``) for ``scenario``'s robot among
+    its world obstacles (the floor included when it is on), the floor exemption at its
+    safety margin."""
+    opts = scenario.options
+    return make_backend(
+        name or opts.backend, scenario.robot, scenario.world_obstacles, opts.cost.safety_margin
+    )
+
+
+def check_backend(scenario: Scenario, backend: Backend) -> None:
+    """BackendError unless ``backend`` was built for as many obstacles as ``scenario``'s
+    world has (the floor counts when it is on: :func:`scenario_backend` builds one)."""
+    kinds = getattr(backend, "kinds", None)
+    expected = len(scenario.world_obstacles)
+    if kinds is not None and len(kinds) != expected:
+        floor = " and the floor" if scenario.world.floor else ""
+        raise BackendError(
+            f"backend '{backend.name}' was built for {len(kinds)} obstacles; the scenario has "
+            f"{expected} (its obstacles{floor}); build it with "
+            f"make_backend(name, robot, scenario.world_obstacles)"
+        )
+
+
+def floor_contact_of(backend: Backend) -> dict[str, tuple | None]:
+    """``floor_exempt`` and ``floor_resting_ends`` of a plan checked by ``backend``: the
+    capsules whose floor pair it does not check, and the capsule ends ``(c, "a" or "b")``
+    its floor pairs leave out (:mod:`deplan.robot.floor_contact`); None without a floor."""
+    obstacles, checked = getattr(backend, "obstacles", None), getattr(backend, "checked", None)
+    if obstacles is None or checked is None or not obstacles.is_floor.any():
+        return {"floor_exempt": None, "floor_resting_ends": None}
+    floor = int(np.flatnonzero(obstacles.is_floor)[0])
+    ends = getattr(backend, "ends", np.zeros_like(checked, dtype=np.int8))[:, floor]
+    # a capsule checked by its end B rests on its end A, and the other way round
+    resting = [(int(c), "a" if ends[c] == END_B else "b") for c in np.flatnonzero(ends)]
+    return {
+        "floor_exempt": tuple(int(c) for c in np.flatnonzero(~checked[:, floor])),
+        "floor_resting_ends": tuple(resting),
+    }

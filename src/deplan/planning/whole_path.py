@@ -61,6 +61,7 @@ from deplan.planning.goal import PoseKinematics, solve_pose_ik_batch
 from deplan.planning.ik import ik_solutions
 from deplan.planning.path_decode import PEAK_TO_MEAN, decode_batch
 from deplan.robot import Robot
+from deplan.world import shapes
 from deplan.world.obstacles import ObstacleSet
 
 log = logging.getLogger(__name__)
@@ -129,7 +130,7 @@ class PathProblem:
         return cls(
             scenario.robot,
             backend,
-            scenario.obstacle_set,
+            scenario.world_obstacles,
             scenario.goal,
             q0,
             step * opts.dt,
@@ -246,17 +247,22 @@ class PathProblem:
     def _detour_configurations(self, rng: np.random.Generator) -> list[np.ndarray]:
         """Configurations putting the end effector beside the obstacle nearest the straight
         end-effector route, on the far side from the obstacle's centre, when the route
-        passes it."""
-        if len(self.obstacles) == 0:
+        passes it.  Each obstacle counts as its bounding sphere
+        (``ObstacleSet.bounding_radii``: a sphere itself, a box its half diagonal ...);
+        planes (the floor) are no detour targets.  A heuristic: the search's constraints
+        and the checks use the exact shapes."""
+        targets = np.flatnonzero(self.obstacles.kinds != shapes.PLANE)
+        if len(targets) == 0:
             return []
         ee0 = end_effector_path(self.robot.model, self.robot.ee_frame_id, self.q0[None])[0]
         route = self.goal - ee0
         u = np.linspace(0.0, 1.0, 21)
         points = ee0 + u[:, None] * route
-        centres = self.obstacles.at(self.t0 + 0.0)[0]
-        gap = np.linalg.norm(points[:, None, :] - centres[None], axis=2) - self.obstacles.radii
+        centres = self.obstacles.at(self.t0 + 0.0)[0][targets]
+        radii = self.obstacles.bounding_radii[targets]
+        gap = np.linalg.norm(points[:, None, :] - centres[None], axis=2) - radii
         k, j = np.unravel_index(np.argmin(gap), gap.shape)
-        centre, radius = centres[j], self.obstacles.radii[j]
+        centre, radius = centres[j], radii[j]
         away = points[k] - centre
         away -= (away @ route) / max(route @ route, 1e-12) * route
         if np.linalg.norm(away) < 1e-9:

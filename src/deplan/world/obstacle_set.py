@@ -28,7 +28,12 @@ import numpy as np
 from deplan import geometry
 from deplan.errors import ObstacleError, UnsupportedShapeError
 from deplan.world import shapes
-from deplan.world.motion import keyed_max_speed, keyframe_centers, padded_keyframes
+from deplan.world.motion import (
+    keyed_max_speed,
+    keyframe_centers,
+    padded_keyframes,
+    segment_speeds,
+)
 
 if TYPE_CHECKING:
     from deplan.world.obstacles import Obstacle
@@ -169,6 +174,33 @@ class ObstacleSet:
                 f"other shapes need kinds, dims and rotations"
             )
         return np.ascontiguousarray(self.dims[:, 0])
+
+    @property
+    def speeds(self) -> np.ndarray:
+        """Each obstacle's speed bound (m/s), ``(J,)``: ``|velocity|``, or for a keyframed one
+        the speed of its fastest segment (its ``velocities`` row is zero)."""
+        speeds = np.linalg.norm(self.velocities, axis=1)
+        for j in self._keyed:
+            n = int(self.key_count[j])
+            speeds[j] = float(segment_speeds(self.key_t[j, :n], self.key_centers[j, :n]).max())
+        return speeds
+
+    @property
+    def bounding_radii(self) -> np.ndarray:
+        """Radius (m) of each obstacle's bounding sphere about its centre, ``(J,)``: a
+        sphere's radius; a box's half diagonal ``|h|``; a capsule's ``L/2 + r``; a
+        cylinder's ``sqrt(r^2 + (L/2)^2)``; ``inf`` for a plane (unbounded).  For heuristics
+        (seeding); checks use the exact shapes."""
+        d = self.dims
+        radii = d[:, 0].copy()
+        box = self.kinds == shapes.BOX
+        radii[box] = np.linalg.norm(d[box], axis=1)
+        capsule = self.kinds == shapes.CAPSULE
+        radii[capsule] = d[capsule, 1] + d[capsule, 0]
+        cylinder = self.kinds == shapes.CYLINDER
+        radii[cylinder] = np.hypot(d[cylinder, 0], d[cylinder, 1])
+        radii[self.kinds == shapes.PLANE] = np.inf
+        return radii
 
     @property
     def max_speed(self) -> float:
