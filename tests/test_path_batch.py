@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import deplan
@@ -85,7 +86,19 @@ def _reference_decode(problem, x):
     violation += max(0.0, problem.margin - clearance) / problem.length
     if violation > 0:
         return q, math.inf, violation
-    energy = mechanical_energy(robot.model, np.arange(len(q)) * problem.dt, q, 8).energy
+    t = np.arange(len(q)) * problem.dt
+    energy = mechanical_energy(robot.model, t, q, 8).energy
+    # the executed motion (the spline through the waypoints) within every limit
+    grid = np.linspace(t[0], t[-1], (len(t) - 1) * 8 + 1)
+    pos, vel, acc = ClampedSpline(t, q)(grid)
+    data = robot.model.createData()
+    tau = np.array([pin.rnea(robot.model, data, *x) for x in zip(pos, vel, acc)])
+    limits = (robot.velocity_limit, robot.acceleration_limit, robot.effort_limit)
+    excess = sum(
+        max(0.0, float((np.abs(v) / lim).max()) - 1.0) for v, lim in zip((vel, acc, tau), limits)
+    )
+    if excess > 0:
+        return q, math.inf, excess
     return q, energy, 0.0
 
 

@@ -41,6 +41,8 @@ def seeds(text: str) -> list[int]:
         raise DeplanError(
             f"--seeds {text!r}: expected a count, a range like 0-9 or a list like 1,5,7"
         ) from None
+    if not values and text.strip().isdigit():
+        raise DeplanError(f"--seeds {text!r}: a count must be >= 1 (seed 0 alone is 0-0)")
     if not values or min(values) < 0:
         raise DeplanError(f"--seeds {text!r}: expected seeds >= 0")
     return values

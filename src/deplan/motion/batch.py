@@ -134,13 +134,35 @@ def energies(
 ) -> np.ndarray:
     """Mechanical energy (J) of each motion of the batch, ``(C,)``; ``rnea(q, qd, qdd)`` gives
     the joint torques (N m) of a batch of states."""
+    return energies_and_peaks(rnea, Q, offsets, dt, per_step)[0]
+
+
+def energies_and_peaks(
+    rnea: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    Q: np.ndarray,
+    offsets: np.ndarray,
+    dt: float,
+    per_step: int,
+    limits: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`energies`, and with ``limits = (v_max, a_max, effort)`` (inf: unknown) each
+    motion's peak fraction of each limit over its samples, ``(C, 3)``: ``max |qd| / v_max``,
+    ``max |qdd| / a_max``, ``max |tau| / effort`` (0 where every limit is unknown)."""
     offsets = np.asarray(offsets, dtype=np.int64)
     pos, vel, acc, times, starts = sample_waypoint_splines(
         np.ascontiguousarray(Q, dtype=float), offsets, float(dt), int(per_step)
     )
-    power = np.abs(rnea(pos, vel, acc) * vel).sum(axis=1)
+    tau = rnea(pos, vel, acc)
+    power = np.abs(tau * vel).sum(axis=1)
     pieces = 0.5 * (power[1:] + power[:-1]) * np.diff(times)
     ends = starts[1:] - 1  # the last sample of each motion
     # the trapezoids of motion c are pieces[starts[c] : ends[c]] (none between motions)
     cumulative = np.concatenate([[0.0], np.cumsum(pieces)])
-    return cumulative[ends] - cumulative[starts[:-1]]
+    energy = cumulative[ends] - cumulative[starts[:-1]]
+    if limits is None:
+        return energy, None
+    columns = []
+    for values, limit in zip((vel, acc, tau), limits):
+        ratio = np.abs(values) / np.asarray(limit, dtype=float)  # inf limit: 0
+        columns.append(np.maximum.reduceat(ratio.max(axis=1), starts[:-1]))
+    return energy, np.stack(columns, axis=1)

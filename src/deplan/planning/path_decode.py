@@ -12,7 +12,10 @@ For candidates ``x = [v_1, ..., v_K, q_end, lam]`` (:mod:`deplan.planning.whole_
    ``samples_per_step`` points of every step (one backend call for all candidates) --
    are summed, normalised as in the module docstring of the search;
 5. the feasible candidates' mechanical energy comes from one batched RNEA
-   (:func:`deplan.motion.batch.energies`).
+   (:func:`deplan.motion.batch.energies_and_peaks`), and so do the peaks of the spline
+   through their waypoints (the executed motion) against the velocity, acceleration and
+   effort limits: a peak above a limit adds its excess (``peak / limit - 1``) to the
+   violation, so the search prefers motions the robot runs as planned, unslowed.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.collision.clearance import steps_samples
-from deplan.motion.batch import energies, sample_knot_splines
+from deplan.motion.batch import energies_and_peaks, sample_knot_splines
 from deplan.planning.goal import solve_pose_ik_batch
 from deplan.planning.ik import solve_ik_batch
 
@@ -81,11 +84,19 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     energy = np.full(N, np.inf)
     feasible = np.flatnonzero(violation == 0.0)
     if len(feasible):
-        parts = [q[offsets[n] : offsets[n + 1]] for n in feasible]
+        prefix = problem.prefix  # the waypoints executed before q0 (a rescue's), if any
+        parts = [np.vstack([prefix, q[offsets[n] : offsets[n + 1]]]) for n in feasible]
         sub_offsets = np.concatenate([[0], np.cumsum([len(p) for p in parts])])
-        energy[feasible] = energies(
-            problem.kinematics.rnea, np.vstack(parts), sub_offsets, problem.dt, energy_samples
+        limits = (robot.velocity_limit, robot.acceleration_limit, robot.effort_limit)
+        found, peaks = energies_and_peaks(
+            problem.kinematics.rnea, np.vstack(parts), sub_offsets, problem.dt, energy_samples,
+            limits,
         )
+        # the executed motion is this spline: beyond a limit it would be slowed down
+        # (and meet the obstacles elsewhere), so it counts as a violation
+        excess = np.clip(peaks - 1.0, 0.0, None).sum(axis=1)
+        violation[feasible] += excess
+        energy[feasible] = np.where(excess == 0.0, found, np.inf)
     return DecodedBatch(q, offsets, energy, violation)
 
 

@@ -23,6 +23,9 @@ log = logging.getLogger(__name__)
 
 #: Whole-path searches a rescued greedy loop may try.
 RESCUE_ATTEMPTS = 3
+#: Waypoints of the loop before the search's start that its limit check runs through
+#: (the executed spline couples neighbouring waypoints; their influence decays ~0.27x a knot).
+PREFIX_WAYPOINTS = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +49,8 @@ class WholePathRescue:
         step = round(last * (1.0 - (number - 1) / max(self.attempts - 1, 1)))
         log.info("greedy loop %s at step %d: whole-path search from step %d", why, last, step)
         problem = PathProblem.for_scenario(scenario, backend, q[step], step)
+        prefix = q[max(0, step - PREFIX_WAYPOINTS) : step]
+        problem.prefix = np.array(prefix, dtype=float).reshape(-1, scenario.robot.nq)
         rng = np.random.default_rng([scenario.options.seed, last, step])
         if self.progress is not None:
             self.progress(f"greedy loop {why}: whole-path search from step {step}")

@@ -117,6 +117,9 @@ class PathProblem:
         self.nq = nq
         self.evaluations = 0
         self.greedy_duration = 0.0
+        #: waypoints executed before ``q0`` (a rescued loop's last ones), ``(P, nq)``: the
+        #: limit peaks are measured on the spline through them and the candidate's motion
+        self.prefix = np.zeros((0, nq))
         self.kinematics = Kernel.for_robot(robot)
         self.pose = PoseKinematics(self.kinematics, robot)
 
