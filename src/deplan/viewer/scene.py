@@ -361,8 +361,9 @@ class PlanScene:
         The joints move linearly between the rows given; keyframes come at least
         :data:`ANIMATION_RATE` times a second and a whole number of times per row
         interval, evenly spaced, so the animation plays in real time (and hits every
-        row when they are evenly spaced, as waypoints are).  The obstacles' keyframes are their true positions (they move
-        in straight lines, so meshcat's interpolation is exact between keyframes).
+        row when they are evenly spaced, as waypoints are).  The obstacles' keyframes are
+        their true positions (they move in straight lines, so meshcat's interpolation is
+        exact between keyframes).
         An obstacle shows its warning colour over each frame interval in which the arm
         comes within the margin of it (checked :data:`WARNING_SUBSAMPLES` times a frame).
         """
