@@ -70,6 +70,8 @@ def _reference_decode(problem, x):
     points = np.vstack([problem.q0, knots[:-1], end])
     hops = np.abs(np.diff(points, axis=0)) / robot.velocity_limit
     reference = PEAK_TO_MEAN * float(hops.max(axis=1).sum())
+    travel = np.abs(np.diff(points, axis=0)).sum(axis=0)
+    reference = max(reference, float(np.sqrt(6.0 * travel / robot.acceleration_limit).max()))
     cap = problem.duration_cap(end)
     wanted = reference + x[-1] * max(cap - reference, 0.0)
     steps = min(problem.max_steps, max(1, math.ceil(wanted / problem.dt - 1e-9)))

@@ -132,7 +132,7 @@ def summary_table(plan: Plan) -> Table:
             "method / backend / obstacle model",
             f"{plan.method} / {plan.backend} / {plan.obstacle_model}",
         ),
-        ("steps (motion time)", f"{plan.steps} ({float(plan.t[-1]) if len(plan.t) else 0.0:.2f} s)"),
+        ("steps (motion time)", f"{plan.steps} ({_duration(plan):.2f} s)"),
         (
             "goal error",
             f"{plan.goal_error * 1000:.2f} mm (tolerance {plan.goal_tolerance * 1000:.1f} mm)",
@@ -176,6 +176,11 @@ def summary_table(plan: Plan) -> Table:
     for key, value in rows:
         table.add_row(key, value)
     return table
+
+
+def _duration(plan: Plan) -> float:
+    """The motion's duration (s): its last waypoint's time (the executed time law's)."""
+    return float(plan.t[-1]) if len(plan.t) else 0.0
 
 
 def _executed_rows(plan: Plan) -> list[tuple[str, str]]:

@@ -5,7 +5,8 @@ For candidates ``x = [v_1, ..., v_K, q_end, lam]`` (:mod:`deplan.planning.whole_
 1. ``q_end`` is pulled onto the goal by batched damped least squares
    (:func:`deplan.planning.ik.solve_ik_batch`, 30 iterations);
 2. the duration ``T = T_ref + lam (T_cap - T_ref)`` and the step count follow per
-   candidate from its polyline and its own duration cap;
+   candidate from its polyline and its own duration cap (both at least what the
+   acceleration limit asks of a rest-to-rest cubic, ``sqrt(6 |dq| / a_max)``);
 3. the clamped spline through ``q0, v_1, ..., v_K, q_end`` is sampled every ``dt``
    (:func:`deplan.motion.batch.sample_knot_splines`), clipped to the joint limits;
 4. the violations -- goal, duration, velocity per step, clearance at
@@ -31,6 +32,7 @@ from deplan.planning.goal import solve_pose_ik_batch
 from deplan.planning.ik import solve_ik_batch
 
 PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
+REST_TO_REST = 6.0  # peak acceleration of the rest-to-rest cubic, times T^2 / |dq|
 IK_ITERATIONS = 30
 
 
@@ -62,6 +64,13 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     speed = robot.velocity_limit
     reference = PEAK_TO_MEAN * (np.abs(np.diff(points, axis=1)) / speed).max(axis=2).sum(axis=1)
     fastest = PEAK_TO_MEAN * (np.abs(end - problem.q0) / speed).max(axis=1)
+    # within the acceleration limit too: a rest-to-rest cubic over T peaks at 6 |dq| / T^2
+    accel = np.asarray(robot.acceleration_limit, dtype=float)
+    travel = np.abs(np.diff(points, axis=1)).sum(axis=1)  # (N, nq) joint travel of the polyline
+    reference = np.maximum(reference, np.sqrt(REST_TO_REST * travel / accel).max(axis=1))
+    fastest = np.maximum(
+        fastest, np.sqrt(REST_TO_REST * np.abs(end - problem.q0) / accel).max(axis=1)
+    )
     cap = np.maximum(np.maximum(opts.max_stretch * fastest, problem.greedy_duration), problem.dt)
     cap = np.minimum(cap, problem.max_steps * problem.dt)
     wanted = reference + stretch * np.maximum(cap - reference, 0.0)

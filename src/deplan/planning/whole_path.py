@@ -59,7 +59,7 @@ from deplan.optimize import compass, de
 from deplan.planning.budget import Budget
 from deplan.planning.goal import PoseKinematics, solve_pose_ik_batch
 from deplan.planning.ik import ik_solutions
-from deplan.planning.path_decode import PEAK_TO_MEAN, decode_batch
+from deplan.planning.path_decode import PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
 
@@ -154,9 +154,15 @@ class PathProblem:
         return min(cap, self.max_steps * self.dt)
 
     def reference_time(self, points: np.ndarray) -> float:
-        """Time to traverse the polyline ``points`` at the velocity limits, x 1.5 (s)."""
-        hops = np.abs(np.diff(points, axis=0)) / self.robot.velocity_limit
-        return PEAK_TO_MEAN * float(hops.max(axis=1).sum())
+        """Time to traverse the polyline ``points`` at the velocity limits, x 1.5 (s), and
+        at least what the acceleration limits ask of a rest-to-rest cubic over the joints'
+        travel, ``sqrt(6 travel / a_max)`` (as
+        :func:`~deplan.planning.path_decode.decode_batch` does)."""
+        steps = np.abs(np.diff(points, axis=0))
+        by_speed = PEAK_TO_MEAN * float((steps / self.robot.velocity_limit).max(axis=1).sum())
+        accel = np.asarray(self.robot.acceleration_limit, dtype=float)
+        by_accel = float(np.sqrt(REST_TO_REST * steps.sum(axis=0) / accel).max())
+        return max(by_speed, by_accel)
 
     # --- encoding -----------------------------------------------------------------------
     def encode(self, knots: np.ndarray, stretch: float) -> np.ndarray:
