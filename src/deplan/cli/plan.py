@@ -35,6 +35,7 @@ from deplan.cli.common import (
     progress_bar,
 )
 from deplan.cli.live_view import add_viewer_arguments
+from deplan.cli.motion_rows import duration, executed_rows
 from deplan.errors import DeplanError
 
 if TYPE_CHECKING:
@@ -132,7 +133,7 @@ def summary_table(plan: Plan) -> Table:
             "method / backend / obstacle model",
             f"{plan.method} / {plan.backend} / {plan.obstacle_model}",
         ),
-        ("steps (motion time)", f"{plan.steps} ({_duration(plan):.2f} s)"),
+        ("steps (motion time)", f"{plan.steps} ({duration(plan):.2f} s)"),
         (
             "goal error",
             f"{plan.goal_error * 1000:.2f} mm (tolerance {plan.goal_tolerance * 1000:.1f} mm)",
@@ -168,7 +169,7 @@ def summary_table(plan: Plan) -> Table:
             )
         )
         rows.append(("min clearance", clearance))
-    rows += _executed_rows(plan)
+    rows += executed_rows(plan)
     rows += [
         ("planning time", f"{plan.planning_time_s:.3f} s"),
         ("evaluations", f"{plan.evaluations:,} ({plan.evaluations_per_second:,.0f} /s)"),
@@ -176,41 +177,6 @@ def summary_table(plan: Plan) -> Table:
     for key, value in rows:
         table.add_row(key, value)
     return table
-
-
-def _duration(plan: Plan) -> float:
-    """The motion's duration (s): its last waypoint's time (the executed time law's)."""
-    return float(plan.t[-1]) if len(plan.t) else 0.0
-
-
-def _executed_rows(plan: Plan) -> list[tuple[str, str]]:
-    """The summary's rows of the executed motion: its time scale and peak fractions of the
-    limits, and its own collision check."""
-    motion = plan.trajectory
-    if motion is None:
-        return []
-    robot = plan.robot
-    fractions = motion.peak_fractions(
-        robot.velocity_limit, robot.acceleration_limit, robot.effort_limit
-    )
-    peaks = ", ".join(
-        f"{name} {'unknown' if not math.isfinite(value) else f'{value:.2f}'}"
-        for name, value in fractions.items()
-    )
-    rows = [
-        (
-            "executed motion",
-            f"{motion.duration:.2f} s at {motion.rate_hz:g} Hz, slowed {motion.time_scale:.3f}x; "
-            f"peak / limit: {peaks}",
-        )
-    ]
-    check = plan.motion_check
-    if check is not None and not math.isinf(check.min_clearance):
-        rows.append(
-            ("executed motion clearance", f"{check.min_clearance * 1000:.1f} mm at t = "
-             f"{check.time_of_min:.2f} s ({check.samples} samples)")
-        )
-    return rows
 
 
 def _finite(value: float | None) -> float | None:
