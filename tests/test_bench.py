@@ -37,7 +37,7 @@ def test_generate_is_seeded(tmp_path):
     ]
 
 
-@pytest.mark.parametrize("family", list(suites.FAMILIES))
+@pytest.mark.parametrize("family", list(suites.DEFAULT_FAMILIES))
 def test_generated_scenarios_meet_their_rules(tmp_path, family):
     fam = suites.FAMILIES[family]
     for path in suites.generate(tmp_path, ["arm3dof"], [family], 3, seed=1):

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import json
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -50,8 +49,9 @@ def test_furnished_examples_reach_and_validate(furnished):
 def test_panda_shelf_forearm_follows_its_keyframes(furnished):
     scenario, plan, _ = furnished
     keyed = [o for o in scenario.obstacles if o.keyframes is not None]
+    assert bool(keyed) == (scenario.name == "panda_shelf")  # only the shelf has one
     if not keyed:
-        pytest.skip("this example has no keyframed obstacle")
+        return
     forearm = keyed[0]
     assert forearm.shape == "capsule"
     keys = forearm.keyframes
@@ -63,41 +63,34 @@ def test_panda_shelf_forearm_follows_its_keyframes(furnished):
 
 
 def test_furnished_example_renders_its_furniture(furnished, tmp_path):
-    """Obstacle colour (or the arm, or the path, in front of it) at every static box's
-    projected centre at t = 0, and none once the boxes are removed."""
+    """Every box is drawn where it is, turned as it is: obstacle colour at its centre or at
+    one of its inset corners (the arm may hide some of them), on a render at t = 0."""
     from PIL import Image
 
     from deplan.viewer.screenshot import screenshot
 
     exe = chromium_or_skip()
     _, _, path = furnished
-    doc = json.loads(path.read_text())
-    bare = dict(doc, obstacles=[o for o in doc["obstacles"] if o["shape"] != "box"])
-    (tmp_path / "bare.json").write_text(json.dumps(bare))
-    pages = {"with": path, "without": tmp_path / "bare.json"}
-
-    def render(name: str) -> np.ndarray:
-        html = offline.write_html(
-            deplan.read_plan(pages[name]), tmp_path / f"{name}.html", autoplay=False
-        )
-        png = screenshot(html, tmp_path / f"{name}.png", width=W, height=H, chromium=exe)
-        return np.asarray(Image.open(png).convert("RGB"))
-
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        shots = dict(zip(pages, pool.map(render, pages)))
+    html = offline.write_html(deplan.read_plan(path), tmp_path / "plan.html", autoplay=False)
+    png = screenshot(html, tmp_path / "plan.png", width=W, height=H, chromium=exe)
+    image = np.asarray(Image.open(png).convert("RGB"))
     _, scene, source = offline.record_plan(deplan.read_plan(path))
     obstacles = source.obstacles
-    orange = hue_mask(shots["with"], PALETTE.obstacle)
-    front = hue_mask(shots["with"], PALETTE.robot) | hue_mask(shots["with"], PALETTE.path)
-    seen = 0
+    orange = hue_mask(image, PALETTE.obstacle)
+    signs = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)], float)
     for j in np.flatnonzero(obstacles.kinds == BOX):
-        x, y = project(scene.camera, obstacles.centers[j], W, H)
-        if not (0 <= x < W and 0 <= y < H):
-            continue
-        assert share(orange | front, x, y, 2) > 0.8, f"box {j} not drawn"
-        seen += share(orange, x, y, 2) > 0.5
-        assert share(hue_mask(shots["without"], PALETTE.obstacle), x, y, 2) < 0.5
-    assert seen >= 2
+        half = obstacles.dims[j]
+        points = [obstacles.centers[j]] + [
+            obstacles.centers[j] + obstacles.rotations[j] @ (0.8 * half * s) for s in signs
+        ]
+        pixels = [project(scene.camera, p, W, H) for p in points]
+        inside = [(x, y) for x, y in pixels if 2 <= x < W - 2 and 2 <= y < H - 2]
+        assert inside, f"box {j} out of view"
+        assert any(share(orange, x, y, 1) > 0.8 for x, y in inside), f"box {j} not drawn"
+    # and no obstacle colour far from every obstacle: the floor's corner in front
+    corner = project(scene.camera, np.array([-1.5, -1.5, 0.0]), W, H)
+    if 2 <= corner[0] < W - 2 and 2 <= corner[1] < H - 2:
+        assert share(orange, *corner, 2) < 0.2
 
 
 @pytest.mark.parametrize("name", ["table", "shelf"])

@@ -69,8 +69,8 @@ class WorldFamily:
             options = dataclasses.replace(options, backend="kernel")
         furnish = FURNISH[self.name]
         fk = make_backend("pinocchio", robot, np.zeros(0))
-        half = (robot.upper - robot.lower) / 2
-        lower, upper = robot.lower + self.limit_margin * half, robot.upper - self.limit_margin * half
+        inset = self.limit_margin * (robot.upper - robot.lower) / 2
+        lower, upper = robot.lower + inset, robot.upper - inset
         for _ in range(tries):
             q_start, q_goal = rng.uniform(lower, upper), rng.uniform(lower, upper)
             ee_start, goal = fk.ee_position(np.array([q_start, q_goal]))
