@@ -109,11 +109,11 @@ def test_whole_path_detours_go_round_a_box(wall_scenario):
 def test_a_keyframed_sphere_is_avoided_where_and_when_it_is():
     """The sphere waits 0.8 m above the obstacle-free route, drops onto it for the second
     around the moment the arm passes, and leaves.  Planned with its keyframes the arm
-    avoids it; planned as if it stayed where it starts, the arm meets it."""
+    avoids it; the obstacle-free plan, which knows nothing of it, meets it then."""
     scenario = deplan.load_scenario(EXAMPLES / "paper.toml")
     free = deplan.plan(dataclasses.replace(scenario, obstacles=()))
     k = len(free.ee) // 2
-    t_pass, point = k * free.dt, free.ee[k]
+    t_pass, point = float(free.t[k]), free.ee[k]
     above = point + np.array([0.0, 0.0, 0.8])
     course = Keyframes(
         [0.0, t_pass - 0.5, t_pass + 0.5, t_pass + 1.5], [above, point, point, above]
@@ -124,10 +124,9 @@ def test_a_keyframed_sphere_is_avoided_where_and_when_it_is():
     plan = deplan.plan(keyed)
     assert plan.status == "reached", plan.message
     backend = scenario_backend(keyed)
-    assert check_path(backend, plan.q, plan.dt, keyed.world_obstacles).collision_free
-    ignored = dataclasses.replace(scenario, obstacles=(Obstacle(center=above, radius=0.1),))
-    blind = deplan.plan(ignored)
-    check = check_path(backend, blind.q, blind.dt, keyed.world_obstacles)
+    spacing = float(plan.t[1] - plan.t[0])  # the executed time law's waypoint spacing
+    assert check_path(backend, plan.q, spacing, keyed.world_obstacles).collision_free
+    check = check_path(backend, free.q, float(free.t[1] - free.t[0]), keyed.world_obstacles)
     assert not check.collision_free
     assert t_pass - 0.5 <= check.time_of_min <= t_pass + 0.5
 
