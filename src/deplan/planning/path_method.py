@@ -2,7 +2,8 @@
 
 The greedy loop runs first (cut short at a stall: its first steps are what help) and
 seeds the whole-path search (:mod:`deplan.planning.whole_path`), DE over entire
-motions in joules; the cheaper valid plan of the two is kept, and when neither
+motions in joules (when it finds nothing feasible, once more with :data:`WIDER` times
+the duration cap and one more restart); the cheaper valid plan of the two is kept, and when neither
 reaches the goal the greedy loop with rescues (:mod:`deplan.planning.rescue`) is
 tried last.
 """
@@ -19,6 +20,9 @@ from deplan.planning.rescue import plan_rescue
 from deplan.planning.result import Plan
 from deplan.planning.run import Request, Run
 from deplan.planning.whole_path import PathProblem, plan_path
+
+#: How much longer the second search (when the first finds nothing feasible) may take.
+WIDER = 2.0
 
 
 def plan_whole_path(request: Request) -> Plan:
@@ -45,6 +49,16 @@ def plan_whole_path(request: Request) -> Plan:
     problem = PathProblem.for_scenario(scenario, backend, scenario.start, 0)
     rng = np.random.default_rng([opts.seed, 0])
     found, evaluations = plan_path(problem, rng, greedy.q, budget, progress)
+    if found is None and not budget.expired():
+        # nothing feasible: once more, with twice the time to get there and one more
+        # restart (an obstacle may have to pass first, or the way round is long)
+        problem.options = dataclasses.replace(
+            opts.path, max_stretch=WIDER * opts.path.max_stretch, restarts=opts.path.restarts + 1
+        )
+        found, more = plan_path(
+            problem, np.random.default_rng([opts.seed, 1]), greedy.q, budget, progress
+        )
+        evaluations += more
     run.evaluations = greedy.evaluations + evaluations
     # the saving is only worth showing against a greedy plan that got there
     greedy_energy = greedy.metrics.energy.energy if greedy.reached else None
