@@ -145,22 +145,42 @@ def _acceptable(
     if gap.min() < family.goal_clearance:
         return False
     arrival = obstacle_set.at(np.linspace(duration, 3.0 * duration, 21))
-    poses = ik_solutions(robot, goal, q_start, rng, restarts=12)
-    if not any(
-        backend.min_clearance(np.broadcast_to(q, (len(arrival), 1, robot.nq)), arrival).min()
-        >= family.goal_pose_clearance
-        for q in poses
-    ):
+    poses = goal_poses(backend, robot, goal, q_start, rng)
+    if not any_pose_clear(backend, poses, arrival, family.goal_pose_clearance):
         return False
     times = np.linspace(0.0, horizon, max(2, int(horizon / 0.1) + 1))
-    probes = np.vstack(
-        [q_start, rng.uniform(robot.lower, robot.upper, (family.avoid_samples, robot.nq))]
-    )
-    Q = np.broadcast_to(probes, (len(times),) + probes.shape)
-    best = backend.min_clearance(Q, obstacle_set.at(times)).max(axis=1)  # per time
-    if best.min() < family.avoid_clearance:
+    if not avoidable(
+        backend, rng, q_start, obstacle_set, times, family.avoid_samples, family.avoid_clearance
+    ):
         return False
     return _clear_of_floor(robot, q_start, goal, poses, family, margin)
+
+
+def goal_poses(backend, robot: Robot, goal: np.ndarray, q_start: np.ndarray, rng) -> list:
+    """Distinct IK configurations of ``goal`` (nearest ``q_start`` first, 12 restarts)."""
+    return ik_solutions(robot, goal, q_start, rng, restarts=12)
+
+
+def any_pose_clear(backend, poses: list, arrival: np.ndarray, clearance: float) -> bool:
+    """Whether some pose keeps ``clearance`` (m) from the obstacles at every arrival time
+    (``arrival``: their centres, ``(T, J, 3)``)."""
+    nq = backend.robot.nq
+    return any(
+        backend.min_clearance(np.broadcast_to(q, (len(arrival), 1, nq)), arrival).min() >= clearance
+        for q in poses
+    )
+
+
+def avoidable(
+    backend, rng, q_start, obstacles: ObstacleSet, times: np.ndarray, samples: int, clearance: float
+) -> bool:
+    """Whether at every time some configuration (the start, or one of ``samples`` drawn
+    within the limits) keeps ``clearance`` (m) from every obstacle."""
+    robot = backend.robot
+    probes = np.vstack([q_start, rng.uniform(robot.lower, robot.upper, (samples, robot.nq))])
+    Q = np.broadcast_to(probes, (len(times),) + probes.shape)
+    best = backend.min_clearance(Q, obstacles.at(times)).max(axis=1)  # per time
+    return bool(best.min() >= clearance)
 
 
 def _clear_of_floor(

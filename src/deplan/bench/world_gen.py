@@ -33,9 +33,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends import make_backend
+from deplan.bench.scenario_gen import any_pose_clear, avoidable, goal_poses
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario import Scenario
-from deplan.planning.ik import ik_solutions
 from deplan.robot import Robot
 from deplan.world.floor import World
 from deplan.world.motion import Keyframes
@@ -108,27 +108,24 @@ class WorldFamily:
         if backend.min_clearance(q_start[None, None], world.at(0.0))[0, 0] < self.start_clearance:
             return False
         arrival = world.at(np.linspace(duration, 3.0 * duration, 11))
-        poses = ik_solutions(robot, goal, q_start, rng, restarts=12)
-        if not any(
-            backend.min_clearance(np.broadcast_to(q, (len(arrival), 1, robot.nq)), arrival).min()
-            >= self.goal_pose_clearance
-            for q in poses
-        ):
+        poses = goal_poses(backend, robot, goal, q_start, rng)
+        if not any_pose_clear(backend, poses, arrival, self.goal_pose_clearance):
             return False
         horizon = options.max_steps * options.dt
         times = np.linspace(0.0, horizon, max(2, int(horizon / 0.2) + 1))
-        probes = np.vstack(
-            [q_start, rng.uniform(robot.lower, robot.upper, (self.avoid_samples, robot.nq))]
+        return avoidable(
+            backend, rng, q_start, world, times, self.avoid_samples, self.avoid_clearance
         )
-        Q = np.broadcast_to(probes, (len(times),) + probes.shape)
-        best = backend.min_clearance(Q, world.at(times)).max(axis=1)
-        return bool(best.min() >= self.avoid_clearance)
 
 
 def _box(center, size, yaw: float = 0.0) -> Obstacle:
     rotation = rpy_matrix(0.0, 0.0, yaw)
-    return Obstacle(shape="box", center=np.asarray(center, float), size=np.asarray(size, float),
-                    rotation=rotation)
+    return Obstacle(
+        shape="box",
+        center=np.asarray(center, float),
+        size=np.asarray(size, float),
+        rotation=rotation,
+    )
 
 
 def _direction(rng: np.random.Generator) -> np.ndarray:
@@ -143,9 +140,14 @@ def _crossing_capsule(rng, ee_start, goal, duration, speed=(0.05, 0.25)) -> Obst
     velocity = rng.uniform(*speed) * _direction(rng)
     centre = ee_start + u * (goal - ee_start) - u * duration * velocity
     roll, pitch, yaw = rng.uniform(-math.pi, math.pi, 3)
-    return Obstacle(shape="capsule", center=centre, radius=rng.uniform(0.04, 0.06),
-                    length=rng.uniform(0.25, 0.35), velocity=velocity,
-                    rotation=rpy_matrix(roll, pitch, yaw))
+    return Obstacle(
+        shape="capsule",
+        center=centre,
+        radius=rng.uniform(0.04, 0.06),
+        length=rng.uniform(0.25, 0.35),
+        velocity=velocity,
+        rotation=rpy_matrix(roll, pitch, yaw),
+    )
 
 
 def furnish_table(robot: Robot, rng, ee_start, goal, duration) -> list[Obstacle] | None:
@@ -190,8 +192,9 @@ def furnish_shelf(robot: Robot, rng, ee_start, goal, duration) -> list[Obstacle]
     if reach < 0.4 * R or goal[2] - below < 0.05:
         return None
     yaw = math.atan2(goal[1], goal[0])  # the shelf faces the arm
-    out, side = np.array([math.cos(yaw), math.sin(yaw), 0.0]), np.array(
-        [-math.sin(yaw), math.cos(yaw), 0.0]
+    out, side = (
+        np.array([math.cos(yaw), math.sin(yaw), 0.0]),
+        np.array([-math.sin(yaw), math.cos(yaw), 0.0]),
     )
     depth, width = rng.uniform(0.25, 0.35), rng.uniform(0.45, 0.8)
     front = rng.uniform(0.05, 0.15)  # the goal's depth behind the front edge
@@ -199,12 +202,21 @@ def furnish_shelf(robot: Robot, rng, ee_start, goal, duration) -> list[Obstacle]
     height = below + above
     mid_z = goal[2] + (above - below) / 2
     obstacles = [
-        _box(middle + (mid_z - goal[2] - height / 2 - BOARD / 2) * np.array([0, 0, 1.0]),
-             (depth, width, BOARD), yaw),
-        _box(middle + (mid_z - goal[2] + height / 2 + BOARD / 2) * np.array([0, 0, 1.0]),
-             (depth, width, BOARD), yaw),
-        _box(middle + (depth / 2 + BOARD / 2) * out + (mid_z - goal[2]) * np.array([0, 0, 1.0]),
-             (BOARD, width, height + 2 * BOARD), yaw),
+        _box(
+            middle + (mid_z - goal[2] - height / 2 - BOARD / 2) * np.array([0, 0, 1.0]),
+            (depth, width, BOARD),
+            yaw,
+        ),
+        _box(
+            middle + (mid_z - goal[2] + height / 2 + BOARD / 2) * np.array([0, 0, 1.0]),
+            (depth, width, BOARD),
+            yaw,
+        ),
+        _box(
+            middle + (depth / 2 + BOARD / 2) * out + (mid_z - goal[2]) * np.array([0, 0, 1.0]),
+            (BOARD, width, height + 2 * BOARD),
+            yaw,
+        ),
     ]
     for s in (1.0, -1.0):
         wall = middle + s * (width / 2 + BOARD / 2) * side + (mid_z - goal[2]) * np.array([0, 0, 1])
@@ -214,9 +226,15 @@ def furnish_shelf(robot: Robot, rng, ee_start, goal, duration) -> list[Obstacle]
     start = beside + rng.choice([-1, 1]) * rng.uniform(0.4, 0.6) * side
     sweep = rng.uniform(1.0, 2.0)
     keys = Keyframes(np.array([0.0, sweep]), np.array([start, beside]))
-    obstacles.append(Obstacle(shape="capsule", radius=rng.uniform(0.04, 0.06),
-                              length=rng.uniform(0.25, 0.35), keyframes=keys,
-                              rotation=rpy_matrix(0.0, math.pi / 2, yaw)))
+    obstacles.append(
+        Obstacle(
+            shape="capsule",
+            radius=rng.uniform(0.04, 0.06),
+            length=rng.uniform(0.25, 0.35),
+            keyframes=keys,
+            rotation=rpy_matrix(0.0, math.pi / 2, yaw),
+        )
+    )
     velocity = rng.uniform(0.05, 0.25) * _direction(rng)
     centre = ee_start + rng.uniform(0.2, 0.8) * (goal - ee_start) + 0.3 * _direction(rng)
     obstacles.append(Obstacle(center=centre, radius=rng.uniform(0.04, 0.08), velocity=velocity))
