@@ -62,19 +62,7 @@ def check_path(
     q_all = np.concatenate(samples_q)
     t_all = np.concatenate(samples_t)
     step_of = np.concatenate(owner)
-    clearance = backend.min_clearance(q_all[:, None, :], obstacles.at(t_all))[:, 0]
-    step_clearance = np.full(len(Q), np.inf)
-    np.minimum.at(step_clearance, step_of, clearance)
-    k_min = int(np.argmin(clearance))
-    lowest = float(clearance[k_min])
-    return PathCheck(
-        min_clearance=lowest,
-        time_of_min=float(t_all[k_min]),
-        lower_bound=lowest - resolution / 2.0,
-        resolution=resolution,
-        samples=len(t_all),
-        step_clearance=step_clearance,
-    )
+    return _measured(backend, obstacles, q_all, t_all, step_of, len(Q), resolution)
 
 
 def check_timed(
@@ -109,9 +97,23 @@ def check_timed(
         [t[:1], start + within / np.repeat(counts, counts) * np.repeat(h, counts)]
     )
     q_all = evaluate(times)
-    clearance = backend.min_clearance(q_all[:, None, :], obstacles.at(times))[:, 0]
     step_of = np.clip(np.searchsorted(knots, times - 1e-12, side="left"), 0, len(knots) - 1)
-    step_clearance = np.full(len(knots), np.inf)
+    return _measured(backend, obstacles, q_all, times, step_of, len(knots), resolution)
+
+
+def _measured(
+    backend: Backend,
+    obstacles: ObstacleSet,
+    q_all: np.ndarray,
+    times: np.ndarray,
+    step_of: np.ndarray,
+    steps: int,
+    resolution: float,
+) -> PathCheck:
+    """The :class:`PathCheck` of the samples ``q_all`` at ``times`` (sample k belongs to
+    step ``step_of[k]`` of ``steps``), their clearances measured in one backend call."""
+    clearance = backend.min_clearance(q_all[:, None, :], obstacles.at(times))[:, 0]
+    step_clearance = np.full(steps, np.inf)
     np.minimum.at(step_clearance, step_of, clearance)
     k_min = int(np.argmin(clearance))
     lowest = float(clearance[k_min])

@@ -37,18 +37,10 @@ import numba
 import numpy as np
 
 from deplan.geometry import POINT_EPS2, segment_distance
-from deplan.kernel.box_distance import capsule_box_clearance
-from deplan.kernel.cylinder_distance import capsule_cylinder_clearance
 from deplan.kernel.fk import fk_one, segments_one
 from deplan.kernel.shape_distance import (
-    BOX,
-    CAPSULE,
-    CYLINDER,
-    PLANE,
     SPHERE,
-    capsule_capsule_clearance,
-    capsule_plane_clearance,
-    capsule_sphere_clearance,
+    shape_clearance,
 )
 
 #: Slack (m) of the self-pair culling bound in :func:`min_rows`, far above rounding.
@@ -76,27 +68,6 @@ def segment_segment_distance(P: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.
     """``min_{u,v in [0,1]} |P + u d1 - R - v d2|``, ``d1 = Q - P``, ``d2 = S - R`` (m):
     :func:`deplan.geometry.segment_distance` of the points."""
     return segment_distance(P[0], P[1], P[2], Q[0], Q[1], Q[2], R[0], R[1], R[2], S[0], S[1], S[2])
-
-
-@numba.njit(cache=True)
-def shape_clearance(a: tuple, b: tuple, r: float, kind: int, c: tuple, m: tuple, h: tuple) -> float:
-    """:func:`~deplan.kernel.shape_distance.capsule_obstacle_clearance` of scalars: the
-    capsule ``a``-``b`` (3-tuples, m) of radius ``r`` and the obstacle of shape ``kind``,
-    centre ``c``, rotation ``m`` (9 entries row by row) and dimensions ``h`` -- the same
-    per-shape functions.  Not inlined and free of arrays, so that the loops calling it
-    take no reference counts (an array argument past a shape branch costs two atomic
-    ones per call)."""
-    if kind == SPHERE:
-        return capsule_sphere_clearance(a, b, r, c, h[0])
-    if kind == BOX:
-        return capsule_box_clearance(a, b, r, c, m, h)
-    if kind == CAPSULE:
-        return capsule_capsule_clearance(a, b, r, c, m, h[0], h[1])
-    if kind == CYLINDER:
-        return capsule_cylinder_clearance(a, b, r, c, m, h)
-    if kind == PLANE:
-        return capsule_plane_clearance(a, b, r, c, m)
-    return np.nan
 
 
 @numba.njit(cache=True, inline="always")

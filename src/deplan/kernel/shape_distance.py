@@ -110,6 +110,17 @@ def capsule_obstacle_clearance(
     m = (rot[0, 0], rot[0, 1], rot[0, 2], rot[1, 0], rot[1, 1], rot[1, 2])
     m = m + (rot[2, 0], rot[2, 1], rot[2, 2])
     h = (dims[0], dims[1], dims[2])
+    return shape_clearance(a, b, r, kind, c, m, h)
+
+
+@numba.njit(cache=True)
+def shape_clearance(a: tuple, b: tuple, r: float, kind: int, c: tuple, m: tuple, h: tuple) -> float:
+    """:func:`capsule_obstacle_clearance` of scalars: the
+    capsule ``a``-``b`` (3-tuples, m) of radius ``r`` and the obstacle of shape ``kind``,
+    centre ``c``, rotation ``m`` (9 entries row by row) and dimensions ``h`` -- the same
+    per-shape functions.  Not inlined and free of arrays, so that the loops calling it
+    take no reference counts (an array argument past a shape branch costs two atomic
+    ones per call)."""
     if kind == SPHERE:
         return capsule_sphere_clearance(a, b, r, c, h[0])
     if kind == BOX:

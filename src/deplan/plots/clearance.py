@@ -19,48 +19,14 @@ from matplotlib.lines import Line2D
 from matplotlib.transforms import offset_copy
 
 from deplan.backends import make_backend
-from deplan.backends.base import Backend
-from deplan.collision.clearance import interpolate_path, self_clearance
+from deplan.collision.clearance import interpolate_path, self_clearance, shape_clearances
 from deplan.io.plan_view import PlanSource, plan_source
-from deplan.kernel.shape_distance import clearances
 from deplan.plots.base import HIGHLIGHT, MARGIN_COLOR, PlanLike, empty_figure, new_figure
-from deplan.world.obstacles import ObstacleSet
 
 #: Clearance samples per step for the clearance figure (between the waypoints).
 CLEARANCE_SAMPLES_PER_STEP = 20
 #: Metres to millimetres, the unit of the figure.
 MM = 1000.0
-
-
-def shape_clearances(
-    backend: Backend, Q: np.ndarray, times: np.ndarray, obstacles: ObstacleSet
-) -> np.ndarray:
-    """Signed distance (m) from the arm at ``Q[s]`` to each obstacle at ``times[s]``:
-    ``(S, J)``, the smallest over the arm's capsules (segments from ``backend.segments``);
-    +inf without obstacles or capsules.  Each obstacle moves by translation only, so the
-    arm is moved the other way instead: one kernel call per obstacle for all samples."""
-    Q = np.asarray(Q, dtype=float).reshape(-1, backend.robot.model.nq)
-    S, J = len(Q), len(obstacles)
-    radii = np.array([c.radius for c in backend.robot.capsules], dtype=float)
-    if J == 0 or len(radii) == 0 or S == 0:
-        return np.full((S, J), np.inf)
-    A, B = backend.segments(Q[:, None, :])
-    A, B = A[:, 0], B[:, 0]  # (S, C, 3)
-    shifts = obstacles.at(np.asarray(times, dtype=float)) - obstacles.centers[None]
-    out = np.empty((S, J))
-    for j in range(J):
-        shift = shifts[:, j, None, :]
-        table = clearances(
-            (A - shift).reshape(-1, 3),
-            (B - shift).reshape(-1, 3),
-            np.tile(radii, S),
-            obstacles.kinds[j : j + 1],
-            obstacles.centers[j : j + 1],
-            obstacles.rotations[j : j + 1],
-            obstacles.dims[j : j + 1],
-        )
-        out[:, j] = table.reshape(S, len(radii)).min(axis=1)
-    return out
 
 
 def clearance_series(

@@ -27,7 +27,7 @@ This module holds :class:`PlanScene`; the colours are in :mod:`~deplan.viewer.pa
 the camera and floor in :mod:`~deplan.viewer.framing`, the meshes and materials in
 :mod:`~deplan.viewer.shapes`, the obstacles' nodes, routes and animation keys in
 :mod:`~deplan.viewer.obstacle_view`, their clearances in
-:mod:`~deplan.viewer.clearances`, the keyframe and warning times in
+:func:`~deplan.collision.clearance.shape_clearances`, the keyframe and warning times in
 :mod:`~deplan.viewer.timeline` (all re-exported here), and the ``.dae`` files sent in
 parts so that meshcat draws all their materials in :mod:`~deplan.viewer.collada`.
 """
@@ -42,9 +42,8 @@ import pinocchio as pin
 
 from deplan.backends import make_backend
 from deplan.backends.pinocchio_backend import capsule_geometry
-from deplan.collision.clearance import interpolate_path
+from deplan.collision.clearance import interpolate_path, shape_clearances
 from deplan.robot import Robot
-from deplan.viewer.clearances import shape_clearances
 from deplan.viewer.collada import MeshcatVisualizer
 from deplan.viewer.framing import (
     CAMERA_ELEVATION_DEG,
@@ -160,7 +159,7 @@ class PlanScene:
         self.data = robot.model.createData()
         self.geometry_data = pin.GeometryData(self.geometry)
         # The backend gives the capsules' segments (and knows no obstacle): the clearances
-        # to obstacles of every shape come from the shape kernel (viewer.clearances).
+        # to obstacles of every shape come from collision.clearance.shape_clearances.
         self.backend = make_backend("pinocchio", robot, np.zeros(0))
         #: The obstacles' nodes: each shape, its route, its warning colour, its keys.
         self.obstacle_view = ObstacleView(obstacles, palette, ROOT)
