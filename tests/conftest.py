@@ -113,7 +113,7 @@ def random_configurations(robot, n: int, seed: int) -> np.ndarray:
 @pytest.fixture(scope="session")
 def known_arms():
     """Known arms loaded once per session: {name: Robot}."""
-    from deplan.robot.known import load_known
+    from deplan.robot.loading import load_known
 
     cache: dict = {}
 

@@ -347,3 +347,21 @@ def test_plan_file_of_a_named_arm(tmp_path):
     assert len(back.capsules) == 8 and back.capsules[0]["frame"] == "base_link"
     assert back.urdf.name == "ur5_robot.urdf" and back.urdf.is_file()
     assert back.joint_names[0] == "shoulder_pan_joint"
+
+
+def test_a_name_is_a_label_that_looks_nothing_up():
+    """``load_robot(..., name="panda")`` of another URDF gets none of the Panda's
+    acceleration limits or drives: those come from the known-arm registry explicitly."""
+    from conftest import ARM_URDF
+    from deplan.robot.loading import load_known
+
+    impostor = load_robot(ARM_URDF, "ee", name="panda")
+    assert impostor.name == "panda"
+    assert np.all(np.isinf(impostor.acceleration_limit))
+    assert impostor.drive is None
+    arm, panda = load_known("panda")
+    assert np.array_equal(panda.acceleration_limit, robots.PANDA_ACCELERATION)
+    assert panda.drive is not None
+    given = load_robot(ARM_URDF, "ee", **robots.loading_defaults(robots.known_arm("arm3dof")))
+    assert np.allclose(given.acceleration_limit, robots.default_acceleration("arm3dof", 3))
+    assert given.drive is not None

@@ -16,6 +16,7 @@ from deplan.cli import main
 from deplan.io.plan_file import read_plan
 from deplan.optimize.options import DEOptions
 from deplan.robot import known
+from deplan.robot.loading import load_known
 from deplan.robot.model import PAPER_ARM_URDF
 
 
@@ -41,7 +42,7 @@ def test_arm3dof_is_a_known_arm_shipped_in_the_package():
     arm, urdf, srdf = known.resolve("arm3dof")
     assert urdf == PAPER_ARM_URDF and srdf is None
     assert known.package_dirs(arm) == []
-    _, robot = known.load_known("arm3dof")
+    _, robot = load_known("arm3dof")
     assert robot.nq == 3 and robot.ee_frame == "ee" and robot.name == "arm3dof"
     assert known.known_name_of(robot) == "arm3dof"
 

@@ -13,8 +13,8 @@ from rich.console import Console
 
 import deplan
 from deplan.backends import make_backend
+from deplan.bench import jobs, suites
 from deplan.bench import random_obstacles as ro
-from deplan.bench import runner, suites
 from deplan.cli import bench as bench_command
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario import Scenario, tomllib
@@ -154,7 +154,7 @@ def test_suite_files_are_named_by_n_and_group_by_n(suite):
     for path in paths:
         scenario = deplan.load_scenario(path)
         n = int(re.search(r"-n(\d+)-", path.name).group(1))
-        assert runner.family_of(scenario.name, path) == f"random-obstacles-n{n}"
+        assert jobs.family_of(scenario.name, path) == f"random-obstacles-n{n}"
         assert len(scenario.obstacles) == n
 
 

@@ -15,7 +15,7 @@ from viewer_helpers import plan_file_fixture, plan_path_fixture, robot_plan_docu
 import deplan
 from deplan import cli
 from deplan.collision.clearance import interpolate_path
-from deplan.robot.known import load_known
+from deplan.robot.loading import load_known
 from deplan.viewer import offline
 from deplan.viewer.windows import RecordingWindow
 

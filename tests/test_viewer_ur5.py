@@ -25,7 +25,7 @@ from viewer_helpers import (
 )
 
 import deplan
-from deplan.robot.known import load_known
+from deplan.robot.loading import load_known
 from deplan.viewer import offline
 from deplan.viewer.screenshot import screenshot
 

@@ -156,3 +156,9 @@ def _check_fits(row: dict, job: Job, digest: str, where: str) -> None:
             f"{where}: ran with --duration {row['duration_override']}, this run has "
             f"{job[4] if job[4] is not None else 'none'}"
         )
+
+
+def family_of(scenario_name: str, path: Path) -> str:
+    """A suite scenario's family: its name up to the last ``-`` (``paper-003`` -> ``paper``)."""
+    name = scenario_name or path.stem
+    return name.rsplit("-", 1)[0] if "-" in name else name

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deplan.bench.jobs import Job, job_scenario
+from deplan.bench.jobs import Job, family_of, job_scenario
 from deplan.config.scenario import Scenario
 from deplan.errors import DeplanError, lookup
 from deplan.io.plan_file import parse_plan, plan_to_dict
@@ -291,7 +291,6 @@ def _outcome(scenario: Scenario, run: Execution, report: ValidationReport) -> di
 
 def online_row(path: Path, name: str, scenario: Scenario, run: Execution) -> dict:
     """The row of ``run`` (contender ``name`` on the scenario file ``path``)."""
-    from deplan.bench.runner import family_of
 
     report = validate_plan(parse_plan(run.document, path))
     outcome = _outcome(scenario, run, report)

@@ -22,18 +22,19 @@ import numpy as np
 from deplan.bench import executors, online_contenders
 from deplan.bench.contenders import CONTENDERS, contender
 from deplan.bench.fair import energy_fields
-from deplan.bench.jobs import Job, job_fields, job_scenario, match_done, scenario_digest
+from deplan.bench.jobs import (
+    Job,
+    family_of,
+    job_fields,
+    job_scenario,
+    match_done,
+    scenario_digest,
+)
 from deplan.errors import lookup
 from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.validate import validate_plan
 
 log = logging.getLogger(__name__)
-
-
-def family_of(scenario_name: str, path: Path) -> str:
-    """A suite scenario's family: its name up to the last ``-`` (``paper-003`` -> ``paper``)."""
-    name = scenario_name or path.stem
-    return name.rsplit("-", 1)[0] if "-" in name else name
 
 
 def run_one(job: Job) -> dict:

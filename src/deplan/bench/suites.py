@@ -35,6 +35,7 @@ from deplan.config.scenario_writer import write_scenario
 from deplan.errors import DeplanError, lookup
 from deplan.robot import Robot, load_robot
 from deplan.robot import known as robots
+from deplan.robot.loading import load_known
 from deplan.robot.model import PAPER_ARM_URDF
 
 AnyFamily = Family | WorldFamily | RandomObstaclesFamily
@@ -57,8 +58,9 @@ SUITE_ROBOTS = ("arm3dof", "ur5", "panda")
 def suite_robot(name: str) -> tuple[Robot, str]:
     """``(robot, backend)`` of a suite arm."""
     if name == "arm3dof":
-        return load_robot(PAPER_ARM_URDF, "ee", name="arm3dof"), "analytic"
-    return robots.load_known(name)[1], "kernel"
+        arm = robots.known_arm("arm3dof")
+        return load_robot(PAPER_ARM_URDF, "ee", **robots.loading_defaults(arm)), "analytic"
+    return load_known(name)[1], "kernel"
 
 
 def draw(robot: Robot, rng: np.random.Generator, fam: AnyFamily, options) -> Scenario:

@@ -50,7 +50,9 @@ def run(args: argparse.Namespace, console: Console) -> int:
         for source, folder in folders.items():
             console.print(f"URDFs of {source} from {folder}", soft_wrap=True)
         return 0
-    arm, robot = robots.load_known(args.name)
+    from deplan.robot.loading import load_known
+
+    arm, robot = load_known(args.name)
     console.print(
         f"[bold]{arm.name}[/bold]: {arm.description}; {robot.nq} joints, end effector "
         f"'{robot.ee_frame}', {len(robot.capsules)} capsules, "

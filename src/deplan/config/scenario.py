@@ -269,11 +269,11 @@ def _robot(source: str, data: Any, base_dir: Path) -> Robot:
             package_dirs += robots.package_dirs(arm)
             srdf = srdf or default_srdf
             locked = {**arm.locked_joints, **(locked or {})}
-            name = arm.name
+            defaults = robots.loading_defaults(arm)
         else:
             urdf = base_dir / table.path("urdf")
             ee_frame = table.string("ee_frame")
-            name = None
+            defaults = {}
         return load_robot(
             urdf,
             ee_frame,
@@ -283,8 +283,8 @@ def _robot(source: str, data: Any, base_dir: Path) -> Robot:
             capsules=_capsules(source, table.data.get("capsule", [])),
             limits=_limits(source, table.data.get("limits")),
             self_collision=table.boolean("self_collision", True),
-            name=name,
             drive=read_drive(source, table.data.get("drive")),
+            **defaults,
         )
     except DeplanError as exc:
         if str(exc).startswith(source):

@@ -138,9 +138,11 @@ def _load(plan: PlanFile, ref: RobotRef) -> Robot:
     if ref.name is not None:
         arm, urdf, srdf = robots.resolve(ref.name)
         dirs: tuple[Path, ...] | list[Path] = robots.package_dirs(arm)
+        defaults = robots.loading_defaults(arm)
     else:
         assert ref.urdf is not None
         urdf, srdf, dirs = ref.urdf, ref.srdf, ref.package_dirs
+        defaults = {}
     specs = [
         CapsuleSpec(
             c["frame"],
@@ -159,7 +161,7 @@ def _load(plan: PlanFile, ref: RobotRef) -> Robot:
         locked_joints=plan.locked_joints or {},
         capsules=specs,
         self_collision=plan.self_pairs is None or bool(plan.self_pairs),
-        name=ref.name,
+        **defaults,
     )
     if robot.joint_names != plan.joint_names:
         raise PlanFileError(

@@ -15,8 +15,10 @@ from __future__ import annotations
 
 import importlib.metadata
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from deplan.errors import RobotModelError, lookup
 
@@ -148,13 +150,25 @@ KNOWN_ARMS: dict[str, KnownArm] = {
 # The UR3 and UR10 share the UR5's link names, so the UR5's SRDF applies to them.
 
 
-def default_acceleration(name: str | None, nq: int):
+def per_joint(values: Sequence[float] | None, nq: int) -> tuple[float, ...] | None:
+    """``values`` for ``nq`` joints (one value stands for every joint), or None when there
+    are none or they are for another number of joints."""
+    if values is None:
+        return None
+    values = tuple(values) * nq if len(values) == 1 else tuple(values)
+    return values if len(values) == nq else None
+
+
+def default_acceleration(name: str | None, nq: int) -> tuple[float, ...] | None:
     """The known arm ``name``'s acceleration limits (rad/s^2) for ``nq`` joints, or None."""
     arm = KNOWN_ARMS.get(name) if name else None
-    if arm is None or arm.acceleration is None:
-        return None
-    values = arm.acceleration * nq if len(arm.acceleration) == 1 else arm.acceleration
-    return values if len(values) == nq else None
+    return None if arm is None else per_joint(arm.acceleration, nq)
+
+
+def loading_defaults(arm: KnownArm) -> dict[str, Any]:
+    """What ``arm``'s registry entry gives :func:`deplan.robot.loading.load_robot`: its name
+    (a label), its acceleration limits and the arm whose drive defaults it has (itself)."""
+    return {"name": arm.name, "acceleration_default": arm.acceleration, "drive_arm": arm.name}
 
 
 def robots_dir() -> Path:
@@ -215,22 +229,6 @@ def joint_count(name: str) -> int:
         and joint.find("mimic") is None
     ]
     return sum(1 for joint in movable if joint not in arm.locked_joints)
-
-
-def load_known(name: str):
-    """``(KnownArm, Robot)``: a known arm loaded with its registry defaults."""
-    from deplan.robot.loading import load_robot
-
-    arm, urdf, srdf = resolve(name)
-    robot = load_robot(
-        urdf,
-        arm.ee_frame,
-        package_dirs(arm),
-        srdf=srdf,
-        locked_joints=arm.locked_joints,
-        name=arm.name,
-    )
-    return arm, robot
 
 
 def known_name_of(robot) -> str | None:

@@ -19,6 +19,7 @@ import pinocchio as pin
 
 from deplan.errors import RobotModelError, path_of, shown
 from deplan.robot import capsule_cache
+from deplan.robot import known as robots
 from deplan.robot.capsules import (
     ALWAYS_TOUCHING,
     always_touching,
@@ -27,7 +28,6 @@ from deplan.robot.capsules import (
     place_capsules,
 )
 from deplan.robot.drive import DriveOverrides, resolve_drive
-from deplan.robot.known import default_acceleration
 from deplan.robot.model import REVOLUTE_JOINTS, CapsuleSpec, LimitOverrides, Robot, frame_id
 from deplan.robot.urdf_checks import (
     check_inertials,
@@ -148,14 +148,15 @@ def _checked_limits(model: pin.Model, overrides: LimitOverrides | None, path: Pa
 
 
 def _dynamic_limits(
-    model: pin.Model, overrides: LimitOverrides | None, name: str | None
+    model: pin.Model, overrides: LimitOverrides | None, default: Sequence[float] | None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(acceleration, effort)`` limits: the scenario's acceleration, else the known arm's
-    default (:func:`deplan.robot.known.default_acceleration`), else unknown (inf); the
-    URDF's effort, unknown (inf) where it is 0 or missing."""
+    """``(acceleration, effort)`` limits: the scenario's acceleration, else ``default`` (a
+    known arm's, given by its caller: :func:`deplan.robot.known.loading_defaults`; one
+    value stands for every joint), else unknown (inf); the URDF's effort, unknown (inf)
+    where it is 0 or missing."""
     given = None if overrides is None else overrides.acceleration
     if given is None:
-        given = default_acceleration(name, model.nq)
+        given = robots.per_joint(default, model.nq)
     acceleration = np.full(model.nq, np.inf) if given is None else np.asarray(given, float)
     if acceleration.shape != (model.nq,):
         raise RobotModelError(
@@ -180,6 +181,8 @@ def load_robot(
     name: str | None = None,
     use_cache: bool = True,
     drive: DriveOverrides | None = None,
+    acceleration_default: Sequence[float] | None = None,
+    drive_arm: str | None = None,
 ) -> Robot:
     """Load a URDF into a :class:`Robot`, refusing what deplan cannot plan for.
 
@@ -187,8 +190,12 @@ def load_robot(
     collision geometry, negative masses, unphysical inertias, joints that are
     not limited revolute joints (lock others with ``locked_joints``), a robot
     without collision or visual geometry, and an unknown ``ee_frame``.
-    ``capsules`` replace the capsules of the links they name.  The drives are the known
-    arm ``name``'s defaults with ``drive``'s overrides (:func:`deplan.robot.drive.resolve_drive`).
+    ``capsules`` replace the capsules of the links they name.  ``name`` is a label only:
+    nothing is looked up by it.  The acceleration limits are ``limits.acceleration``, else
+    ``acceleration_default``; the drives are the defaults of the arm ``drive_arm`` (or of
+    ``drive.preset``) with ``drive``'s overrides (:func:`deplan.robot.drive.resolve_drive`).
+    A known arm's caller passes its registry entry's values
+    (:func:`deplan.robot.known.loading_defaults`, :func:`load_known`).
     """
     path = path_of(urdf, "URDF", RobotModelError)
     root = parse_urdf_xml(path)
@@ -202,7 +209,7 @@ def load_robot(
     model = _lock_joints(full_model, locked, path)
     _check_joints(model, path)
     lower, upper, velocity = _checked_limits(model, limits, path)
-    acceleration, effort = _dynamic_limits(model, limits, name)
+    acceleration, effort = _dynamic_limits(model, limits, acceleration_default)
     specs, bare = _capsule_specs(full_model, root, path, dirs, capsules, use_cache)
     placed = place_capsules(model, specs, path)
 
@@ -233,7 +240,7 @@ def load_robot(
         locked_joints=locked,
         bare_links=tuple(bare),
         self_collision=self_collision,
-        drive=resolve_drive(name, model.nq, drive),
+        drive=resolve_drive(drive_arm, model.nq, drive),
     )
     log.debug(
         "loaded %s: %d joints, %d capsules, %d self-collision pairs",
@@ -301,3 +308,17 @@ def _checked_self_pairs(
             ", ".join(f"{placed[i].link}-{placed[j].link}" for i, j in sorted(touching)),
         )
     return tuple(p for p in candidates if p not in touching)
+
+
+def load_known(name: str) -> tuple[robots.KnownArm, Robot]:
+    """``(KnownArm, Robot)``: the known arm ``name`` loaded with its registry's defaults."""
+    arm, urdf, srdf = robots.resolve(name)
+    robot = load_robot(
+        urdf,
+        arm.ee_frame,
+        robots.package_dirs(arm),
+        srdf=srdf,
+        locked_joints=arm.locked_joints,
+        **robots.loading_defaults(arm),
+    )
+    return arm, robot
