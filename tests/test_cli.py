@@ -23,7 +23,7 @@ def test_plan_paper_example_writes_outputs(tmp_path, capsys):
         "goal error",
         "sum |dP|",
         "sum K",
-        "min clearance",
+        "clearances",
         "planning time",
         "evaluations",
     ):
@@ -144,7 +144,7 @@ def test_validate_exit_codes(tmp_path, capsys):
     capsys.readouterr()
     assert main(["validate", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "valid" in printed and "mechanical energy" in printed and "min clearance" in printed
+    assert "valid" in printed and "mechanical energy" in printed and "obstacle clearance" in printed
     doc = json.loads(out.read_text())
     doc["q"][5][0] += 0.5  # a jump beyond the velocity limit
     bad = tmp_path / "bad.json"

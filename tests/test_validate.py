@@ -70,7 +70,7 @@ def test_collision_between_waypoints_is_found(paper_doc, tmp_path):
     assert len(report.collisions) == 1
     hit = report.collisions[0]
     assert 0.3 < hit.start_s < 0.5 < hit.end_s < 0.7
-    assert any("obstacle 0" in pair for pair in hit.pairs)
+    assert any("obstacle 1" in pair for pair in hit.pairs)
     assert report.min_clearance_m < 0
 
 

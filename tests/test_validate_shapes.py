@@ -102,7 +102,7 @@ def test_an_arm_through_a_static_shape_is_refused_and_valid_when_it_is_moved(arm
     assert report.min_clearance_m < -0.01
     (interval,) = report.collisions
     assert 0.25 < interval.start_s < 0.5 < interval.end_s < 0.75  # the arm sweeps past y
-    label = f"link3_0 / {shape} obstacle 0"  # the shape sits over link 3 (y = 0.43 to 0.86)
+    label = f"link3_0 / {shape} obstacle 1"  # the shape sits over link 3 (y = 0.43 to 0.86)
     assert label in interval.pairs
     assert report.problems[0].startswith("collision from t = 0.") and label in report.problems[0]
 
@@ -120,7 +120,7 @@ def test_a_plane_is_a_half_space(arm, tmp_path):
     assert not report.valid
     assert report.min_clearance_m == pytest.approx(0.7 - (0.66 + 0.08), abs=1e-9)  # link 1
     assert report.collisions[0].start_s == 0.0 and report.collisions[0].end_s == 1.0
-    assert "link1_0 / plane obstacle 0" in pairs_of(report)
+    assert "link1_0 / plane obstacle 1" in pairs_of(report)
     raised = dict(ceiling, center=[0.0, 0.0, 0.8])
     report = validate_plan(write(plan_doc(arm, tmp_path, SWEEP, 1.0, [raised]), tmp_path))
     assert report.valid, report.problems
@@ -164,7 +164,7 @@ def test_a_keyframed_ball_is_caught_when_it_reaches_the_arm(arm, tmp_path, motio
     assert interval.end_s == pytest.approx(2.5 - enter, abs=2e-3)
     assert interval.depth_m == pytest.approx(-0.095, abs=1e-3)  # centred on link 3's axis
     assert report.min_clearance_time_s == pytest.approx(1.25, abs=2e-3)
-    assert interval.pairs == ("link3_0 / sphere obstacle 0",)
+    assert interval.pairs == ("link3_0 / sphere obstacle 1",)
     assert report.samples > 700  # 3.76 m/s over 0.5 s every 5 mm, in two segments
 
     doc["obstacles"] = [dropping_ball(1.0)]  # stops 28 cm above the arm
@@ -184,7 +184,7 @@ def test_a_moving_box_is_followed(arm, tmp_path):
     assert interval.start_s == pytest.approx(1.0 - 0.05 - 0.045, abs=6e-3)
     assert interval.end_s == pytest.approx(1.0 + 0.05 + 0.045, abs=6e-3)
     assert interval.depth_m == pytest.approx(-0.095, abs=6e-3)
-    assert interval.pairs == ("link3_0 / box obstacle 0",)
+    assert interval.pairs == ("link3_0 / box obstacle 1",)
 
 
 def test_a_format_1_plan_validates_as_before(arm, tmp_path):

@@ -18,8 +18,13 @@ planner's cost, backends or collision sweep:
   and when, and every interval of samples in collision.  Between two samples the
   clearance can dip at most ``spacing`` below the smaller of them;
 * the floor: capsules its entry exempts (``exempt_capsules``) are left out of the
-  floor check only when no joint can change their height, and the goal must not be
-  below it (:func:`deplan.validate_world.check_floor`);
+  floor check only when no joint can change their height (or both their ends rest),
+  capsule ends it lists as resting (``resting_ends``) only when they never reach the
+  floor (:mod:`deplan.validate_resting`; a capsule with one resting end is measured by
+  the ball at its other end, as the planner does), and the goal must not be below it
+  (:func:`deplan.validate_world.check_floor`);
+* the clearances by kind, under the planner's names and definitions: ``obstacle``
+  (capsules and obstacles other than the floor), ``floor`` and ``self``;
 * the final goal error against the tolerance;
 * when the plan has a ``trajectory`` (the executed motion), that motion instead of the
   linear one for collisions, and its limits, consistency and rest
@@ -52,6 +57,7 @@ from deplan.motion.energy import mechanical_power, sampled_energy
 from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
 from deplan.validate_motion import check_motion, motion_samples
+from deplan.validate_resting import both_ends_rest, checked_resting_ends
 from deplan.validate_world import CollisionInterval, WorldScene, check_floor, continuous_check
 
 if TYPE_CHECKING:
@@ -90,6 +96,12 @@ class ValidationReport:
     peak_fractions: dict[str, float] = field(default_factory=dict)
     #: the capsule-floor pairs left unmeasured (valid ``exempt_capsules``), as labels
     exempt_pairs: tuple[str, ...] = ()
+    #: the smallest signed clearance (m) between a capsule and an obstacle other than the
+    #: floor; between the floor and the capsules not exempt from it (resting ends left
+    #: out); between the capsules of a self pair (+inf: nothing of that kind)
+    obstacle_clearance_m: float = math.inf
+    floor_clearance_m: float = math.inf
+    self_clearance_m: float = math.inf
 
 
 def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> ValidationReport:
@@ -122,8 +134,9 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
             "between waypoints, without acceleration or effort limits"
         )
         times, configs = _linear_samples(robot, plan, world.max_speed, spacing)
-    scene = WorldScene(robot, world, exempt)
-    collisions, low, low_t, low_pair, samples = continuous_check(scene, times, configs)
+    exempt, balls = _floor_pairs(robot, plan, exempt, problems, checks)
+    scene = WorldScene(robot, world, exempt, balls)
+    collisions, low, low_t, low_pair, samples, kinds = continuous_check(scene, times, configs)
     if scene.failures:
         warnings.append(
             f"Coal failed {scene.failures} distance queries with tight tolerances (near "
@@ -167,7 +180,26 @@ def validate_plan(plan: PlanFile, spacing: float = DEFAULT_SPACING) -> Validatio
         warnings=tuple(warnings),
         peak_fractions=fractions,
         exempt_pairs=tuple(f"{robot.capsules[i].name} / floor" for i, _ in sorted(exempt)),
+        obstacle_clearance_m=kinds["obstacle"],
+        floor_clearance_m=kinds["floor"],
+        self_clearance_m=kinds["self"],
     )
+
+
+def _floor_pairs(robot, plan, exempt, problems, checks):
+    """The capsule-floor pairs left unmeasured (``exempt`` and the capsules whose two ends
+    rest) and those measured by one end (``{(capsule, floor): end}``), from the plan's
+    ``resting_ends`` that hold."""
+    world = plan.world_obstacles if plan.world_obstacles is not None else plan.obstacles
+    exempt, balls = set(exempt), {}
+    for j in np.flatnonzero(world.is_floor):
+        held = checked_resting_ends(robot, plan, int(j), problems, checks)
+        for c, ends in held.items():
+            if both_ends_rest(held, c):
+                exempt.add((c, int(j)))
+            elif (c, int(j)) not in exempt:
+                balls[c, int(j)] = "b" if "a" in ends else "a"
+    return frozenset(exempt), balls
 
 
 def _recorded_energies(metrics: MotionMetrics, trajectory: dict, drive) -> MotionMetrics:

@@ -26,8 +26,15 @@ kernels, backends or collision sweep:
 * the goal below the floor (``n . (goal - center) < 0``) is a problem.
 
 Labels name the shapes: ``link1_0 / box obstacle 2`` (capsule name, then the obstacle's
-shape and its index in the plan's ``obstacles`` list), ``link1_0 / floor``,
+shape and its number in the plan's ``obstacles`` list, from 1 as in the scenario, errors
+and plots), ``link1_0 / floor``, ``upper_arm_link_0 end b / floor`` (a capsule with one
+resting end, :mod:`deplan.validate_resting`, measured by the ball at its other end),
 ``link1_0 / link3_0 (self)``.
+
+The smallest clearance is reported by kind, under the planner's names and definitions
+(:mod:`deplan.collision.path_check`): **obstacle clearance** (capsules and the obstacles
+other than the floor), **floor clearance** (the floor and the capsules not exempt from it,
+resting ends left out), **self clearance** (the self pairs).
 """
 
 from __future__ import annotations
@@ -76,9 +83,9 @@ class CollisionInterval:
 
 
 def obstacle_labels(world: ObstacleSet) -> list[str]:
-    """``"box obstacle 2"`` (shape, index in the plan's ``obstacles``) or ``"floor"``."""
+    """``"box obstacle 2"`` (shape, number from 1 in the plan's ``obstacles``) or ``"floor"``."""
     return [
-        "floor" if world.is_floor[j] else f"{shapes.SHAPE_NAMES[int(k)]} obstacle {j}"
+        "floor" if world.is_floor[j] else f"{shapes.SHAPE_NAMES[int(k)]} obstacle {j + 1}"
         for j, k in enumerate(world.kinds)
     ]
 
@@ -106,14 +113,22 @@ def _tighten(request: coal.DistanceRequest, kind: int) -> None:
 class WorldScene:
     """A Coal scene of a robot's capsules, a plan's obstacles and self pairs.
 
-    ``exempt`` holds ``(capsule, obstacle)`` index pairs left unmeasured.  Pair ``p``
+    ``exempt`` holds ``(capsule, obstacle)`` index pairs left unmeasured; ``balls`` maps
+    ``(capsule, obstacle)`` pairs measured by one end of the capsule only to that end
+    (``"a"`` or ``"b"``: a ball of the capsule's radius there).  Pair ``p``
     (``labels[p]``) is ``pairs[p] = (capsule, obstacle)``, or ``(i, -1 - j)`` for the
-    self pair of capsules ``i`` and ``j``.
+    self pair of capsules ``i`` and ``j``; ``kinds[p]`` is ``"obstacle"``, ``"floor"`` or
+    ``"self"``.
     """
 
     def __init__(
-        self, robot, world: ObstacleSet, exempt: frozenset[tuple[int, int]] = frozenset()
+        self,
+        robot,
+        world: ObstacleSet,
+        exempt: frozenset[tuple[int, int]] = frozenset(),
+        balls: dict[tuple[int, int], str] | None = None,
     ) -> None:
+        balls = balls or {}
         self.robot, self.world = robot, world
         geom = pin.GeometryModel()
         capsules = robot.capsules
@@ -134,16 +149,33 @@ class WorldScene:
         ]
         self.labels: list[str] = []
         self.pairs: list[tuple[int, int]] = []
+        self.kinds: list[str] = []
         for i, cap in enumerate(capsules):
             for j, sid in enumerate(ids):
-                if (i, j) not in exempt:
-                    geom.addCollisionPair(pin.CollisionPair(i, sid))
-                    self.labels.append(f"{cap.name} / {names[j]}")
-                    self.pairs.append((i, j))
+                if (i, j) in exempt:
+                    continue
+                first, label = i, f"{cap.name} / {names[j]}"
+                if (i, j) in balls:
+                    end = balls[i, j]
+                    centre = cap.a_joint if end == "a" else cap.b_joint
+                    first = geom.addGeometryObject(
+                        pin.GeometryObject(
+                            f"{cap.name} end {end}",
+                            cap.joint_id,
+                            pin.SE3(np.eye(3), np.asarray(centre, dtype=float)),
+                            coal.Sphere(cap.radius),
+                        )
+                    )
+                    label = f"{cap.name} end {end} / {names[j]}"
+                geom.addCollisionPair(pin.CollisionPair(first, sid))
+                self.labels.append(label)
+                self.pairs.append((i, j))
+                self.kinds.append("floor" if world.is_floor[j] else "obstacle")
         for i, j in robot.self_pairs:
             geom.addCollisionPair(pin.CollisionPair(i, j))
             self.labels.append(f"{capsules[i].name} / {capsules[j].name} (self)")
             self.pairs.append((i, -1 - j))
+            self.kinds.append("self")
         self.geom, self.gdata = geom, pin.GeometryData(geom)
         for p, (_, j) in enumerate(self.pairs):
             if j >= 0:
@@ -214,17 +246,23 @@ class WorldScene:
 
 def continuous_check(
     scene: WorldScene, times: Sequence[float], configs: Sequence[np.ndarray]
-) -> tuple[list[CollisionInterval], float, float, str, int]:
-    """Collision intervals, smallest clearance (m), its time (s) and pair, and the number
-    of samples, measured at ``times`` and ``configs`` with the obstacles on their motion."""
+) -> tuple[list[CollisionInterval], float, float, str, int, dict[str, float]]:
+    """Collision intervals, smallest clearance (m), its time (s) and pair, the number of
+    samples, and the smallest clearance of each kind (``{"obstacle": m, "floor": m,
+    "self": m}``, +inf for a kind without pairs), measured at ``times`` and ``configs``
+    with the obstacles on their motion."""
+    kinds = dict.fromkeys(("obstacle", "floor", "self"), math.inf)
     if not len(scene):
-        return [], math.inf, 0.0, "", 0
+        return [], math.inf, 0.0, "", 0, kinds
     times = [float(t) for t in times]
-    clearance = np.empty(len(times))
-    closest = np.empty(len(times), dtype=int)
     centres = scene.world.at(np.array(times))
-    for n, q in enumerate(configs):
-        closest[n], clearance[n] = scene.min_clearance(q, centres[n])
+    values = np.array([scene.pair_clearances(q, centres[n]) for n, q in enumerate(configs)])
+    closest = np.argmin(values, axis=1)
+    clearance = values[np.arange(len(times)), closest]
+    of_kind = np.array(scene.kinds)
+    for kind in kinds:
+        if (of_kind == kind).any():
+            kinds[kind] = float(values[:, of_kind == kind].min())
     collisions = []
     inside = clearance < 0
     n = 0
@@ -241,7 +279,7 @@ def continuous_check(
         n = m + 1
     worst = int(np.argmin(clearance))
     low, label = float(clearance[worst]), scene.labels[closest[worst]]
-    return collisions, low, times[worst], label, len(times)
+    return collisions, low, times[worst], label, len(times), kinds
 
 
 # ------------------------------------------------------------------ the floor
@@ -294,6 +332,14 @@ def floor_entries(plan) -> list[tuple[int, list[int] | None]]:
     return out
 
 
+def _ends_rest(robot, cap, normal: np.ndarray, centre: np.ndarray) -> bool:
+    """Whether both ends of ``cap`` rest (:mod:`deplan.validate_resting`)."""
+    from deplan.validate_resting import lowest_height  # it builds on this module
+
+    heights = [lowest_height(robot.model, cap, end, normal, centre) for end in "ab"]
+    return all(h is not None and h >= 0.0 for h in heights)
+
+
 def check_floor(
     robot, plan, problems: list[str], checks: dict[str, bool]
 ) -> frozenset[tuple[int, int]]:
@@ -315,6 +361,8 @@ def check_floor(
                 found = vertical_motion(robot.model, cap.joint_id, normal)
                 if found is not None:
                     why = f"joint '{found[0]}' {found[1]}"
+            if why is not None and not moving and _ends_rest(robot, cap, normal, centre):
+                why = None  # both its ends rest: it never touches the floor
             if why is None:
                 exempt.add((i, j))
             else:

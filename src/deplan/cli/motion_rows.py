@@ -66,7 +66,10 @@ def executed_rows(plan: Plan) -> list[tuple[str, str]]:
     check = plan.motion_check
     if check is not None and not math.isinf(check.min_clearance):
         rows.append(
-            ("executed motion clearance", f"{check.min_clearance * 1000:.1f} mm at t = "
-             f"{check.time_of_min:.2f} s ({check.samples} samples)")
+            (
+                "executed motion: clearances",
+                f"{check.describe()}; the least at t = {check.time_of_min:.2f} s "
+                f"({check.samples} samples)",
+            )
         )
     return rows

@@ -171,11 +171,11 @@ def summary_table(plan: Plan) -> Table:
             "no obstacles"
             if math.isinf(check.min_clearance)
             else (
-                f"{check.min_clearance * 1000:.1f} mm at t = {check.time_of_min:.2f} s "
+                f"{check.describe()}; the least at t = {check.time_of_min:.2f} s "
                 f"({check.samples} samples, every {check.resolution * 1000:.0f} mm of motion)"
             )
         )
-        rows.append(("min clearance", clearance))
+        rows.append(("waypoint path: clearances", clearance))
     rows += executed_rows(plan)
     rows += [
         ("planning time", f"{plan.planning_time_s:.3f} s"),
@@ -188,6 +188,21 @@ def summary_table(plan: Plan) -> Table:
 
 def _finite(value: float | None) -> float | None:
     return None if value is None or not math.isfinite(value) else float(value)
+
+
+def clearance_keys(check) -> dict[str, float | None]:
+    """``min_clearance_m`` (the smallest of the three) and ``obstacle_clearance_m``,
+    ``floor_clearance_m``, ``self_clearance_m`` of a
+    :class:`~deplan.collision.path_check.PathCheck` (the executed motion's where there is
+    one, as ``deplan validate`` measures); null when there is nothing of that kind, or no
+    check."""
+    return {
+        "min_clearance_m": None if check is None else _finite(check.min_clearance),
+        f"{kind}_clearance_m": None
+        if check is None
+        else _finite(getattr(check, f"{kind}_clearance"))
+        for kind in ("obstacle", "floor", "self")
+    }
 
 
 def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
@@ -209,7 +224,7 @@ def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
             if plan.metrics is None or plan.metrics.electrical is None
             else _finite(plan.metrics.electrical.energy)
         ),
-        "min_clearance_m": None if check is None else _finite(check.min_clearance),
+        **clearance_keys(plan.motion_check if plan.motion_check is not None else check),
         "planning_time_s": plan.planning_time_s,
         "time_limit_hit": plan.time_limit_hit,
         "method": plan.method,

@@ -46,6 +46,8 @@ def report_table(report: ValidationReport) -> Table:
     table.add_column("result")
     for name, ok in report.checks.items():
         table.add_row(name.replace("_", " "), "ok" if ok else "[red]failed[/red]")
+    from deplan.clearance_names import describe_clearances
+
     m = report.metrics
     clearance = (
         "no obstacle or self pair"
@@ -54,7 +56,17 @@ def report_table(report: ValidationReport) -> Table:
         f" s ({report.min_clearance_pair})"
     )
     rows = [
-        ("min clearance", clearance),
+        (
+            "clearances",
+            describe_clearances(
+                {
+                    "obstacle": report.obstacle_clearance_m,
+                    "floor": report.floor_clearance_m,
+                    "self": report.self_clearance_m,
+                }
+            ),
+        ),
+        ("least clearance", clearance),
         (
             "collision samples",
             f"{report.samples} (every {report.spacing_m * 1000:.1f} mm of motion)",
@@ -80,7 +92,7 @@ def report_table(report: ValidationReport) -> Table:
     ]
     if report.exempt_pairs:
         rows.insert(
-            1, ("not measured", ", ".join(report.exempt_pairs) + " (they cannot change height)")
+            1, ("not measured", ", ".join(report.exempt_pairs) + " (they cannot change height, or both their ends rest)")
         )
     for key, value in rows:
         table.add_row(key, value)

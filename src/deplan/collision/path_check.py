@@ -7,6 +7,10 @@ relative to any obstacle between two samples (``Robot.motion_radius`` bounds
 the arm's motion).  The signed clearance then cannot dip more than
 ``resolution / 2`` below the smaller of two neighbouring samples, so
 ``min_sampled - resolution / 2 > 0`` proves the motion collision-free.
+
+The smallest clearance is also split by what the arm clears -- obstacle, floor and self
+clearance, defined in :mod:`deplan.clearance_names` (the validator measures the same
+quantities on its own); ``min_clearance`` is the smallest of the three.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends.base import Backend
+from deplan.clearance_names import describe_clearances
 from deplan.world.obstacles import ObstacleSet
 
 
@@ -34,10 +39,27 @@ class PathCheck:
     resolution: float
     samples: int
     step_clearance: np.ndarray
+    obstacle_clearance: float = math.inf
+    floor_clearance: float = math.inf
+    self_clearance: float = math.inf
 
     @property
     def collision_free(self) -> bool:
         return self.lower_bound > 0.0
+
+    @property
+    def kinds(self) -> dict[str, float]:
+        """``{"obstacle": m, "floor": m, "self": m}`` (:mod:`deplan.clearance_names`)."""
+        return {
+            "obstacle": self.obstacle_clearance,
+            "floor": self.floor_clearance,
+            "self": self.self_clearance,
+        }
+
+    def describe(self) -> str:
+        """``"obstacle clearance 113.8 mm, floor clearance 51.2 mm, self clearance 40.1 mm"``
+        (the kinds measured), or ``"nothing to clear"``."""
+        return describe_clearances(self.kinds)
 
 
 def check_path(
@@ -112,7 +134,9 @@ def _measured(
 ) -> PathCheck:
     """The :class:`PathCheck` of the samples ``q_all`` at ``times`` (sample k belongs to
     step ``step_of[k]`` of ``steps``), their clearances measured in one backend call."""
-    clearance = backend.min_clearance(q_all[:, None, :], obstacles.at(times))[:, 0]
+    centres = obstacles.at(times)
+    clearance = backend.min_clearance(q_all[:, None, :], centres)[:, 0]
+    kinds = clearance_kinds(backend, obstacles, q_all, centres)
     step_clearance = np.full(steps, np.inf)
     np.minimum.at(step_clearance, step_of, clearance)
     k_min = int(np.argmin(clearance))
@@ -124,4 +148,28 @@ def _measured(
         resolution=resolution,
         samples=len(times),
         step_clearance=step_clearance,
+        **kinds,
     )
+
+
+def clearance_kinds(
+    backend: Backend, obstacles: ObstacleSet, q_all: np.ndarray, centres: np.ndarray
+) -> dict[str, float]:
+    """The smallest obstacle, floor and self clearance (m, the module's notes) over the
+    configurations ``q_all (S, nq)`` with the obstacles at ``centres (S, J, 3)``: the keys
+    ``obstacle_clearance``, ``floor_clearance``, ``self_clearance``."""
+    out = dict.fromkeys(("obstacle_clearance", "floor_clearance", "self_clearance"), math.inf)
+    if not len(q_all) or not backend.robot.capsules:
+        return out
+    if len(obstacles):
+        pairs = backend.clearances(q_all[:, None, :], centres)[:, 0]  # (S, C, J)
+        for key, columns in (
+            ("obstacle_clearance", ~obstacles.is_floor),
+            ("floor_clearance", obstacles.is_floor),
+        ):
+            if columns.any():
+                out[key] = float(pairs[:, :, columns].min())
+    own = backend.self_clearances(q_all[:, None, :])[:, 0]
+    if own.size:
+        out["self_clearance"] = float(own.min())
+    return out

@@ -177,6 +177,9 @@ def _check_block(check: PathCheck) -> dict[str, Any]:
     """The ``collision_check`` block: the final path check's figures."""
     return {
         "min_clearance_m": _number(check.min_clearance),
+        "obstacle_clearance_m": _number(check.obstacle_clearance),
+        "floor_clearance_m": _number(check.floor_clearance),
+        "self_clearance_m": _number(check.self_clearance),
         "time_of_min_s": check.time_of_min,
         "lower_bound_m": _number(check.lower_bound),
         "resolution_m": check.resolution,

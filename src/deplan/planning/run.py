@@ -182,8 +182,8 @@ class Run:
             "reached",
             f"goal reached in {steps} steps ({steps * opts.dt:.2f} s), "
             f"{errors.describe() if not spec.is_position_only else f'{error * 1000:.2f} mm'} "
-            f"from it, collision-free (min clearance {check.min_clearance:.4f} m; executed "
-            f"motion {self.motion_check.min_clearance:.4f} m, {self.trajectory.duration:.2f} s)",
+            f"from it, collision-free (executed motion, {self.trajectory.duration:.2f} s: "
+            f"{self.motion_check.describe()})",
             check,
         )
 

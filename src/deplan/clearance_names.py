@@ -1,0 +1,37 @@
+"""The names of the clearances every output reports, and how they are written.
+
+One definition, measured twice on purpose -- by the planner (:mod:`deplan.collision.path_check`)
+and by the independent validator (:mod:`deplan.validate_world`) -- and named the same in the
+plan summary, ``--json``, the plan file, the validator's report, the figures and the viewer:
+
+* **obstacle clearance** -- the smallest signed distance (m) between a robot capsule and an
+  obstacle other than the floor;
+* **floor clearance** -- the smallest signed distance (m) between the floor and the capsules
+  not exempt from it; a capsule with one *resting* end (an end that always lies within the
+  safety margin of the floor but never reaches it) is measured by the ball of its radius at
+  its other end, a capsule with both ends resting is exempt (``docs/scenario-format.md``,
+  ``[world]``);
+* **self clearance** -- the smallest signed distance (m) between the two capsules of a
+  self-collision pair.
+
+A kind with nothing to measure is ``+inf`` (``null`` in JSON); the *least clearance* is the
+smallest of the three, and a motion is collision-free when it stays above 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: the kinds, in the order outputs list them
+KINDS = ("obstacle", "floor", "self")
+
+
+def describe_clearances(values: dict[str, float]) -> str:
+    """``"obstacle clearance 113.8 mm, floor clearance 51.2 mm, self clearance 40.1 mm"`` of
+    ``{kind: m}`` (the finite ones, in :data:`KINDS` order), or ``"nothing to clear"``."""
+    parts = [
+        f"{kind} clearance {values[kind] * 1000:.1f} mm"
+        for kind in KINDS
+        if kind in values and math.isfinite(values[kind])
+    ]
+    return ", ".join(parts) or "nothing to clear"
