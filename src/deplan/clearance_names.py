@@ -35,3 +35,36 @@ def describe_clearances(values: dict[str, float]) -> str:
         if kind in values and math.isfinite(values[kind])
     ]
     return ", ".join(parts) or "nothing to clear"
+
+
+def recorded_clearances(document: dict) -> dict[str, float]:
+    """``{kind: m}`` a plan document records: its executed motion's check
+    (``trajectory_check``) where it has one, else its waypoint path's
+    (``collision_check``); a plan written before the kinds gives ``{"least": m}`` from
+    ``min_clearance_m``; ``{}`` when it records none."""
+    for key in ("trajectory_check", "collision_check"):
+        block = document.get(key)
+        if not isinstance(block, dict):
+            continue
+        found = {
+            kind: float(block[f"{kind}_clearance_m"])
+            for kind in KINDS
+            if isinstance(block.get(f"{kind}_clearance_m"), (int, float))
+        }
+        if found:
+            return found
+        least = block.get("min_clearance_m")
+        if isinstance(least, (int, float)) and math.isfinite(least):
+            return {"least": float(least)}
+    return {}
+
+
+def describe_recorded(document: dict) -> str | None:
+    """:func:`describe_clearances` of :func:`recorded_clearances`, ``"least clearance
+    X mm"`` for an older plan, None when it records none."""
+    found = recorded_clearances(document)
+    if not found:
+        return None
+    if "least" in found:
+        return f"least clearance {found['least'] * 1000:.1f} mm"
+    return describe_clearances(found)

@@ -15,9 +15,10 @@ def duration(plan: Plan) -> float:
 
 
 def energy_rows(plan: Plan) -> list[tuple[str, str]]:
-    """The summary's energy rows: the electrical energy (for an arm with drive parameters)
-    and the mechanical energy, each over the motion's duration; the greedy plan's energy
-    (the plan's own energy model) beside the one the plan was costed with."""
+    """The summary's energy rows, the energy the plan minimised first and marked: the
+    electrical energy (for an arm with drive parameters) and the mechanical energy, each
+    over the motion's duration; the greedy plan's energy (the plan's own energy model)
+    beside it."""
     metrics = plan.metrics
     if metrics is None:
         return []
@@ -27,19 +28,27 @@ def energy_rows(plan: Plan) -> list[tuple[str, str]]:
     if metrics.electrical is not None and drive is not None:
         rows.append(
             (
+                "electrical",
                 f"electrical energy (drives, regeneration {drive.regeneration})",
                 f"{metrics.electrical.energy:.3f} J{over}",
             )
         )
-    rows.append(("mechanical energy (spline time law)", f"{metrics.energy.energy:.3f} J{over}"))
+    rows.append(
+        ("mechanical", "mechanical energy (spline time law)", f"{metrics.energy.energy:.3f} J{over}")
+    )
+    rows.sort(key=lambda row: row[0] != metrics.minimised)
+    out = [
+        (f"{label}, minimised" if model == metrics.minimised else label, value)
+        for model, label, value in rows
+    ]
     notes = []
     if plan.greedy_energy is not None:
         notes.append(f"the greedy plan: {plan.greedy_energy:.3f} J")
     if plan.rescued_at_step is not None:
         notes.append(f"rescued at step {plan.rescued_at_step}")
     if notes:
-        rows.append((f"costed with ({metrics.energy_model})", "; ".join(notes)))
-    return rows
+        out.append((f"costed with ({metrics.energy_model})", "; ".join(notes)))
+    return out
 
 
 def executed_rows(plan: Plan) -> list[tuple[str, str]]:

@@ -151,14 +151,15 @@ def summary_table(plan: Plan) -> Table:
             "goal error",
             f"{plan.goal_error * 1000:.2f} mm (tolerance {plan.goal_tolerance * 1000:.1f} mm)",
         ),
-        ("sum |dP| potential change", f"{plan.potential_change.sum():.3f} J"),
-        ("sum K kinetic energy", f"{plan.kinetic.sum():.3f} J"),
-        (
-            "energy proxy sum |dP| + sum K",
-            f"{plan.potential_change.sum() + plan.kinetic.sum():.3f} J",
-        ),
     ]
     rows += energy_rows(plan)
+    rows += [
+        (
+            "the paper's energy proxy sum |dP| + sum K",
+            f"{plan.energy_proxy:.3f} J (sum |dP| potential change "
+            f"{plan.potential_change.sum():.3f} J, sum K kinetic energy {plan.kinetic.sum():.3f} J)",
+        ),
+    ]
     if plan.search_history is not None:
         rows.append(
             (
@@ -190,26 +191,47 @@ def _finite(value: float | None) -> float | None:
     return None if value is None or not math.isfinite(value) else float(value)
 
 
+def energy_keys(plan: Plan) -> dict[str, Any]:
+    """The energies of ``--json``, the minimised one first: ``energy_minimised``
+    (``electrical`` or ``mechanical``) and its value ``energy_minimised_J``,
+    ``energy_electrical_J`` (null for an arm without drive parameters),
+    ``energy_mechanical_J``, ``energy_proxy_J`` (the paper's ``sum |dP| + sum K``), and
+    ``energy_J``, the mechanical energy under its old name."""
+    metrics = plan.metrics
+    mechanical = None if metrics is None else _finite(metrics.energy.energy)
+    return {
+        "energy_minimised": None if metrics is None else metrics.minimised,
+        "energy_minimised_J": None if metrics is None else _finite(metrics.planned_energy),
+        "energy_electrical_J": (
+            None
+            if metrics is None or metrics.electrical is None
+            else _finite(metrics.electrical.energy)
+        ),
+        "energy_mechanical_J": mechanical,
+        "energy_proxy_J": _finite(plan.energy_proxy),
+        "energy_J": mechanical,
+    }
+
+
 def clearance_keys(check) -> dict[str, float | None]:
     """``min_clearance_m`` (the smallest of the three) and ``obstacle_clearance_m``,
     ``floor_clearance_m``, ``self_clearance_m`` of a
     :class:`~deplan.collision.path_check.PathCheck` (the executed motion's where there is
-    one, as ``deplan validate`` measures); null when there is nothing of that kind, or no
-    check."""
-    return {
-        "min_clearance_m": None if check is None else _finite(check.min_clearance),
-        f"{kind}_clearance_m": None
-        if check is None
-        else _finite(getattr(check, f"{kind}_clearance"))
-        for kind in ("obstacle", "floor", "self")
-    }
+    one, as ``deplan validate`` measures; :mod:`deplan.clearance_names`); null when there
+    is nothing of that kind, or no check."""
+    if check is None:
+        return dict.fromkeys(
+            ("min_clearance_m", "obstacle_clearance_m", "floor_clearance_m", "self_clearance_m")
+        )
+    out = {"min_clearance_m": _finite(check.min_clearance)}
+    out.update({f"{kind}_clearance_m": _finite(value) for kind, value in check.kinds.items()})
+    return out
 
 
 def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
     """What ``--json`` prints: the plan's result in SI units, and the files written
     (None when not asked for).  Numbers that are not finite are null."""
     check = plan.path_check
-    mechanical = None if plan.metrics is None else _finite(plan.metrics.energy.energy)
     return {
         "status": plan.status,
         "reached": plan.reached,
@@ -217,13 +239,7 @@ def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
         "steps": plan.steps,
         "duration_s": duration(plan),
         "goal_error_m": _finite(plan.goal_error),
-        "energy_J": mechanical,
-        "energy_mechanical_J": mechanical,
-        "energy_electrical_J": (
-            None
-            if plan.metrics is None or plan.metrics.electrical is None
-            else _finite(plan.metrics.electrical.energy)
-        ),
+        **energy_keys(plan),
         **clearance_keys(plan.motion_check if plan.motion_check is not None else check),
         "planning_time_s": plan.planning_time_s,
         "time_limit_hit": plan.time_limit_hit,

@@ -92,7 +92,7 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
             "obstacle": _floats(plan.obstacle_term),
             "cost": _floats(plan.cost),
         },
-        "energy_proxy_J": float(plan.potential_change.sum() + plan.kinetic.sum()),
+        "energy_proxy_J": plan.energy_proxy,
         "limits": {
             "lower": _floats(plan.robot.lower),
             "upper": _floats(plan.robot.upper),

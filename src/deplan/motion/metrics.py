@@ -15,9 +15,10 @@ class MotionMetrics:
     """``steps`` waypoint intervals over ``duration_s``; path lengths in joint space
     (sum of ``||dq||``, rad) and of the end effector (sum of ``||dx||``, m, waypoint to
     waypoint); final goal error (m); the mechanical energy of the clamped-spline time law
-    (``energy``, :mod:`deplan.motion.energy`) and, for an arm with drive parameters, its
-    electrical energy (``electrical``, :mod:`deplan.robot.drive`); ``energy_model`` is
-    the one the plan was costed with (``electrical`` or ``mechanical``)."""
+    (``energy``, also ``mechanical``, :mod:`deplan.motion.energy`) and, for an arm with
+    drive parameters, its electrical energy (``electrical``, :mod:`deplan.robot.drive`);
+    ``energy_model`` (also ``minimised``) is the one the plan was costed with and
+    minimised (``electrical`` or ``mechanical``), ``planned_energy`` its value (J)."""
 
     steps: int
     duration_s: float
@@ -29,8 +30,18 @@ class MotionMetrics:
     energy_model: str = "mechanical"
 
     @property
+    def mechanical(self) -> EnergyReport:
+        """The mechanical energy's report (the same as ``energy``): ``mechanical.energy`` J."""
+        return self.energy
+
+    @property
+    def minimised(self) -> str:
+        """The energy the plan minimised: ``electrical`` or ``mechanical`` (``energy_model``)."""
+        return self.energy_model
+
+    @property
     def planned_energy(self) -> float:
-        """The energy of the plan's own energy model (J)."""
+        """The energy of the plan's own energy model (J): the one it minimised."""
         if self.energy_model == "electrical" and self.electrical is not None:
             return self.electrical.energy
         return self.energy.energy
@@ -43,9 +54,11 @@ class MotionMetrics:
             "goal_error_m": self.goal_error_m,
             "joint_path_length_rad": self.joint_path_length_rad,
             "ee_path_length_m": self.ee_path_length_m,
-            "energy_J": self.energy.energy,
-            "energy_mechanical_J": self.energy.energy,
+            "energy_minimised": self.energy_model,
+            "energy_minimised_J": self.planned_energy,
             "energy_electrical_J": electrical,
+            "energy_mechanical_J": self.energy.energy,
+            "energy_J": self.energy.energy,  # the mechanical energy, the key of plans /1
             "energy_model": self.energy_model,
             "peak_torque_Nm": self.energy.peak_torque.tolist(),
             "peak_speed_rad_s": self.energy.peak_speed.tolist(),

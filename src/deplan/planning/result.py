@@ -119,6 +119,12 @@ class Plan:
         return None if self.search_history is None else float(self.search_history[-1])
 
     @property
+    def energy_proxy(self) -> float:
+        """The paper's energy proxy (J): ``sum |dP| + sum K`` over the steps (potential-energy
+        change and kinetic energy at each waypoint, the greedy cost's terms)."""
+        return float(self.potential_change.sum() + self.kinetic.sum())
+
+    @property
     def reached(self) -> bool:
         return self.status == "reached"
 

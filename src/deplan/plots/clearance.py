@@ -5,7 +5,9 @@ waypoints, obstacles along their motions: constant velocity or keyframes).  The 
 capsules come from the ``pinocchio`` backend, which loads any URDF arm; their distances
 to obstacles of every shape (sphere, box, capsule, cylinder, plane) from
 :func:`deplan.kernel.shape_distance.clearances`, and to the arm itself from the backend.
-The floor is not measured (the links that stand on it touch it).
+The curves leave the floor out (the links that stand on it touch it); the title gives
+the plan's own check by kind -- obstacle, floor and self clearance, the names and
+definitions of :mod:`deplan.clearance_names` that every output uses.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from matplotlib.lines import Line2D
 from matplotlib.transforms import offset_copy
 
 from deplan.backends import make_backend
+from deplan.clearance_names import describe_recorded
 from deplan.collision.clearance import interpolate_path, self_clearance, shape_clearances
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.plots.base import HIGHLIGHT, MARGIN_COLOR, PlanLike, empty_figure, new_figure
@@ -94,7 +97,9 @@ def clearance_figure(plan: PlanLike, *, margin: float | None = None) -> Figure:
     labelled = _draw_margin_and_contact(ax, margin)
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("clearance (mm)")
-    ax.set_title(title)
+    recorded = describe_recorded(source.document)
+    ax.set_title(title if recorded is None else f"{title}\nthe plan's check: {recorded}",
+                 fontsize="medium")
     ax.grid(True, alpha=0.3)
     handles = [h for h in ax.get_legend_handles_labels()[0] if h not in labelled]
     ax.legend(handles=handles, loc="best", fontsize="x-small", ncol=2)
@@ -205,7 +210,7 @@ def _annotate_minimum(ax: Axes, when: float, lowest: float) -> None:
     fx, fy = _axes_fraction(ax, when, lowest * MM)
     right, up = fx < 0.5, fy < 0.5
     ax.annotate(
-        f"min {lowest * 1000:.1f} mm at t = {when:.2f} s",
+        f"least {lowest * 1000:.1f} mm at t = {when:.2f} s",
         xy=(when, lowest * MM),
         xytext=(fx + (0.02 if right else -0.02), fy + (0.05 if up else -0.05)),
         textcoords="axes fraction",

@@ -58,7 +58,7 @@ def convergence_figure(plan: PlanLike) -> Figure:
     if rows:
         _waypoint_panels(source, rows, axes[0], axes[1])
     if np.isfinite(search).any():
-        _search_panel(axes[-1], search)
+        _search_panel(axes[-1], search, minimised_model(source.document))
     fig.suptitle(f"{title}\n{_caption(source)}", fontsize="medium")
     return fig
 
@@ -91,11 +91,20 @@ def search_note(search: np.ndarray) -> str | None:
     return f"{start}{gap}{first:.2f} J -> {last:.2f} J{change}"
 
 
-def _search_panel(ax: Axes, search: np.ndarray) -> None:
-    """The whole-path search's best energy per iteration, with :func:`search_note` on it."""
+def minimised_model(document: dict) -> str:
+    """The energy a plan minimised (``metrics.energy_model``: ``electrical`` or
+    ``mechanical``; ``mechanical`` in plans written before it was recorded)."""
+    metrics = document.get("metrics")
+    model = metrics.get("energy_model") if isinstance(metrics, dict) else None
+    return model if model in ("electrical", "mechanical") else "mechanical"
+
+
+def _search_panel(ax: Axes, search: np.ndarray, model: str) -> None:
+    """The whole-path search's best energy per iteration (J, of the energy ``model`` it
+    minimised), with :func:`search_note` on it."""
     ax.plot(np.arange(len(search)), search, color=HIGHLIGHT[2], lw=2.0)
     ax.set_xlabel("generation, then polish iteration (whole-path search)")
-    ax.set_ylabel("best feasible motion: mechanical energy (J)")
+    ax.set_ylabel(f"best feasible motion:\n{model} energy (J, minimised)")
     ax.set_title("whole-path search", fontsize="medium")
     ax.grid(True, alpha=0.3)
     note = search_note(search)

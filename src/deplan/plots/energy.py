@@ -1,5 +1,6 @@
-"""Energy per step: potential-energy change and kinetic energy, and their running sum,
-beside the plan's mechanical and electrical energy over its duration."""
+"""Energy per step: potential-energy change and kinetic energy, and their running sum (the
+paper's proxy), beside the plan's electrical and mechanical energy over its duration, the
+one the plan minimised first and marked."""
 
 from __future__ import annotations
 
@@ -31,20 +32,32 @@ def energy_figure(plan: PlanLike) -> Figure:
     top.grid(True, axis="y", alpha=0.3)
     top.legend(loc="upper right", fontsize="small")
     total = np.nancumsum(dP + K)
-    bottom.plot(step, total, marker="o", ms=3, color="black", label="sum |dP| + sum K")
+    bottom.plot(
+        step, total, marker="o", ms=3, color="black", label="the paper's proxy sum |dP| + sum K"
+    )
     metrics = source.document.get("metrics")
     metrics = metrics if isinstance(metrics, dict) else {}
     over = metrics.get("duration_s")
     over = f" over {over:.2f} s" if isinstance(over, (int, float)) else ""
-    for key, style, what in (
-        ("energy_J", "--", "mechanical energy (spline)"),
-        ("energy_electrical_J", ":", "electrical energy (drives)"),
-    ):
-        energy = metrics.get(key)
+    minimised = metrics.get("energy_model")
+    lines = [
+        ("electrical", ":", "electrical energy (drives)"),
+        ("mechanical", "--", "mechanical energy (spline)"),
+    ]
+    lines.sort(key=lambda line: line[0] != minimised)  # the minimised one leads
+    for model, style, what in lines:
+        energy = metrics.get(f"energy_{model}_J", metrics.get("energy_J") if model == "mechanical" else None)
         if isinstance(energy, (int, float)):
+            tag = ", minimised" if model == minimised else ""
             bottom.axhline(
-                energy, color="0.5", ls=style, lw=1.0, label=f"{what} {energy:.2f} J{over}"
+                energy,
+                color="black" if tag else "0.5",
+                ls=style,
+                lw=1.4 if tag else 1.0,
+                label=f"{what} {energy:.2f} J{over}{tag}",
             )
+    if minimised in ("electrical", "mechanical"):
+        top.set_title(f"{title} (the plan minimised its {minimised} energy)")
     bottom.set_xlabel("step i (from waypoint i-1 to i)")
     bottom.set_ylabel("running sum (J)")
     bottom.grid(True, alpha=0.3)

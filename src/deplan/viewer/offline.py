@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-import math
 from pathlib import Path
 
 from deplan.errors import DeplanError
@@ -12,6 +11,7 @@ from deplan.io.plan_obstacles import read_obstacles
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
+from deplan.clearance_names import describe_recorded
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.windows import RecordingWindow
 from deplan.world.obstacles import ObstacleSet
@@ -21,7 +21,8 @@ log = logging.getLogger(__name__)
 
 def plan_caption(source: PlanSource, name: str | None = None) -> str:
     """One line about the plan (called ``name``, default its source's name): status, steps
-    and time, goal error, smallest clearance."""
+    and time, goal error, the recorded obstacle, floor and self clearances
+    (:mod:`deplan.clearance_names`)."""
     parts = [
         f"{name or source.name}: {source.status}",
         f"{source.steps} steps ({source.duration:.2f} s)",
@@ -29,10 +30,9 @@ def plan_caption(source: PlanSource, name: str | None = None) -> str:
     error = source.document.get("goal_error")
     if isinstance(error, (int, float)):
         parts.append(f"goal error {error * 1000:.1f} mm")
-    check = source.document.get("collision_check")
-    clearance = check.get("min_clearance_m") if isinstance(check, dict) else None
-    if isinstance(clearance, (int, float)) and math.isfinite(clearance):
-        parts.append(f"min clearance {clearance * 1000:.1f} mm")
+    clearances = describe_recorded(source.document)
+    if clearances is not None:
+        parts.append(clearances)
     return ", ".join(parts)
 
 
