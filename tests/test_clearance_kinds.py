@@ -1,5 +1,5 @@
 """One clearance, everywhere the same: the planner's and the validator's obstacle, floor and
-self clearances (``deplan.clearance_names``) agree on the UR5 examples, and every output
+self clearances (``deplan.world.clearance_kinds``) agree on the UR5 examples, and every output
 names them the same way."""
 
 from __future__ import annotations

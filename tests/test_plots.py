@@ -81,7 +81,7 @@ def test_fig5_shows_the_whole_path_search_of_a_path_plan(plan_file, paper_plan):
     fig = convergence_figure(plan_file)
     (curve,) = fig.axes[-1].lines
     np.testing.assert_allclose(curve.get_ydata(), search)
-    assert "(J)" in fig.axes[-1].get_ylabel()
+    assert "energy (J" in fig.axes[-1].get_ylabel()
     feasible = search[np.isfinite(search)]
     assert np.all(np.diff(feasible) <= 0)  # DE keeps its best
     # the search's last best is the plan's motion, its energy on a coarser grid
@@ -248,7 +248,7 @@ def test_clearance_labels_stay_inside_the_axes(plan_path, tmp_path, case, margin
     lowest, when = check["min_clearance_m"], check["time_of_min_s"]
     expected_margin = plan.document["safety_margin_m"] if margin is None else margin
     assert f"safety margin {expected_margin * 1000:.0f} mm" in texts and "contact" in texts
-    assert f"min {lowest * 1000:.1f} mm at t = {when:.2f} s" in texts
+    assert f"least {lowest * 1000:.1f} mm at t = {when:.2f} s" in texts
     labels = ax.get_legend().get_texts()
     assert not any(label.get_text() in ("contact",) for label in labels)  # on the lines instead
     _assert_texts_inside_their_axes(fig)
@@ -263,7 +263,7 @@ def test_energy_bars_are_the_plans_terms(plan_file):
     K = plan_file.document["terms"]["kinetic_J"]
     bars = [patch.get_height() for patch in top.patches]
     np.testing.assert_allclose(bars, list(dP) + list(K))
-    (total,) = _lines_with_label(bottom, "sum")
+    (total,) = _lines_with_label(bottom, "the paper's proxy")
     assert total.get_ydata()[-1] == pytest.approx(sum(dP) + sum(K))
     assert "(J)" in top.get_ylabel()
 

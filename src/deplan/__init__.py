@@ -26,6 +26,7 @@ __version__ = "0.2.0"
 #: public name -> the module that defines it
 _PUBLIC: dict[str, str] = {
     "DeplanError": "deplan.errors",
+    "OptionError": "deplan.errors",
     "PlanFileError": "deplan.errors",
     "RobotModelError": "deplan.errors",
     "ScenarioError": "deplan.errors",
@@ -49,6 +50,7 @@ __all__ = [  # every name of _PUBLIC, and validate
     "DeplanError",
     "OnlineOptions",
     "OnlineRun",
+    "OptionError",
     "Plan",
     "PlanFile",
     "PlanFileError",
@@ -70,7 +72,13 @@ __all__ = [  # every name of _PUBLIC, and validate
 if TYPE_CHECKING:  # what static tools see; at run time these load on first use
     from deplan import validate
     from deplan.config.scenario import Scenario, load_scenario
-    from deplan.errors import DeplanError, PlanFileError, RobotModelError, ScenarioError
+    from deplan.errors import (
+        DeplanError,
+        OptionError,
+        PlanFileError,
+        RobotModelError,
+        ScenarioError,
+    )
     from deplan.io.plan_file import PlanFile, read_plan, write_plan_csv, write_plan_json
     from deplan.online import simulate
     from deplan.online.options import OnlineOptions

@@ -7,8 +7,11 @@ Every error a user can cause derives from :class:`DeplanError`, so a caller
 from __future__ import annotations
 
 import difflib
+import functools
+import inspect
 import os
 from pathlib import Path
+from typing import Any, TypeVar
 
 #: longest value (characters) a message shows before cutting it short
 SHOWN_LIMIT = 200
@@ -135,3 +138,43 @@ def did_you_mean(word: str, choices: list[str]) -> str:
     """`` (did you mean 'x'?)`` for the closest of ``choices``, or an empty string."""
     close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+# ------------------------------------------------ constructors that refuse bad arguments
+#
+# A dataclass's generated ``__init__`` raises a bare ``TypeError`` for an unknown keyword, a
+# missing argument or too many positional ones.  :func:`checked_arguments` wraps it so that
+# the public classes (the scenario, its options, obstacles, the world) raise OptionError
+# instead, naming the class and the argument, with a "did you mean" for a near miss: the
+# API's contract (``docs/api.md``) is that bad input raises only DeplanErrors.
+
+T = TypeVar("T", bound=type)
+
+
+def unknown_names(where: str, given: Any, known: list[str]) -> None:
+    """Raise ``OptionError`` naming ``where`` when some of the names ``given`` are not
+    ``known`` (with a "did you mean" for one near miss)."""
+    unknown = [name for name in given if name not in known]
+    if unknown:
+        raise OptionError.unknown(where, unknown, known)
+
+
+def checked_arguments(cls: T) -> T:
+    """``cls`` with an ``__init__`` that raises :class:`OptionError` for arguments it
+    cannot take (unknown keywords, missing or extra ones) before the original runs."""
+    init = cls.__init__
+    signature = inspect.signature(init)
+    known = [name for name in signature.parameters if name != "self"]
+    where = f"{cls.__name__}()"
+
+    @functools.wraps(init)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        unknown_names(where, kwargs, known)
+        try:
+            signature.bind(self, *args, **kwargs)
+        except TypeError as exc:
+            raise OptionError(None, None, f"called with arguments it takes ({exc})", where) from None
+        init(self, *args, **kwargs)
+
+    cls.__init__ = __init__
+    return cls

@@ -332,12 +332,16 @@ def floor_entries(plan) -> list[tuple[int, list[int] | None]]:
     return out
 
 
-def _ends_rest(robot, cap, normal: np.ndarray, centre: np.ndarray) -> bool:
-    """Whether both ends of ``cap`` rest (:mod:`deplan.validate_resting`)."""
+def _ends_rest(robot, cap, normal: np.ndarray, centre: np.ndarray, margin) -> bool:
+    """Whether both ends of ``cap`` rest (:mod:`deplan.validate_resting`): each never
+    reaches the floor and always lies within the plan's safety ``margin`` (m) of it -- the
+    planner's rule for exempting such a capsule; False without a margin."""
     from deplan.validate_resting import lowest_height  # it builds on this module
 
+    if not isinstance(margin, (int, float)):
+        return False
     heights = [lowest_height(robot.model, cap, end, normal, centre) for end in "ab"]
-    return all(h is not None and h >= 0.0 for h in heights)
+    return all(h is not None and 0.0 <= h < margin for h in heights)
 
 
 def check_floor(
@@ -361,7 +365,8 @@ def check_floor(
                 found = vertical_motion(robot.model, cap.joint_id, normal)
                 if found is not None:
                     why = f"joint '{found[0]}' {found[1]}"
-            if why is not None and not moving and _ends_rest(robot, cap, normal, centre):
+            margin = plan.document.get("safety_margin_m")
+            if why is not None and not moving and _ends_rest(robot, cap, normal, centre, margin):
                 why = None  # both its ends rest: it never touches the floor
             if why is None:
                 exempt.add((i, j))

@@ -217,7 +217,7 @@ def clearance_keys(check) -> dict[str, float | None]:
     """``min_clearance_m`` (the smallest of the three) and ``obstacle_clearance_m``,
     ``floor_clearance_m``, ``self_clearance_m`` of a
     :class:`~deplan.collision.path_check.PathCheck` (the executed motion's where there is
-    one, as ``deplan validate`` measures; :mod:`deplan.clearance_names`); null when there
+    one, as ``deplan validate`` measures; :mod:`deplan.world.clearance_kinds`); null when there
     is nothing of that kind, or no check."""
     if check is None:
         return dict.fromkeys(

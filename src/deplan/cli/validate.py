@@ -46,7 +46,7 @@ def report_table(report: ValidationReport) -> Table:
     table.add_column("result")
     for name, ok in report.checks.items():
         table.add_row(name.replace("_", " "), "ok" if ok else "[red]failed[/red]")
-    from deplan.clearance_names import describe_clearances
+    from deplan.world.clearance_kinds import describe_clearances
 
     m = report.metrics
     clearance = (

@@ -9,7 +9,7 @@ the arm's motion).  The signed clearance then cannot dip more than
 ``min_sampled - resolution / 2 > 0`` proves the motion collision-free.
 
 The smallest clearance is also split by what the arm clears -- obstacle, floor and self
-clearance, defined in :mod:`deplan.clearance_names` (the validator measures the same
+clearance, defined in :mod:`deplan.world.clearance_kinds` (the validator measures the same
 quantities on its own); ``min_clearance`` is the smallest of the three.
 """
 
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends.base import Backend
-from deplan.clearance_names import describe_clearances
+from deplan.world.clearance_kinds import describe_clearances
 from deplan.world.obstacles import ObstacleSet
 
 
@@ -49,7 +49,7 @@ class PathCheck:
 
     @property
     def kinds(self) -> dict[str, float]:
-        """``{"obstacle": m, "floor": m, "self": m}`` (:mod:`deplan.clearance_names`)."""
+        """``{"obstacle": m, "floor": m, "self": m}`` (:mod:`deplan.world.clearance_kinds`)."""
         return {
             "obstacle": self.obstacle_clearance,
             "floor": self.floor_clearance,

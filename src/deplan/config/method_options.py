@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from deplan.errors import checked_arguments
 from deplan import schema
 from deplan.config.methods import ENERGY_MODELS
 from deplan.optimize.options import DEOptions
@@ -17,6 +18,7 @@ OBSTACLE_MODELS = ("clearance", "paper", "paper-basic")
 MECHANICAL_STRETCH, ELECTRICAL_STRETCH = 2.0, 4.0
 
 
+@checked_arguments
 @dataclass(frozen=True)
 class CostOptions:
     """Weights and obstacle model of the per-waypoint cost (:mod:`deplan.planning.cost`)."""
@@ -66,6 +68,7 @@ class CostOptions:
         return energy, length
 
 
+@checked_arguments
 @dataclass(frozen=True)
 class PathOptions:
     """Settings of the whole-path search (:mod:`deplan.planning.whole_path`)."""

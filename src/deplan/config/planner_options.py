@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from deplan.errors import checked_arguments
 from deplan import schema
 from deplan.backends.registry import BACKEND_NAMES
 from deplan.config.method_options import CostOptions, PathOptions
@@ -21,6 +22,7 @@ from deplan.schema import option, table
 METHODS = METHOD_NAMES
 
 
+@checked_arguments
 @dataclass(frozen=True)
 class PlannerOptions:
     """How to plan: method, backend, time step, stopping rule, randomness, DE and cost settings.

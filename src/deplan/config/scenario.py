@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +29,15 @@ from deplan.config.world_reader import (  # noqa: F401  (the keys are re-exporte
     default_world,
     read_world,
 )
-from deplan.errors import DeplanError, OptionError, ScenarioError, path_of, shown
+from deplan.errors import (
+    DeplanError,
+    OptionError,
+    ScenarioError,
+    checked_arguments,
+    path_of,
+    shown,
+    unknown_names,
+)
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 from deplan.robot import known as robots
 from deplan.world.floor import World, floor_problem
@@ -99,11 +107,24 @@ def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
         return (
             f"[start] joint '{robot.joint_names[j]}' = {math.degrees(array[j]):.3f} deg is "
             f"outside its limits [{math.degrees(robot.lower[j]):.3f}, "
-            f"{math.degrees(robot.upper[j]):.3f}] deg"
+            f"{math.degrees(robot.upper[j]):.3f}] deg{_degrees_hint(robot, array, key)}"
         )
     return None
 
 
+def _degrees_hint(robot: Robot, array: np.ndarray, key: str) -> str:
+    """``"; these look like degrees: write q_deg = [...]"`` when radians given as ``q``
+    are out of range but, read as degrees (each within +-360), within every limit."""
+    if key != "q" or np.any(np.abs(array) > 360.0):
+        return ""
+    as_radians = np.radians(array)
+    if np.any(as_radians < robot.lower) or np.any(as_radians > robot.upper):
+        return ""
+    values = ", ".join(f"{v:g}" for v in array)
+    return f"; these look like degrees: write q_deg = [{values}] (q is in rad)"
+
+
+@checked_arguments
 @dataclass(frozen=True, eq=False)
 class Scenario:
     """A planning problem: robot, start configuration (rad), goal (m), obstacles, options,
@@ -136,6 +157,20 @@ class Scenario:
 
     def __post_init__(self) -> None:
         where = f"scenario {self.name!r}" if self.name else "scenario"
+        for key, value, kind, what in (
+            ("robot", self.robot, Robot, "a Robot (deplan.load_robot)"),
+            ("goal_spec", self.goal_spec, GoalSpec, "a GoalSpec"),
+            ("online", self.online, dict, "a dict (the [online] table)"),
+            ("name", self.name, str, "a string"),
+        ):
+            if not isinstance(value, kind):
+                raise ScenarioError(f"{where}: {key} = {shown(value)}: expected {what}")
+        if self.source is not None and not isinstance(self.source, (str, Path)):
+            raise ScenarioError(f"{where}: source = {shown(self.source)}: expected a path or None")
+        if isinstance(self.obstacles, (str, bytes)) or not hasattr(self.obstacles, "__iter__"):
+            raise ScenarioError(
+                f"{where}: obstacles = {shown(self.obstacles)}: expected a sequence of Obstacle"
+            )
         problem = start_problem(self.robot, self.start)
         if problem is not None:
             raise ScenarioError(f"{where}: {problem}")
@@ -196,7 +231,11 @@ class Scenario:
         return parse_scenario(data, "scenario", base)
 
     def with_options(self, **changes: Any) -> Scenario:
-        """A copy whose planner options have ``changes`` (validated)."""
+        """A copy whose planner options have ``changes`` (validated): an unknown option name
+        raises :class:`~deplan.errors.OptionError` with a "did you mean", a bad value the
+        option's own OptionError."""
+        known = [f.name for f in fields(self.options) if f.init]
+        unknown_names("scenario.with_options()", changes, known)
         return replace(self, options=replace(self.options, **changes))
 
 

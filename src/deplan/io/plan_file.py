@@ -208,7 +208,8 @@ def write_plan_json(plan: Plan, path: str | Path) -> Path:
 
 
 def write_plan_csv(plan: Plan, path: str | Path) -> Path:
-    """The joint trajectory: a header ``t_s,<joint>_rad,...`` and one row per waypoint."""
+    """The waypoints (not the executed motion): a header ``t_s,<joint>_rad,...`` and one row
+    per waypoint."""
     path = Path(path)
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
+from deplan.errors import checked_arguments
 from deplan import schema
 from deplan.online.sensor import PREDICTORS
 from deplan.schema import option
@@ -27,6 +28,7 @@ PLANNERS = {
 CLOCKS = ("wall", "evaluations")
 
 
+@checked_arguments
 @dataclass(frozen=True)
 class OnlineOptions:
     """How the loop runs: tick period, sensor, predictor, planner, compute budget, deadline.

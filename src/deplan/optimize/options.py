@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from deplan.errors import checked_arguments
 from deplan import schema
 from deplan.schema import option
 
 
+@checked_arguments
 @dataclass(frozen=True)
 class DEOptions:
     """DE/rand/1/bin settings; defaults are the paper's Table II (and F = 0.5, which the paper

@@ -140,7 +140,8 @@ class Plan:
         return write_plan_json(self, path)
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the joint trajectory as CSV, ``t_s`` (s) and one column per joint (rad)
+        """Write the waypoints as CSV, ``t_s`` (s) and one column per joint (rad), one row per
+        waypoint (the executed motion is ``trajectory``; ``deplan plan --trajectory-csv``)
         (:func:`deplan.write_plan_csv`); returns the path."""
         from deplan.io.plan_file import write_plan_csv
 

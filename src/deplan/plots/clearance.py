@@ -7,7 +7,7 @@ to obstacles of every shape (sphere, box, capsule, cylinder, plane) from
 :func:`deplan.kernel.shape_distance.clearances`, and to the arm itself from the backend.
 The curves leave the floor out (the links that stand on it touch it); the title gives
 the plan's own check by kind -- obstacle, floor and self clearance, the names and
-definitions of :mod:`deplan.clearance_names` that every output uses.
+definitions of :mod:`deplan.world.clearance_kinds` that every output uses.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from matplotlib.lines import Line2D
 from matplotlib.transforms import offset_copy
 
 from deplan.backends import make_backend
-from deplan.clearance_names import describe_recorded
+from deplan.world.clearance_kinds import describe_recorded
 from deplan.collision.clearance import interpolate_path, self_clearance, shape_clearances
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.plots.base import HIGHLIGHT, MARGIN_COLOR, PlanLike, empty_figure, new_figure

@@ -11,7 +11,7 @@ from deplan.io.plan_obstacles import read_obstacles
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
-from deplan.clearance_names import describe_recorded
+from deplan.world.clearance_kinds import describe_recorded
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.windows import RecordingWindow
 from deplan.world.obstacles import ObstacleSet
@@ -22,7 +22,7 @@ log = logging.getLogger(__name__)
 def plan_caption(source: PlanSource, name: str | None = None) -> str:
     """One line about the plan (called ``name``, default its source's name): status, steps
     and time, goal error, the recorded obstacle, floor and self clearances
-    (:mod:`deplan.clearance_names`)."""
+    (:mod:`deplan.world.clearance_kinds`)."""
     parts = [
         f"{name or source.name}: {source.status}",
         f"{source.steps} steps ({source.duration:.2f} s)",

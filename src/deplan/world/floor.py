@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from deplan.errors import checked_arguments
 from deplan.errors import ScenarioError, shown
 from deplan.schema import is_finite
 
@@ -42,6 +43,7 @@ def floor_problem(
     return None
 
 
+@checked_arguments
 @dataclass(frozen=True)
 class World:
     """What surrounds the obstacles: ``floor`` (whether the floor plane is there) at

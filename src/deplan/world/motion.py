@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from deplan.errors import checked_arguments
 from deplan.errors import ObstacleError
 from deplan.world.values import floats, shown_value
 
@@ -105,6 +106,7 @@ def keyframes_problem(t: object, center: object) -> str | None:
     return None
 
 
+@checked_arguments
 @dataclass(frozen=True, eq=False)
 class Keyframes:
     """A course through centres ``center`` (m, ``(K, 3)``) reached at times ``t`` (s,

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from deplan.errors import checked_arguments
 from deplan.errors import ObstacleError, did_you_mean, shown
 from deplan.world import shapes
 from deplan.world.motion import MAX_SPEED, Keyframes, keyframe_centers, speed_problem
@@ -141,6 +142,7 @@ def _motion_problem(o: Obstacle) -> str | None:
     return speed_problem(velocity)
 
 
+@checked_arguments
 @dataclass(frozen=True, eq=False)
 class Obstacle:
     """An obstacle: a ``shape`` placed by ``center`` (m, at t = 0) and ``rotation`` (world
