@@ -139,6 +139,7 @@ def _row(planner, scenario, seed, success, energy):
         "seed": seed, "success": success, "valid": success, "status": "reached",
         "planning_time_s": 1.0, "energy_J": energy, "joint_path_length_rad": 1.0,
         "ee_path_length_m": 1.0, "min_clearance_m": 0.05, "evaluations": 10,
+        "duration_s": 2.0,
     }  # fmt: skip
 
 

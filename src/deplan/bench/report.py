@@ -11,41 +11,41 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def energy_vs_success(summary: list[dict], path: str | Path) -> Path:
-    """Median energy (J, successful runs; electrical where the runs have it, else
-    mechanical) against success rate (%), one point per planner and family."""
+    """Median energy against the straight joint motion of the same duration (%, each run
+    in its energy model, successful runs) against success rate (%), one point per planner
+    and family.  A same-duration ratio: energies of motions of different durations are
+    not put on one axis."""
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
     families = sorted({s["family"] for s in summary})
     markers = dict(zip(families, "osD^v<>p"))
     for s in summary:
-        energy = _energy(s)
-        if energy is None:
+        ratio = s.get("energy_vs_straight")
+        if ratio is None:
             continue
-        ax.scatter(s["success_pct"], energy, marker=markers[s["family"]], s=40)
+        ax.scatter(s["success_pct"], 100.0 * ratio, marker=markers[s["family"]], s=40)
         ax.annotate(
             s["planner"],
-            (s["success_pct"], energy),
+            (s["success_pct"], 100.0 * ratio),
             fontsize=7,
             xytext=(4, 2),
             textcoords="offset points",
         )
     for family, marker in markers.items():
         ax.scatter([], [], marker=marker, color="gray", label=family)
+    ax.axhline(0.0, color="0.6", lw=0.8)
     ax.set_xlabel("success (reached and valid), %")
     models = {s.get("energy_model") or "mechanical" for s in summary}
-    ax.set_ylabel(f"median {' / '.join(sorted(models))} energy of successes, J")
-    ax.set_title("energy against success")
+    ax.set_ylabel(
+        f"median {' / '.join(sorted(models))} energy vs the straight\n"
+        "joint motion of the same duration, %"
+    )
+    ax.set_title("energy against success (each run against its own duration's straight motion)")
     ax.grid(alpha=0.3)
     ax.legend(title="family", fontsize=8)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
     return Path(path)
-
-
-def _energy(summary: dict) -> float | None:
-    if summary.get("energy_model") == "electrical":
-        return summary.get("median_electrical_J")
-    return summary.get("median_mechanical_J", summary["median_energy_J"])
 
 
 def planning_time_boxes(rows: list[dict], path: str | Path) -> Path:

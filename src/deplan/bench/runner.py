@@ -53,8 +53,10 @@ def run_one(job: Job) -> dict:
         "planner": planner_name,
         "seed": seed,
         "status": plan.status,
-        "valid": report.valid,
-        "collision_free": report.checks["collision_free"],
+        # a plan its own check found colliding is not valid, whatever the validator's
+        # coarser samples saw
+        "valid": report.valid and plan.status != "collision",
+        "collision_free": report.checks["collision_free"] and plan.status != "collision",
         "success": plan.status == "reached" and report.valid,
         "goal_error_m": report.goal_error_m,
         "steps": metrics.steps,
@@ -201,16 +203,25 @@ def planned_energy(row: dict) -> float | None:
 
 def _paired_energy(group: list[dict], reference: dict[tuple, dict]) -> tuple[float | None, int]:
     """Median of ``E / E_ref - 1`` (each in its energy model) over the runs (scenario, seed)
-    where both this planner and the reference planner succeeded, and how many such pairs
-    there were.  The durations may differ: ``deplan bench run --duration`` makes them equal."""
+    where both this planner and the reference planner succeeded with motions of the same
+    duration (:func:`same_duration`), and how many such pairs there were: energies of
+    motions of different durations are not compared (``deplan bench run --duration``
+    makes them equal)."""
     ratios = []
     for r in group:
         ref = reference.get((r["scenario"], r["seed"]))
-        if r["success"] and ref is not None and ref["success"]:
+        if r["success"] and ref is not None and ref["success"] and same_duration(r, ref):
             mine, theirs = planned_energy(r), planned_energy(ref)
             if mine is not None and theirs and theirs > 0:
                 ratios.append(mine / theirs - 1.0)
     return (statistics.median(ratios) if ratios else None), len(ratios)
+
+
+def same_duration(row: dict, other: dict, tolerance: float = 1e-3) -> bool:
+    """Whether two rows' motions last as long, within ``tolerance`` s (false when either
+    duration is unknown)."""
+    a, b = row.get("duration_s"), other.get("duration_s")
+    return a is not None and b is not None and abs(a - b) <= tolerance
 
 
 def _vs_straight(good: list[dict], clear_only: bool = False) -> list[float]:
@@ -255,8 +266,10 @@ def summarise(rows: list[dict], reference: str | None = None) -> list[dict]:
                 "planner": planner,
                 "runs": len(group),
                 "success_pct": 100.0 * len(good) / len(group),
-                "collisions": sum(not r["valid"] and r["status"] != "not_reached" for r in group)
-                + sum(r["status"] == "collision" for r in group if r["valid"]),
+                "collisions": sum(
+                    r["status"] == "collision" or (not r["valid"] and r["status"] != "not_reached")
+                    for r in group
+                ),
                 "median_time_s": _median([r["planning_time_s"] for r in group]),
                 "p95_time_s": _p95([r["planning_time_s"] for r in group]),
                 "median_energy_J": _median([r["energy_J"] for r in good]),
@@ -315,16 +328,18 @@ def markdown(summary: list[dict]) -> str:
     electrical and mechanical, with the median duration beside them.  "vs straight, same
     duration" is the median of each run's energy (its energy model) against the straight
     joint motion to its own end configuration lasting as long; "energy vs REF" the median,
-    over the runs both got right, of each run's energy against the reference planner's on
-    the same scenario and seed (with the number of such runs; at the same duration only
-    with ``deplan bench run --duration``).  "where clear" counts only the runs whose
+    over the runs both got right with motions of the same duration, of each run's energy
+    against the reference planner's on the same scenario and seed (with the number of such
+    runs; ``deplan bench run --duration`` makes every duration equal).  This is the wide
+    table (``deplan bench report --wide``); :func:`deplan.bench.summary_view.narrow` is
+    the terminal's.  "where clear" counts only the runs whose
     straight motion is a valid plan itself (``straight_clear``)."""
     reference = summary[0]["reference"] if summary else "?"
     lines = [
         "| robot | family | planner | runs | success | collisions | median time (s) | "
         "p95 time (s) | median electrical (J) | median mechanical (J) | median duration (s) | "
         "vs straight, same duration: all / where clear / worst where clear (runs) | "
-        "energy vs " + str(reference) + " (paired runs) | "
+        "energy vs " + str(reference) + ", same duration (paired runs) | "
         "median joint path (rad) | median EE path (m) | min clearance (mm) | "
         "median evaluations | max peak fraction v / a / effort |",
         "|---|---|---|" + "---:|" * 15,

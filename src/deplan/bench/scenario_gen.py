@@ -21,8 +21,9 @@ A scenario is drawn as follows (all from one ``numpy.random.Generator``):
    obstacle flying through the arm's base column, say, hits whatever the arm
    does.
 5. With the floor on (an arm known by name, :func:`~deplan.config.world_reader.default_world`),
-   a draw that passed is still rejected if the goal lies within ``goal_clearance`` of
-   the floor or below it, if the start is within ``start_clearance`` of it (the capsules
+   a draw that passed is still rejected if an obstacle is not wholly above the floor at
+   t = 0 (its centre less than its radius above it), if the goal lies within
+   ``goal_clearance`` of the floor or below it, if the start is within ``start_clearance`` of it (the capsules
    standing on it exempt, :mod:`deplan.robot.floor_contact`), or if no goal pose of
    step 4 keeps ``goal_pose_clearance`` from it.  These come last, so that a draw they
    pass takes the same random numbers as before the floor existed.
@@ -153,7 +154,7 @@ def _acceptable(
         backend, rng, q_start, obstacle_set, times, family.avoid_samples, family.avoid_clearance
     ):
         return False
-    return _clear_of_floor(robot, q_start, goal, poses, family, margin)
+    return _clear_of_floor(robot, q_start, goal, poses, family, margin, obstacle_set)
 
 
 def goal_poses(backend, robot: Robot, goal: np.ndarray, q_start: np.ndarray, rng) -> list:
@@ -190,12 +191,15 @@ def _clear_of_floor(
     poses: list[np.ndarray],
     family: Family,
     margin: float,
+    obstacles: ObstacleSet,
 ) -> bool:
-    """Step 5 of the module's notes: goal, start and a goal pose clear of the floor (true
-    without a floor)."""
+    """Step 5 of the module's notes: every obstacle wholly above the floor at t = 0, goal,
+    start and a goal pose clear of the floor (true without a floor)."""
     world = default_world(robot)
     if not world.floor:
         return True
+    if np.any(obstacles.centers[:, 2] - obstacles.radii < world.floor_height):
+        return False  # an obstacle (partly) below the floor: no sensor would report it
     if goal[2] - world.floor_height < family.goal_clearance:
         return False
     floor = ObstacleSet.of([]).with_floor(world.floor_height)

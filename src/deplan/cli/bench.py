@@ -160,6 +160,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "first; for online rows, offline-path); it applies to the rows of its kind",
     )
     o.add_argument("--out", type=Path, default=Path("bench-report"), help="folder")
+    o.add_argument(
+        "--wide",
+        action="store_true",
+        help="print the wide summary (every column, 18) instead of the terminal's narrow "
+        "one; summary.md always holds the wide one",
+    )
 
 
 def _check_run_flags(args: argparse.Namespace, planners: list[str], console: Console) -> None:
@@ -246,11 +252,11 @@ def _run_suite(args: argparse.Namespace, console: Console) -> int:
 def _print_summaries(rows: list[dict], console: Console) -> None:
     """The offline rows' summary (the first offline planner the reference) and the online
     contenders' report, for the kinds of rows there are."""
-    from deplan.bench import online_report, runner
+    from deplan.bench import online_report, runner, summary_view
 
     offline, online = online_report.split(rows)
     if offline:
-        console.print(runner.markdown(runner.summarise(offline)), markup=False)
+        console.print(summary_view.narrow(runner.summarise(offline)), markup=False)
     if online:
         console.print(online_report.markdown(online), markup=False)
 
@@ -258,7 +264,7 @@ def _print_summaries(rows: list[dict], console: Console) -> None:
 def _write_reports(rows: list[dict], args: argparse.Namespace, console: Console) -> None:
     """``deplan bench report``'s files: the offline summary and plots for offline rows, the
     online report for the online contenders' rows; ``--reference`` applies to its kind."""
-    from deplan.bench import online_report, runner
+    from deplan.bench import online_report, runner, summary_view
     from deplan.bench import report as figures
 
     offline, online = online_report.split(rows)
@@ -270,7 +276,8 @@ def _write_reports(rows: list[dict], args: argparse.Namespace, console: Console)
         (args.out / "summary.md").write_text(runner.markdown(summary))
         figures.energy_vs_success(summary, args.out / "energy_vs_success.png")
         figures.planning_time_boxes(offline, args.out / "planning_time.png")
-        console.print(runner.markdown(summary), markup=False)
+        table = runner.markdown(summary) if args.wide else summary_view.narrow(summary)
+        console.print(table, markup=False)
         written += ["summary.md", "energy_vs_success.png", "planning_time.png"]
     if online:
         names = {r["planner"] for r in online}
