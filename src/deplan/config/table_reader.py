@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from deplan.errors import ScenarioError, shown
+from deplan.errors import ScenarioError, did_you_mean, shown
 from deplan.schema import is_finite
 
 
@@ -21,9 +21,10 @@ class TableReader:
         self.data = data
         unknown = sorted(set(data) - allowed)
         if unknown:
+            hint = did_you_mean(str(unknown[0]), sorted(allowed)) if len(unknown) == 1 else ""
             self.fail(
                 f"[{table}] has unknown key(s) {', '.join(repr(k) for k in unknown)}; "
-                f"expected some of: {', '.join(sorted(allowed))}"
+                f"expected some of: {', '.join(sorted(allowed))}{hint}"
             )
 
     def fail(self, message: str) -> None:

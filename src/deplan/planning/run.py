@@ -108,8 +108,8 @@ class Run:
                 return self.finish(
                     "goal_unreachable",
                     f"goal {np.round(goal, 4).tolist()} m is out of reach: the closest the end "
-                    f"effector gets within its joint limits is {closest:.4f} m (tolerance "
-                    f"{opts.goal_tolerance} m)",
+                    f"effector gets within its joint limits is {closest:.4f} m from the goal "
+                    f"(tolerance {opts.goal_tolerance} m)",
                 )
             if spec.rotation is not None:
                 angle = orientation_reach(self.scenario, closest_q, rng)
