@@ -107,6 +107,7 @@ class LiveViewer:
             opts.goal_tolerance,
             opts.cost.safety_margin,
             collision=self.collision,
+            goal_rotation=scenario.goal_spec.rotation,
         )
         self._dt = float(opts.dt)
         self.vis["deplan"].delete()

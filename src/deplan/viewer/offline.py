@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import logging
+import math
 from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
 
 from deplan.errors import DeplanError
 from deplan.io.plan_file import PlanFile
@@ -68,8 +72,21 @@ def make_scene(
         source.goal_tolerance,
         source.margin if margin is None else margin,
         collision=collision,
+        goal_rotation=goal_rotation(source.document),
     )
 
+
+def goal_rotation(document: dict) -> np.ndarray | None:
+    """The goal's orientation (3x3) of a plan whose ``goal_orientation`` is a quaternion
+    ``[x, y, z, w]``, else None."""
+    quaternion = document.get("goal_orientation")
+    try:
+        x, y, z, w = (float(v) for v in quaternion)
+    except (TypeError, ValueError):
+        return None
+    if not all(math.isfinite(v) for v in (x, y, z, w)) or not any((x, y, z, w)):
+        return None
+    return pin.Quaternion(w, x, y, z).normalized().matrix()
 
 def record_plan(
     plan: Plan | PlanFile | PlanSource,

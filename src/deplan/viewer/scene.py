@@ -4,7 +4,8 @@ The scene, in the plan's world frame (m):
 
 * the robot: its URDF visual geometry (meshes or primitives) when it loads, else
   (or with ``collision=True``) its collision capsules;
-* the goal as a green marker (with its tolerance ball when that is larger);
+* the goal as a green marker (with its tolerance ball when that is larger), and for a
+  pose goal its orientation as a small triad (x red, y green, z blue);
 * the obstacles, each in its own shape and rotation (:mod:`~deplan.viewer.shapes`),
   drawn twice (in the normal and in the warning colour) so that the warning colour
   can be switched on while the arm is within the safety margin of that obstacle; a
@@ -125,6 +126,10 @@ def _visual_model(robot: Robot) -> pin.GeometryModel | None:
     return geom
 
 
+#: length (m) of the axes drawn at a pose goal
+GOAL_TRIAD = 0.1
+
+
 class PlanScene:
     """Draws one robot, goal and obstacle set into meshcat visualizers, and animates a path.
 
@@ -145,8 +150,11 @@ class PlanScene:
         *,
         collision: bool = False,
         palette: Palette = PALETTE,
+        goal_rotation: np.ndarray | None = None,
     ) -> None:
         self.robot = robot
+        #: the goal's orientation (3x3, world from end effector) for a pose goal, else None
+        self.goal_rotation = None if goal_rotation is None else np.asarray(goal_rotation, float)
         self.obstacles = obstacles
         self.goal = np.asarray(goal, dtype=float)
         self.goal_tolerance = float(goal_tolerance)
@@ -284,7 +292,11 @@ class PlanScene:
         node["marker"].set_object(mg.Sphere(0.02), phong(pal.goal))
         if self.goal_tolerance > 0.02:
             node["tolerance"].set_object(mg.Sphere(self.goal_tolerance), phong(pal.goal, 0.3))
-        node.set_transform(translation(self.goal))
+        placement = translation(self.goal)
+        if self.goal_rotation is not None:  # a pose goal: its axes, x red, y green, z blue
+            node["orientation"].set_object(mg.triad(GOAL_TRIAD))
+            placement[:3, :3] = self.goal_rotation
+        node.set_transform(placement)
 
     def draw_obstacle_paths(self, vis: meshcat.Visualizer, duration: float) -> None:
         """A line along each moving obstacle's route from t = 0 to ``duration`` (s): straight
