@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from deplan.viewer.dae_compact import compact_dae
 from deplan.viewer.meshcat_compat import DaeMeshGeometry, mg
 from deplan.viewer.meshcat_compat import MeshcatVisualizer as _PinocchioVisualizer
 
@@ -205,18 +206,22 @@ class MeshcatVisualizer(_PinocchioVisualizer):
 
     def loadViewerGeometryObject(self, geometry_object, geometry_type, color=None):
         path = str(geometry_object.meshPath)
-        parts = None
+        whole = parts = None
         if path.lower().endswith(".dae") and not geometry_object.overrideMaterial:
             if color is None and Path(path).is_file():
-                parts = split_collada(Path(path).read_text(encoding="utf-8", errors="replace"))
+                whole = Path(path).read_text(encoding="utf-8", errors="replace")
+                parts = split_collada(whole)
         try:
-            resources = None if parts is None else DaeMeshGeometry(path).img_resources
+            resources = None if whole is None else DaeMeshGeometry(path).img_resources
         except Exception:  # a texture missing: Pinocchio warns of it and skips the mesh
-            parts = None
-        if parts is None or resources is None:
+            whole = None
+        if whole is None or resources is None:
             return super().loadViewerGeometryObject(geometry_object, geometry_type, color)
         node = self.viewer[self.getViewerNodeName(geometry_object, geometry_type)]
-        for i, text in enumerate(parts):  # with the textures it names, as data URLs
+        # each text compacted (dae_compact: its numbers rounded far below a pixel), with the
+        # textures it names, as data URLs; a file meshcat draws whole goes to the node itself
+        sent = [(whole, node)] if parts is None else [(p, node[f"part{i}"]) for i, p in enumerate(parts)]
+        for text, target in sent:
             used = {k: v for k, v in resources.items() if k in text}
-            node.window.send(DaePart(text, used, node[f"part{i}"].path))
+            node.window.send(DaePart(compact_dae(text), used, target.path))
         return None
