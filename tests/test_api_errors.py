@@ -33,7 +33,10 @@ JUNK = st.one_of(
     st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
     st.sampled_from([object(), b"\x00", np.zeros(3), np.full((2, 2), np.nan), 1j, (1, 2, 3)]),
 )
-NAMES = st.one_of(st.sampled_from(["methd", "sed", "dt", "seed", "method", "max_steps"]), st.text(min_size=1, max_size=8))
+NAMES = st.one_of(
+    st.sampled_from(["methd", "sed", "dt", "seed", "method", "max_steps"]),
+    st.text(min_size=1, max_size=8),
+)
 
 
 def field_names(cls) -> list[str]:
@@ -63,13 +66,17 @@ def _calls(call) -> None:
         one_line(error)
 
 
-@settings(max_examples=150, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(
+    max_examples=150, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck)
+)
 @given(changes=st.dictionaries(NAMES, JUNK, max_size=3))
 def test_with_options_raises_only_deplan_errors(changes):
     _calls(lambda: SCENARIO.with_options(**changes))
 
 
-@settings(max_examples=150, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(
+    max_examples=150, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck)
+)
 @given(data=st.data())
 def test_options_constructors_raise_only_deplan_errors(data):
     cls = data.draw(st.sampled_from(CLASSES))
@@ -78,7 +85,9 @@ def test_options_constructors_raise_only_deplan_errors(data):
     _calls(lambda: cls(**kwargs))
 
 
-@settings(max_examples=150, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(
+    max_examples=150, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck)
+)
 @given(data=st.data())
 def test_obstacle_and_keyframes_raise_only_deplan_errors(data):
     names = st.one_of(st.sampled_from(field_names(Obstacle)), NAMES)
@@ -89,7 +98,9 @@ def test_obstacle_and_keyframes_raise_only_deplan_errors(data):
     _calls(lambda: Keyframes(t, centers))
 
 
-@settings(max_examples=100, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(
+    max_examples=100, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck)
+)
 @given(data=st.data())
 def test_scenario_constructor_raises_only_deplan_errors(data):
     base = {f.name: getattr(SCENARIO, f.name) for f in dataclasses.fields(SCENARIO) if f.init}

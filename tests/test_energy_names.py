@@ -61,10 +61,11 @@ def test_summary_leads_with_the_minimised_energy(quick_plan):
 
 
 def test_figures_say_which_energy_is_minimised(quick_plan, tmp_path):
-    from deplan.plots.convergence import _search_panel, minimised_model
-    from deplan.plots.energy import energy_figure
     import numpy as np
     from matplotlib.figure import Figure
+
+    from deplan.plots.convergence import _search_panel, minimised_model
+    from deplan.plots.energy import energy_figure
 
     doc = json.loads(quick_plan.to_json(tmp_path / "plan.json").read_text())
     assert minimised_model(doc) == "electrical"

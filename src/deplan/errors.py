@@ -173,7 +173,9 @@ def checked_arguments(cls: T) -> T:
         try:
             signature.bind(self, *args, **kwargs)
         except TypeError as exc:
-            raise OptionError(None, None, f"called with arguments it takes ({exc})", where) from None
+            raise OptionError(
+                None, None, f"called with arguments it takes ({exc})", where
+            ) from None
         init(self, *args, **kwargs)
 
     cls.__init__ = __init__

@@ -67,10 +67,14 @@ def checked_resting_ends(
         if low is not None and low >= 0.0:
             held.setdefault(c, set()).add(end)
             continue
-        why = "the floor moves" if moving else (
-            "its joint's parents can change its height, or its joint is not revolute"
-            if low is None
-            else f"it can come {-low * 1000:.1f} mm into the floor"
+        why = (
+            "the floor moves"
+            if moving
+            else (
+                "its joint's parents can change its height, or its joint is not revolute"
+                if low is None
+                else f"it can come {-low * 1000:.1f} mm into the floor"
+            )
         )
         checks["resting_ends"] = False
         problems.append(

@@ -348,10 +348,17 @@ def markdown(summary: list[dict]) -> str:
         clearance = None if s["min_clearance_m"] is None else s["min_clearance_m"] * 1000
         vs = s["energy_vs_ref"]
         paired = "–" if vs is None else f"{100 * vs:+.0f} % ({s['pairs_with_ref']})"
-        straight = " / ".join(
-            "–" if s.get(key) is None else f"{100 * s[key]:+.0f} %"
-            for key in ("energy_vs_straight", "energy_vs_clear_straight", "worst_vs_clear_straight")
-        ) + f" ({s.get('clear_straight_runs', 0)})"
+        straight = (
+            " / ".join(
+                "–" if s.get(key) is None else f"{100 * s[key]:+.0f} %"
+                for key in (
+                    "energy_vs_straight",
+                    "energy_vs_clear_straight",
+                    "worst_vs_clear_straight",
+                )
+            )
+            + f" ({s.get('clear_straight_runs', 0)})"
+        )
         mechanical = s.get("median_mechanical_J", s["median_energy_J"])
         lines.append(
             f"| {s['robot']} | {s['family']} | {s['planner']} | {s['runs']} | "

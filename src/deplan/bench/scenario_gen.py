@@ -23,8 +23,9 @@ A scenario is drawn as follows (all from one ``numpy.random.Generator``):
 5. With the floor on (an arm known by name, :func:`~deplan.config.world_reader.default_world`),
    a draw that passed is still rejected if an obstacle is not wholly above the floor at
    t = 0 (its centre less than its radius above it), if the goal lies within
-   ``goal_clearance`` of the floor or below it, if the start is within ``start_clearance`` of it (the capsules
-   standing on it exempt, :mod:`deplan.robot.floor_contact`), or if no goal pose of
+   ``goal_clearance`` of the floor or below it, if the start is within
+   ``start_clearance`` of it (the capsules standing on it exempt,
+   :mod:`deplan.robot.floor_contact`), or if no goal pose of
    step 4 keeps ``goal_pose_clearance`` from it.  These come last, so that a draw they
    pass takes the same random numbers as before the floor existed.
 """

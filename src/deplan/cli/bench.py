@@ -94,9 +94,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="bench_command", required=True, parser_class=type(p))
     g = sub.add_parser("generate", help="write seeded scenario files")
     g.add_argument("out", type=Path, help="folder for the scenario files")
-    g.add_argument(
-        "--robots", default="arm3dof", help="comma-separated, e.g. arm3dof,ur5,panda"
-    )
+    g.add_argument("--robots", default="arm3dof", help="comma-separated, e.g. arm3dof,ur5,panda")
     g.add_argument(
         "--families",
         help="comma-separated, e.g. static,paper,fast,crowded (default: every family)",

@@ -34,7 +34,11 @@ def energy_rows(plan: Plan) -> list[tuple[str, str]]:
             )
         )
     rows.append(
-        ("mechanical", "mechanical energy (spline time law)", f"{metrics.energy.energy:.3f} J{over}")
+        (
+            "mechanical",
+            "mechanical energy (spline time law)",
+            f"{metrics.energy.energy:.3f} J{over}",
+        )
     )
     rows.sort(key=lambda row: row[0] != metrics.minimised)
     out = [

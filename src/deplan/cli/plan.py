@@ -85,15 +85,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="override [planner] seed")
     p.add_argument("--max-steps", type=int, help="override [planner] max_steps")
     p.add_argument(
-        "--duration", type=float, metavar="SECONDS",
+        "--duration",
+        type=float,
+        metavar="SECONDS",
         help="override [planner] duration: the motion lasts exactly this long (s)",
     )
     p.add_argument(
-        "--max-duration", type=float, metavar="SECONDS",
+        "--max-duration",
+        type=float,
+        metavar="SECONDS",
         help="override [planner] max_duration: the motion lasts at most this long (s)",
     )
     p.add_argument(
-        "--energy", choices=ENERGY_MODELS, help="override [planner.cost] energy",
+        "--energy",
+        choices=ENERGY_MODELS,
+        help="override [planner.cost] energy",
     )
     p.add_argument(
         "--time-limit", type=float, metavar="SECONDS", help="override [planner] time_limit (s)"
@@ -157,7 +163,8 @@ def summary_table(plan: Plan) -> Table:
         (
             "the paper's energy proxy sum |dP| + sum K",
             f"{plan.energy_proxy:.3f} J (sum |dP| potential change "
-            f"{plan.potential_change.sum():.3f} J, sum K kinetic energy {plan.kinetic.sum():.3f} J)",
+            f"{plan.potential_change.sum():.3f} J, sum K kinetic energy "
+            f"{plan.kinetic.sum():.3f} J)",
         ),
     ]
     if plan.search_history is not None:

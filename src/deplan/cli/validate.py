@@ -92,7 +92,12 @@ def report_table(report: ValidationReport) -> Table:
     ]
     if report.exempt_pairs:
         rows.insert(
-            1, ("not measured", ", ".join(report.exempt_pairs) + " (they cannot change height, or both their ends rest)")
+            1,
+            (
+                "not measured",
+                ", ".join(report.exempt_pairs)
+                + " (they cannot change height, or both their ends rest)",
+            ),
         )
     for key, value in rows:
         table.add_row(key, value)

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from deplan.errors import checked_arguments
 from deplan import schema
 from deplan.config.methods import ENERGY_MODELS
+from deplan.errors import checked_arguments
 from deplan.optimize.options import DEOptions
 from deplan.robot import GRAVITY, Robot
 from deplan.schema import option

@@ -10,12 +10,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from deplan.errors import checked_arguments
 from deplan import schema
 from deplan.backends.registry import BACKEND_NAMES
 from deplan.config.method_options import CostOptions, PathOptions
 from deplan.config.methods import METHOD_NAMES
-from deplan.errors import OptionError
+from deplan.errors import OptionError, checked_arguments
 from deplan.optimize.options import DEOptions
 from deplan.schema import option, table
 

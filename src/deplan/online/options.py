@@ -11,8 +11,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-from deplan.errors import checked_arguments
 from deplan import schema
+from deplan.errors import checked_arguments
 from deplan.online.sensor import PREDICTORS
 from deplan.schema import option
 

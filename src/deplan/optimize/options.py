@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from deplan.errors import checked_arguments
 from deplan import schema
+from deplan.errors import checked_arguments
 from deplan.schema import option
 
 

@@ -21,10 +21,10 @@ from matplotlib.lines import Line2D
 from matplotlib.transforms import offset_copy
 
 from deplan.backends import make_backend
-from deplan.world.clearance_kinds import describe_recorded
 from deplan.collision.clearance import interpolate_path, self_clearance, shape_clearances
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.plots.base import HIGHLIGHT, MARGIN_COLOR, PlanLike, empty_figure, new_figure
+from deplan.world.clearance_kinds import describe_recorded
 
 #: Clearance samples per step for the clearance figure (between the waypoints).
 CLEARANCE_SAMPLES_PER_STEP = 20
@@ -98,8 +98,9 @@ def clearance_figure(plan: PlanLike, *, margin: float | None = None) -> Figure:
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("clearance (mm)")
     recorded = describe_recorded(source.document)
-    ax.set_title(title if recorded is None else f"{title}\nthe plan's check: {recorded}",
-                 fontsize="medium")
+    ax.set_title(
+        title if recorded is None else f"{title}\nthe plan's check: {recorded}", fontsize="medium"
+    )
     ax.grid(True, alpha=0.3)
     handles = [h for h in ax.get_legend_handles_labels()[0] if h not in labelled]
     ax.legend(handles=handles, loc="best", fontsize="x-small", ncol=2)

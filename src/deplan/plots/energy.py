@@ -46,7 +46,9 @@ def energy_figure(plan: PlanLike) -> Figure:
     ]
     lines.sort(key=lambda line: line[0] != minimised)  # the minimised one leads
     for model, style, what in lines:
-        energy = metrics.get(f"energy_{model}_J", metrics.get("energy_J") if model == "mechanical" else None)
+        energy = metrics.get(
+            f"energy_{model}_J", metrics.get("energy_J") if model == "mechanical" else None
+        )
         if isinstance(energy, (int, float)):
             tag = ", minimised" if model == minimised else ""
             bottom.axhline(

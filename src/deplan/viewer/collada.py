@@ -220,7 +220,11 @@ class MeshcatVisualizer(_PinocchioVisualizer):
         node = self.viewer[self.getViewerNodeName(geometry_object, geometry_type)]
         # each text compacted (dae_compact: its numbers rounded far below a pixel), with the
         # textures it names, as data URLs; a file meshcat draws whole goes to the node itself
-        sent = [(whole, node)] if parts is None else [(p, node[f"part{i}"]) for i, p in enumerate(parts)]
+        sent = (
+            [(whole, node)]
+            if parts is None
+            else [(p, node[f"part{i}"]) for i, p in enumerate(parts)]
+        )
         for text, target in sent:
             used = {k: v for k, v in resources.items() if k in text}
             node.window.send(DaePart(compact_dae(text), used, target.path))

@@ -4,10 +4,11 @@ A ``.dae`` keeps its vertices, normals and texture coordinates as ``<float_array
 often to eight significant digits: the UR5's meshes make a 10 MB page, most of it these
 numbers.  :func:`compact_dae` writes each array's numbers to a fixed number of decimals,
 chosen so that the rounding error is at most :data:`RELATIVE` of the array's largest
-magnitude (1e-3 of a mesh's size: at most 0.2 mm on a 0.2 m link, a fifth of a pixel when a
-metre spans 1000 pixels; normals to 1e-3 of their unit length), drops the zeros that say nothing (``0.500`` -> ``0.5``, ``-0.000`` -> ``0``), and
-collapses runs of whitespace in index lists (``<p>``, ``<vcount>``).  Everything else of the
-file is left as it is; the meshes are drawn only (collisions use the capsules).
+magnitude (1e-3: at most 0.2 mm on a 0.2 m link, a fifth of a pixel when a metre spans
+1000 pixels; normals to 1e-3 of their unit length), drops the zeros that say nothing
+(``0.500`` -> ``0.5``, ``-0.000`` -> ``0``), and collapses runs of whitespace in index
+lists (``<p>``, ``<vcount>``).  Everything else of the file is left as it is; the meshes
+are drawn only (collisions use the capsules).
 """
 
 from __future__ import annotations

@@ -15,9 +15,9 @@ from deplan.io.plan_obstacles import read_obstacles
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
-from deplan.world.clearance_kinds import describe_recorded
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.windows import RecordingWindow
+from deplan.world.clearance_kinds import describe_recorded
 from deplan.world.obstacles import ObstacleSet
 
 log = logging.getLogger(__name__)
@@ -87,6 +87,7 @@ def goal_rotation(document: dict) -> np.ndarray | None:
     if not all(math.isfinite(v) for v in (x, y, z, w)) or not any((x, y, z, w)):
         return None
     return pin.Quaternion(w, x, y, z).normalized().matrix()
+
 
 def record_plan(
     plan: Plan | PlanFile | PlanSource,

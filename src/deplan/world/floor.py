@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from deplan.errors import checked_arguments
-from deplan.errors import ScenarioError, shown
+from deplan.errors import ScenarioError, checked_arguments, shown
 from deplan.schema import is_finite
 
 #: Height (m) of the robot's base: the origin of its root frame, which is the world frame.

@@ -20,8 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from deplan.errors import checked_arguments
-from deplan.errors import ObstacleError
+from deplan.errors import ObstacleError, checked_arguments
 from deplan.world.values import floats, shown_value
 
 #: Fastest obstacle accepted (m/s): beyond it a scenario is a typo, not a moving obstacle.

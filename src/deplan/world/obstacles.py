@@ -15,8 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from deplan.errors import checked_arguments
-from deplan.errors import ObstacleError, did_you_mean, shown
+from deplan.errors import ObstacleError, checked_arguments, did_you_mean, shown
 from deplan.world import shapes
 from deplan.world.motion import MAX_SPEED, Keyframes, keyframe_centers, speed_problem
 from deplan.world.obstacle_set import ObstacleSet
