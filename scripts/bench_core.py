@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan.collision.sweep import grid_size
+from deplan.backends.sweep import grid_size
 from deplan.optimize import adapters, de
 from deplan.planning.cost import StepCost
 from deplan.planning.greedy import step_bounds

@@ -13,7 +13,7 @@ from deplan import geometry
 from deplan.backends import make_backend
 from deplan.backends.analytic import AnalyticBackend
 from deplan.backends.pinocchio_backend import PinocchioBackend
-from deplan.collision.sweep import SweepStep, grid_size
+from deplan.backends.sweep import SweepStep, grid_size
 from deplan.errors import BackendError
 from deplan.planning.cost import CostOptions, StepCost
 from deplan.robot import load_robot
@@ -192,7 +192,7 @@ def test_sweep_clearance_agrees_and_is_sound(backends, batch, obstacles, arm, ma
 
 
 def test_next_sample_rule():
-    from deplan.collision.sweep import next_sample
+    from deplan.backends.sweep import next_sample
 
     assert next_sample(0, 10, 0.3, 0.05, 0.0) == 10  # nothing moves: only the waypoint
     assert next_sample(0, 10, 0.3, 0.05, 1.0) == 3  # 0.3 / 1.0 of the way: grid point 3
@@ -225,7 +225,7 @@ def test_self_collision_agrees_and_counts(backends, arm):
 
 
 def test_vectorised_next_sample_matches_scalar():
-    from deplan.collision.sweep import next_sample, next_samples
+    from deplan.backends.sweep import next_sample, next_samples
 
     rng = np.random.default_rng(9)
     clearance = np.concatenate([rng.uniform(-0.2, 1.5, 500), [np.inf, 0.05, 0.0]])

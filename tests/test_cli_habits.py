@@ -323,7 +323,7 @@ def test_import_deplan_is_lazy_but_the_names_resolve():
 
 
 def test_cli_choices_match_the_registries():
-    from deplan.backends.registry import BACKEND_NAMES
+    from deplan.config.backends import BACKEND_NAMES
     from deplan.config.methods import METHOD_NAMES
 
     assert common.backend_names() == BACKEND_NAMES

@@ -15,7 +15,7 @@ from deplan import geometry
 from deplan.backends import BACKEND_NAMES, make_backend
 from deplan.backends.kernel_backend import KernelBackend
 from deplan.backends.pinocchio_backend import PinocchioBackend
-from deplan.collision.sweep import SweepStep, grid_size
+from deplan.backends.sweep import SweepStep, grid_size
 from deplan.io.plan_file import read_plan, write_plan_json
 from deplan.planning.cost import CostOptions, StepCost
 from deplan.robot import load_robot

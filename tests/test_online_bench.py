@@ -15,11 +15,11 @@ from rich.console import Console
 from deplan.bench import online_contenders as oc
 from deplan.bench import online_report, runner, suites
 from deplan.cli import bench as bench_command
+from deplan.config.online_options import PLANNERS
 from deplan.config.scenario import load_scenario
 from deplan.config.scenario_writer import write_scenario
 from deplan.errors import DeplanError
 from deplan.motion.trajectory import Trajectory
-from deplan.online.options import PLANNERS
 from deplan.validate_world import CollisionInterval
 from deplan.world.motion import Keyframes
 from deplan.world.obstacles import Obstacle

@@ -10,11 +10,11 @@ import pytest
 
 import deplan
 from conftest import EXAMPLES
+from deplan.config.online_options import PLANNERS
 from deplan.config.scenario import load_scenario
 from deplan.errors import DeplanError, OptionError
 from deplan.online import OnlineOptions, bspline, simulate
 from deplan.online.loop import planner_class
-from deplan.online.options import PLANNERS
 
 CLOCKED = OnlineOptions(clock="evaluations")
 

@@ -10,8 +10,8 @@ import pytest
 import deplan
 from conftest import EXAMPLES
 from deplan.backends import make_backend
+from deplan.backends.sweep import grid_size
 from deplan.collision.path_check import check_path
-from deplan.collision.sweep import grid_size
 from deplan.planning.cost import CostOptions, StepCost
 from deplan.world.obstacles import Obstacle, ObstacleSet
 

@@ -10,7 +10,7 @@ import pytest
 
 from conftest import random_configurations
 from deplan.backends import make_backend
-from deplan.collision.sweep import StepFilter, SweepStep, grid_size, obstacles_key
+from deplan.backends.sweep import StepFilter, SweepStep, grid_size, obstacles_key
 from deplan.errors import BackendError
 from deplan.kernel.obstacles import END_B, SEGMENT
 from deplan.robot.floor_contact import floor_ends, floor_exempt, lowest_end_clearances

@@ -41,7 +41,7 @@ _PUBLIC: dict[str, str] = {
     "Robot": "deplan.robot.model",
     "load_robot": "deplan.robot.loading",
     "simulate": "deplan.online",
-    "OnlineOptions": "deplan.online.options",
+    "OnlineOptions": "deplan.config.online_options",
     "OnlineRun": "deplan.online.record",
 }
 
@@ -69,11 +69,11 @@ __all__ = [  # every name of _PUBLIC, and validate
 
 if TYPE_CHECKING:  # what static tools see; at run time these load on first use
     from deplan import validate
+    from deplan.config.online_options import OnlineOptions
     from deplan.config.scenario import Scenario, load_scenario
     from deplan.errors import DeplanError, PlanFileError, RobotModelError, ScenarioError
     from deplan.io.plan_file import PlanFile, read_plan, write_plan_csv, write_plan_json
     from deplan.online import simulate
-    from deplan.online.options import OnlineOptions
     from deplan.online.record import OnlineRun
     from deplan.planning import plan
     from deplan.planning.result import Plan

@@ -10,18 +10,15 @@
 Each is built for one robot and one set of obstacles of any shape
 (:mod:`~deplan.backends.obstacles`: the shapes and the checked pairs it keeps).
 
-The registry (:mod:`~deplan.backends.registry`) lists them by name.
+The registry (:mod:`~deplan.config.backends`) lists them by name.
 """
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
 
 from deplan.backends.base import Backend
-from deplan.backends.registry import BACKEND_NAMES, BACKENDS
-from deplan.errors import BackendError
+from deplan.config.backends import BACKEND_NAMES, BACKENDS
 from deplan.robot import Robot
 from deplan.world.obstacle_set import ObstacleSet
 
@@ -29,14 +26,8 @@ __all__ = ["BACKENDS", "BACKEND_NAMES", "Backend", "backend_class", "make_backen
 
 
 def backend_class(name: str) -> type:
-    """The class of the backend called ``name``."""
-    try:
-        module, cls = BACKENDS[name].split(":")
-    except KeyError:
-        raise BackendError(
-            f"unknown backend '{name}'; expected one of: {', '.join(BACKENDS)}"
-        ) from None
-    return getattr(importlib.import_module(module), cls)
+    """The class of the backend called ``name`` (:data:`deplan.config.backends.BACKENDS`)."""
+    return BACKENDS.load(name)
 
 
 def make_backend(

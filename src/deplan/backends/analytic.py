@@ -34,7 +34,7 @@ from deplan.backends import analytic_clearance, analytic_dynamics
 from deplan.backends.analytic_arm import MODEL_TOLERANCE, PaperArm
 from deplan.backends.base import as_samples
 from deplan.backends.obstacles import HeldObstacles
-from deplan.collision.sweep import StepFilter, SweepStep
+from deplan.backends.sweep import StepFilter, SweepStep
 from deplan.errors import BackendError
 from deplan.kernel.obstacles import END_A, END_B
 from deplan.robot import GRAVITY, Robot

@@ -9,7 +9,7 @@ on it, outward unit normal ``n``, the solid ``n . (p - x) <= 0``:
 a floor pair checked by one end of the link takes that end's height alone).  Each
 measures one configuration over its active pairs; two kernels batch them: over samples
 (:func:`min_clearance`) and along straight motions, sampled as
-:mod:`deplan.collision.sweep` says (:func:`sweep_clearance`).  Without planes the sphere
+:mod:`deplan.backends.sweep` says (:func:`sweep_clearance`).  Without planes the sphere
 kernel runs alone, as it did before planes.
 """
 
@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from deplan import geometry
-from deplan.collision.sweep import next_sample
+from deplan.backends.sweep import next_sample
 
 
 @numba.njit(cache=True, inline="always")
@@ -162,7 +162,7 @@ def sweep_clearance(
 ):
     """Smallest sampled clearance of each straight motion from ``q_prev`` to a row of ``Q``.
 
-    Sampled as :mod:`deplan.collision.sweep` says; the obstacles are at ``centers[k - 1]``
+    Sampled as :mod:`deplan.backends.sweep` says; the obstacles are at ``centers[k - 1]``
     (``(grid, J, 3)``) at grid index k; ``arm = (L1, L2, L3, seg_radius)``; pairs as in
     :func:`min_clearance`, ``spheres`` and ``planes`` the active ones, the result at most
     ``floor``.

@@ -19,7 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
-from deplan.collision.sweep import SweepStep
+from deplan.backends.sweep import SweepStep
 from deplan.robot import Robot
 from deplan.world.obstacle_set import ObstacleSet
 
@@ -27,7 +27,7 @@ from deplan.world.obstacle_set import ObstacleSet
 class Backend(Protocol):
     """Batched kinematics, energies and obstacle clearances of one robot."""
 
-    #: a name of the registry (backends/registry.py): "analytic", "pinocchio", "kernel".
+    #: a name of the registry (config/backends.py): "analytic", "pinocchio", "kernel".
     name: str
     robot: Robot
     #: Radius of each collision capsule (m), in the order of ``robot.capsules``.
@@ -84,7 +84,7 @@ class Backend(Protocol):
         """Smallest sampled clearance along the straight motion from ``q_prev`` to each ``Q[n]``.
 
         Samples on a ``grid``-interval time grid, skipping what is certified safe
-        (:mod:`deplan.collision.sweep`), from ``start``, the clearance of ``q_prev`` at ``t_prev``;
+        (:mod:`deplan.backends.sweep`), from ``start``, the clearance of ``q_prev`` at ``t_prev``;
         the motion lasts ``dt`` while ``obstacles`` move (the step's obstacles: the
         backend's shapes, in the same order, on their own motions, keyframes included).
         Every sample >= ``margin`` proves >= ``margin / 2`` along the whole motion, for

@@ -8,7 +8,7 @@ the whole population.
 
 :meth:`KernelBackend.sweep_clearance` follows the rules of
 :meth:`~deplan.backends.pinocchio_backend.PinocchioBackend.sweep_clearance`
-(:mod:`deplan.collision.sweep`: the step's pair prefilter and its floor, the shared grid,
+(:mod:`deplan.backends.sweep`: the step's pair prefilter and its floor, the shared grid,
 the skip rule) in one compiled loop over the candidates (:mod:`deplan.backends.kernel_sweep`).  It
 needs no pair deactivation: a pair the prefilter skips stays at or above its bound, which
 is at least the floor, so ``min(all pairs, floor) == min(checked pairs, floor)``.  Obstacles
@@ -24,7 +24,7 @@ import numpy as np
 from deplan.backends.base import as_samples
 from deplan.backends.kernel_sweep import sweep_rows
 from deplan.backends.obstacles import HeldObstacles
-from deplan.collision.sweep import StepFilter, SweepStep, sweep_start
+from deplan.backends.sweep import StepFilter, SweepStep, sweep_start
 from deplan.kernel import Kernel
 from deplan.robot import Robot
 from deplan.world.obstacle_set import ObstacleSet

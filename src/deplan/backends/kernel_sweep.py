@@ -1,6 +1,6 @@
 """The kernel backend's step sweep, fused into one compiled loop per candidate.
 
-The rules are :mod:`deplan.collision.sweep`'s (the shared grid, the skip rule
+The rules are :mod:`deplan.backends.sweep`'s (the shared grid, the skip rule
 ``next_sample``, the floor of the prefiltered pairs); for each candidate the loop visits
 its due grid times, computes forward kinematics and the smallest clearance over the
 checked obstacle pairs (any shape, :mod:`deplan.kernel.obstacles`) and self pairs there
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from deplan.collision.sweep import next_sample
+from deplan.backends.sweep import next_sample
 from deplan.kernel.distance import shapes_min, sphere_min
 from deplan.kernel.fk import fk_one, segments_one
 

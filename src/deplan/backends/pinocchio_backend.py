@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from deplan.backends.base import as_samples
 from deplan.backends.obstacles import HeldObstacles
-from deplan.collision.sweep import StepFilter, SweepStep, next_samples, sweep_start
+from deplan.backends.sweep import StepFilter, SweepStep, next_samples, sweep_start
 from deplan.kernel.obstacles import END_A, SEGMENT
 from deplan.robot import Capsule, Robot
 from deplan.world import shapes

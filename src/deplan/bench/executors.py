@@ -27,7 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from deplan.errors import DeplanError, lookup, shown
+from deplan.errors import DeplanError, shown
+from deplan.registry import Entry, Registry
 
 log = logging.getLogger(__name__)
 
@@ -58,12 +59,10 @@ Run = Callable[[Callable[[Any], Any], Sequence[Any], ExecutorOptions], Iterator[
 
 
 @dataclass(frozen=True)
-class Executor:
-    """A named way to run the jobs; ``takes_scheduler``: whether it connects to one."""
+class Executor(Entry):
+    """A named way to run the jobs (``target``: a :data:`Run`); ``takes_scheduler``:
+    whether it connects to one."""
 
-    name: str
-    description: str
-    run: Run
     takes_scheduler: bool = False
 
 
@@ -212,23 +211,23 @@ def check_workers(client, local: bool) -> None:
             )
 
 
-EXECUTORS: dict[str, Executor] = {
-    e.name: e
-    for e in (
-        Executor("local", "processes on this machine (--jobs; 1 runs in this process)", run_local),
+EXECUTORS = Registry(
+    "executor",
+    (
+        Executor("local", run_local, "processes on this machine (--jobs; 1 runs in this process)"),
         Executor(
             "dask",
-            "a dask cluster: --scheduler ADDRESS, or a local one of --jobs workers",
             run_dask,
+            "a dask cluster: --scheduler ADDRESS, or a local one of --jobs workers",
             takes_scheduler=True,
         ),
-    )
-}
+    ),
+)
 
 
 def executor(name: str) -> Executor:
     """The executor called ``name``; an unknown name is a DeplanError listing them."""
-    return lookup(EXECUTORS, name, "executor")
+    return EXECUTORS.entry(name)
 
 
 def check_scheduler(chosen: Executor, scheduler: str | None) -> None:

@@ -2,7 +2,7 @@
 ``--planners online-greedy,offline-path``; ``docs/random-obstacles.md``).
 
 * ``online-<planner>``, one for every planner of the closed loop
-  (:data:`deplan.online.options.PLANNERS`): ``deplan.simulate`` with that planner and the
+  (:data:`deplan.config.online_options.PLANNERS`): ``deplan.simulate`` with that planner and the
   scenario's ``[online]`` table; the obstacles' future is unknown to it, it sees them tick
   by tick.  With ``[online] clock = "wall"`` (the default) its compute is measured, so
   its rows depend on the machine's load (``clock = "evaluations"`` makes them
@@ -33,13 +33,14 @@ from pathlib import Path
 import numpy as np
 
 from deplan.bench.jobs import Job, family_of, job_scenario
+from deplan.config.online_options import PLANNERS, OnlineOptions
 from deplan.config.scenario import Scenario
-from deplan.errors import DeplanError, lookup
+from deplan.errors import DeplanError
 from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.motion.energy import mechanical_power
 from deplan.motion.trajectory import Trajectory
-from deplan.online.options import PLANNERS, OnlineOptions
 from deplan.planning.ik import solve_ik
+from deplan.registry import Entry, Registry
 from deplan.validate import ValidationReport, validate_plan
 
 log = logging.getLogger(__name__)
@@ -72,12 +73,10 @@ class Execution:
 
 
 @dataclass(frozen=True)
-class OnlineContender:
-    """A named way to run a scenario; ``deterministic``: the same rows on every run."""
+class OnlineContender(Entry):
+    """A named way to run a scenario (``target``: ``(scenario, folder) -> Execution``);
+    ``deterministic``: the same rows on every run."""
 
-    name: str
-    description: str
-    run: Callable[[Scenario, Path], Execution]
     deterministic: bool = True
 
 
@@ -167,25 +166,25 @@ def blind_path(scenario: Scenario, folder: Path) -> Execution:
     )
 
 
-CONTENDERS: dict[str, OnlineContender] = {
-    c.name: c
-    for c in (
+CONTENDERS = Registry(
+    "online contender",
+    (
         *(
             OnlineContender(
                 f"online-{name}",
-                f"the closed loop with its {name} planner (obstacles seen tick by tick)",
                 closed_loop(name),
+                f"the closed loop with its {name} planner (obstacles seen tick by tick)",
                 deterministic=False,
             )
             for name in PLANNERS
         ),
         OnlineContender(
             "offline-path",
-            "the path method planned once on the t = 0 prediction, executed blindly",
             blind_path,
+            "the path method planned once on the t = 0 prediction, executed blindly",
         ),
-    )
-}
+    ),
+)
 
 
 def is_online(name: str) -> bool:
@@ -193,7 +192,7 @@ def is_online(name: str) -> bool:
 
 
 def contender(name: str) -> OnlineContender:
-    return lookup(CONTENDERS, name, "online contender")
+    return CONTENDERS.entry(name)
 
 
 def check_overrides(planners: list[str], max_steps: int | None, duration: float | None) -> None:
@@ -329,4 +328,4 @@ def run_one(job: Job) -> dict:
     before any job runs: :func:`check_overrides`)."""
     name = job[1]
     path, scenario = job_scenario(job)
-    return online_row(path, name, scenario, contender(name).run(scenario, path.parent))
+    return online_row(path, name, scenario, contender(name).load()(scenario, path.parent))

@@ -165,7 +165,7 @@ def run_suite(
     if rows:
         log.info("resuming: %d of %d jobs done already", len(rows), len(work))
     todo = [i for i in range(len(work)) if i not in rows]
-    for k, row in chosen.run(run_job, [tagged[i] for i in todo], options):
+    for k, row in chosen.load()(run_job, [tagged[i] for i in todo], options):
         rows[todo[k]] = row
         if on_row:
             on_row(row)

@@ -9,12 +9,10 @@ Nothing here imports numba, Pinocchio, matplotlib or meshcat.
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import sys
 import time
 from collections.abc import Callable
-from functools import cache
 from pathlib import Path
 from typing import TextIO
 
@@ -113,16 +111,11 @@ def _check_writable_folder(option: str, path: Path, folder: Path) -> None:
         raise DeplanError(f"{option} {path}: folder {folder} is not writable")
 
 
-@cache
 def backend_names() -> tuple[str, ...]:
-    """The backends' names, from :mod:`deplan.backends.registry` read on its own: importing
-    it the usual way runs ``deplan.backends``, which compiles numba kernels."""
-    path = Path(__file__).resolve().parents[1] / "backends" / "registry.py"
-    spec = importlib.util.spec_from_file_location("_deplan_cli_backend_registry", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return tuple(module.BACKEND_NAMES)
+    """The backends' names (:mod:`deplan.config.backends`, which imports no backend)."""
+    from deplan.config.backends import BACKEND_NAMES
+
+    return BACKEND_NAMES
 
 
 def method_names() -> tuple[str, ...]:

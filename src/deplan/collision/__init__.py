@@ -1,6 +1,6 @@
 """Clearance along a motion: the one owner of how motions are sampled for collisions.
 
-* :mod:`~deplan.collision.sweep` -- the certified step sweep inside the cost (grid,
+* :mod:`~deplan.backends.sweep` -- the certified step sweep inside the cost (grid,
   Lipschitz skipping, pair prefilter), which every backend implements by its rules;
 * :mod:`~deplan.collision.path_check` -- the planner's final check of a whole path;
 * :mod:`~deplan.collision.clearance` -- clearances sampled along a path for figures,

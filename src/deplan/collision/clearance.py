@@ -5,7 +5,7 @@ waypoint i at ``t0 + i dt``, joints linear in between, obstacles on their lines.
 Everything that samples clearance along a path at fixed points -- the whole-path
 search's constraint (all candidates at once, :func:`steps_samples`), the clearance
 figure, the viewer's warning colours -- uses these functions; the certified step sweep
-(:mod:`deplan.collision.sweep`) and the final path check (:mod:`deplan.collision.path_check`)
+(:mod:`deplan.backends.sweep`) and the final path check (:mod:`deplan.collision.path_check`)
 choose their samples adaptively on the same time law.
 """
 

@@ -8,41 +8,25 @@ module as text, so that configuration can list the methods without importing the
 
 from __future__ import annotations
 
-import importlib
-from collections.abc import Callable
-from dataclasses import dataclass
+from deplan.registry import Entry, Registry
 
-
-@dataclass(frozen=True)
-class Method:
-    """A planning method: its name, where its function lives, and what it does."""
-
-    name: str
-    target: str  # "module:function"
-    summary: str
-
-    def load(self) -> Callable:
-        module, function = self.target.split(":")
-        return getattr(importlib.import_module(module), function)
-
-
-METHODS: dict[str, Method] = {
-    m.name: m
-    for m in (
-        Method("greedy", "deplan.planning.greedy:plan_greedy", "the paper's per-waypoint loop"),
-        Method(
+METHODS = Registry(
+    "planning method",
+    (
+        Entry("greedy", "deplan.planning.greedy:plan_greedy", "the paper's per-waypoint loop"),
+        Entry(
             "path",
             "deplan.planning.path_method:plan_whole_path",
             "whole-path DE in joules, seeded with the greedy plan (the default)",
         ),
-        Method(
+        Entry(
             "rescue",
             "deplan.planning.rescue:plan_rescue",
             "greedy, handing over to the whole-path search when it stalls or is cornered",
         ),
-    )
-}
-METHOD_NAMES = tuple(METHODS)
+    ),
+)
+METHOD_NAMES = METHODS.names
 #: ``[planner.cost] energy``: ``auto`` is ``electrical`` when the arm has drive parameters
 #: (every known arm, or ``[robot.drive]``), else ``mechanical`` (here, so that the command
 #: line can offer the choices without importing the robot layer)

@@ -1,7 +1,7 @@
 """The ``[online]`` table: what the online simulator (``deplan simulate``) reads, kept raw.
 
 The scenario reader checks it against the simulator's own options
-(:class:`deplan.online.options.OnlineOptions`: every key, its kind, unit and range,
+(:class:`deplan.config.online_options.OnlineOptions`: every key, its kind, unit and range,
 declared once), and keeps the table as written; the simulator builds its options from it.
 
 A scenario without the table has ``Scenario.online == {}``; the writer writes the table
@@ -18,7 +18,7 @@ from deplan.errors import OptionError, ScenarioError
 def online_problem(data: Any) -> str | None:
     """What is wrong with ``data`` as the ``[online]`` table, in one line naming the key,
     or None."""
-    from deplan.online.options import OnlineOptions
+    from deplan.config.online_options import OnlineOptions
 
     if not isinstance(data, dict):
         return f"[online] must be a table, got {type(data).__name__}"

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, replace
 
 from deplan import schema
-from deplan.backends.registry import BACKEND_NAMES
+from deplan.config.backends import BACKEND_NAMES
 from deplan.config.method_options import CostOptions, PathOptions
 from deplan.config.methods import METHOD_NAMES
 from deplan.errors import OptionError

@@ -12,16 +12,18 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
 from deplan.errors import DeplanError, PlanFileError
 from deplan.io.plan_file import PlanFile, plan_to_dict
-from deplan.planning.result import Plan
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
+
+if TYPE_CHECKING:  # a type only: planning sits above io
+    from deplan.planning.result import Plan
 
 # The name it had in deplan.viewer.source, so that log lines read as they always have.
 log = logging.getLogger("deplan.viewer.source")
@@ -131,11 +133,32 @@ class PlanSource:
             return None
 
 
+def _is_plan(value: Any) -> bool:
+    """Whether ``value`` is a plan in memory (:class:`~deplan.planning.result.Plan`): told
+    by the attributes this module reads, so that io imports nothing of planning."""
+    return all(hasattr(value, key) for key in ("scenario", "robot", "t", "q", "dt", "status"))
+
+
 def plan_source(plan: Plan | PlanFile | PlanSource) -> PlanSource:
     """The :class:`PlanSource` of a plan in memory or a plan file (a source is returned as is)."""
     if isinstance(plan, PlanSource):
         return plan
-    if isinstance(plan, Plan):
+    if isinstance(plan, PlanFile):
+        if len(plan.q) == 0:
+            raise PlanFileError(f"{plan.path}: 'q' has no waypoint")
+        return PlanSource(
+            document=plan.document,
+            name=plan.path.stem,
+            t=plan.t,
+            q=plan.q,
+            dt=plan.dt,
+            goal=plan.goal,
+            goal_tolerance=plan.goal_tolerance,
+            obstacles=plan.obstacles,
+            status=plan.status,
+            plan_file=plan,
+        )
+    if _is_plan(plan):
         doc = plan_to_dict(plan)
         margin = getattr(plan, "safety_margin", None)
         if "safety_margin_m" not in doc and isinstance(margin, (int, float)):
@@ -151,20 +174,5 @@ def plan_source(plan: Plan | PlanFile | PlanSource) -> PlanSource:
             obstacles=plan.obstacles,
             status=plan.status,
             _robot=plan.robot,
-        )
-    if isinstance(plan, PlanFile):
-        if len(plan.q) == 0:
-            raise PlanFileError(f"{plan.path}: 'q' has no waypoint")
-        return PlanSource(
-            document=plan.document,
-            name=plan.path.stem,
-            t=plan.t,
-            q=plan.q,
-            dt=plan.dt,
-            goal=plan.goal,
-            goal_tolerance=plan.goal_tolerance,
-            obstacles=plan.obstacles,
-            status=plan.status,
-            plan_file=plan,
         )
     raise TypeError(f"expected a Plan or a PlanFile, got {type(plan).__name__}")

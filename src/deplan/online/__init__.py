@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from deplan.online.options import OnlineOptions
+from deplan.config.online_options import OnlineOptions
 from deplan.online.record import OnlineRun
 
 __all__ = ["OnlineOptions", "OnlineRun", "online_options", "simulate"]

@@ -24,7 +24,6 @@ points: every point it ran through was committed before it was reached.
 
 from __future__ import annotations
 
-import importlib
 import logging
 import math
 import time
@@ -33,13 +32,12 @@ from typing import Protocol
 
 import numpy as np
 
+from deplan.config.online_options import PLANNERS, OnlineOptions
 from deplan.config.scenario import Scenario
-from deplan.errors import lookup
 from deplan.motion.trajectory import rnea
 from deplan.online import bspline
 from deplan.online.candidates import TickProblem
 from deplan.online.greedy_step import Proposal
-from deplan.online.options import PLANNERS, OnlineOptions
 from deplan.online.sensor import Observation, Predictor, Sensor
 from deplan.optimize.options import DEOptions
 from deplan.planning.goal import goal_errors, goal_term, pose_kinematics
@@ -95,7 +93,7 @@ class LoopState:
 
 class Planner(Protocol):
     """A planner of the loop (``OnlineOptions.planner``, registered in
-    :data:`deplan.online.options.PLANNERS`): built once with the :class:`Simulation`
+    :data:`deplan.config.online_options.PLANNERS`): built once with the :class:`Simulation`
     (its problem, goal terms, options, generator and compute clock), asked at every tick
     ``k`` for the points from ``C_(k+4)`` on, ending at rest."""
 
@@ -107,9 +105,7 @@ class Planner(Protocol):
 def planner_class(name: str) -> type[Planner]:
     """The planner class registered as ``name``; an unknown name is an error naming the
     known ones."""
-    home = lookup(PLANNERS, name, "online planner")
-    module, attribute = home.split(":")
-    return getattr(importlib.import_module(module), attribute)
+    return PLANNERS.load(name)
 
 
 class Simulation:

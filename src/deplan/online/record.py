@@ -17,12 +17,12 @@ from typing import Any
 
 import numpy as np
 
+from deplan.config.online_options import OnlineOptions
 from deplan.io.plan_file import _floats, plan_to_dict
 from deplan.motion.energy import EnergyReport, energy_model, mechanical_power, sampled_energy
 from deplan.motion.metrics import MotionMetrics, end_effector_path
 from deplan.motion.trajectory import DEFAULT_RATE_HZ, Trajectory, rnea
 from deplan.online import bspline
-from deplan.online.options import OnlineOptions
 from deplan.planning.result import Plan
 from deplan.planning.run import floor_contact_of, step_energies
 

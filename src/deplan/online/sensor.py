@@ -21,9 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from deplan.config.online_options import PREDICTORS
 from deplan.world.obstacle_set import ObstacleSet
-
-PREDICTORS = ("constant-velocity", "static")
 
 
 def true_velocities(obstacles: ObstacleSet, t: float) -> np.ndarray:

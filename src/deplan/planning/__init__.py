@@ -51,7 +51,7 @@ def plan(
     if backend is None:
         backend = scenario_backend(scenario)
     check_backend(scenario, backend)
-    method = METHODS[scenario.options.method].load()
+    method = METHODS.load(scenario.options.method)
     budget = Budget.start(scenario.options.time_limit)
     # a fixed or bounded duration sets the methods' step (the plan records the scenario)
     timed = dataclasses.replace(scenario, options=scenario.options.timed())

@@ -43,9 +43,9 @@ Obstacle models (``obstacle_model``):
     ``A = n_f (1 + (m - c) / L)`` when ``c < m`` (the safety margin), else 0.
     The slope lets DE climb out of a violation.  Samples lie on a time grid
     fine enough that nothing moves more than ``m`` between grid points, and
-    points certified safe by an earlier sample are skipped (:mod:`deplan.collision.sweep`),
+    points certified safe by an earlier sample are skipped (:mod:`deplan.backends.sweep`),
     so all sampled clearances ``>= m`` prove ``>= m / 2`` over the whole step.
-    ``grid`` is :func:`deplan.collision.sweep.grid_size` of the step.
+    ``grid`` is :func:`deplan.backends.sweep.grid_size` of the step.
 
 Thresholds of the paper models: ``Th_ij = r_i + R_j + m`` (capsule radius,
 obstacle radius, safety margin); the paper leaves them to the user.  The paper's
@@ -63,7 +63,7 @@ import numpy as np
 
 from deplan import geometry
 from deplan.backends.base import Backend
-from deplan.collision.sweep import SweepStep
+from deplan.backends.sweep import SweepStep
 from deplan.config.method_options import OBSTACLE_MODELS, CostOptions  # noqa: F401
 from deplan.errors import UnsupportedShapeError
 from deplan.world import shapes

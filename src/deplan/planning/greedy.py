@@ -27,7 +27,7 @@ from typing import Protocol
 import numpy as np
 
 from deplan.backends import Backend
-from deplan.collision.sweep import grid_size
+from deplan.backends.sweep import grid_size
 from deplan.config.scenario import Scenario
 from deplan.optimize.result import OptimizeResult
 from deplan.planning.budget import Budget

@@ -190,13 +190,10 @@ def load_robot(
     collision geometry, negative masses, unphysical inertias, joints that are
     not limited revolute joints (lock others with ``locked_joints``), a robot
     without collision or visual geometry, and an unknown ``ee_frame``.
-    ``capsules`` replace the capsules of the links they name.  ``name`` is a label only:
-    nothing is looked up by it.  The acceleration limits are ``limits.acceleration``, else
-    ``acceleration_default``; the drives are the defaults of the arm ``drive_arm`` (or of
-    ``drive.preset``) with ``drive``'s overrides (:func:`deplan.robot.drive.resolve_drive`).
-    A known arm's caller passes its registry entry's values
-    (:func:`deplan.robot.known.loading_defaults`, :func:`load_known`).
-    """
+    ``capsules`` replace the capsules of the links they name.  ``name`` is a label: nothing
+    is looked up by it.  Acceleration limits: ``limits.acceleration``, else
+    ``acceleration_default``; drives: ``drive_arm``'s defaults (or ``drive.preset``'s) with
+    ``drive``'s overrides.  A known arm's values come from :func:`known.loading_defaults`."""
     path = path_of(urdf, "URDF", RobotModelError)
     root = parse_urdf_xml(path)
     check_inertials(root, path)

@@ -12,18 +12,23 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from deplan import schema
-from deplan.online.sensor import PREDICTORS
+from deplan.registry import Entry, Registry
 from deplan.schema import option
 
-#: The planners of the loop: name -> ``"module:Class"``, the class built with the
+#: The planners of the loop, each a class built with the
 #: :class:`~deplan.online.loop.Simulation` and asked ``propose(k)`` at every tick (the
 #: :class:`~deplan.online.loop.Planner` interface); a new planner is one module and one entry.
-PLANNERS = {
-    "greedy": "deplan.online.greedy_step:GreedyPlanner",
-    "path": "deplan.online.path_step:PathPlanner",
-    "rescue": "deplan.online.rescue_step:RescuePlanner",
-    "rrt-connect": "deplan.online.rrt_step:RrtPlanner",
-}
+PLANNERS = Registry(
+    "online planner",
+    (
+        Entry("greedy", "deplan.online.greedy_step:GreedyPlanner", "the paper's step"),
+        Entry("path", "deplan.online.path_step:PathPlanner", "DE over the motion ahead"),
+        Entry("rescue", "deplan.online.rescue_step:RescuePlanner", "greedy, path when stalled"),
+        Entry("rrt-connect", "deplan.online.rrt_step:RrtPlanner", "OMPL, each tick"),
+    ),
+)
+#: How observations are carried forward in time (:class:`deplan.online.sensor.Predictor`).
+PREDICTORS = ("constant-velocity", "static")
 CLOCKS = ("wall", "evaluations")
 
 
