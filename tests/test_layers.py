@@ -164,6 +164,8 @@ def test_the_checker_sees_an_upward_import(tmp_path):
     source.write_text("def f():\n    from deplan.cli import main\n")
     assert "deplan.cli" in _imports("deplan.kernel.probe", source)
     guarded = tmp_path / "guarded.py"
-    guarded.write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import deplan.cli\n")
+    guarded.write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import deplan.cli\n"
+    )
     assert _imports("deplan.kernel.guarded", guarded) == set()
     assert _cycles({"a": {"b"}, "b": {"a"}, "c": set()}) == [["a", "b"]]
