@@ -2,7 +2,7 @@
 
 Run before a refactoring that must not change behaviour::
 
-    python scripts/record_regression.py            # writes tests/data/regression/plans.json
+    python scripts/record_regression.py   # writes tests/data/regression/plans*.json
 
 ``tests/test_regression.py`` re-plans every case and asserts the same ``q`` to the bit.
 The cases are the examples and a few generated scenarios, under the greedy, path and
@@ -18,11 +18,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from regression_cases import CASES, plan_case  # noqa: E402
+from regression_cases import CASES, plan_case, records_path  # noqa: E402
 
 
 def main() -> None:
-    out = ROOT / "tests" / "data" / "regression" / "plans.json"
+    out = records_path()
     records = {}
     for name in CASES:
         plan = plan_case(name)

@@ -8,6 +8,7 @@ the waypoints) and ``test_regression.py`` (re-plans and compares bit for bit).
 from __future__ import annotations
 
 import dataclasses
+import os
 from pathlib import Path
 
 import deplan
@@ -19,6 +20,15 @@ QUICK_DE = {"population": 40, "generations": 30}
 
 
 GENERATED = Path(__file__).resolve().parent / "data" / "regression"
+
+
+def records_path() -> Path:
+    """The records for this process's numerical configuration: OpenBLAS's kernel decides
+    the last bits of numpy's products, which the seeded searches amplify.  With
+    ``OPENBLAS_CORETYPE`` set (as on some machines, for older OpenBLAS builds), that
+    kernel's records; else those of OpenBLAS's own choice (``plans.json``)."""
+    core = os.environ.get("OPENBLAS_CORETYPE", "").strip().lower()
+    return GENERATED / (f"plans-openblas-{core}.json" if core else "plans.json")
 
 
 def _scenario(source: str):
@@ -52,7 +62,11 @@ def case_scenario(name: str):
     source, method, max_steps, quick = CASES[name]
     scenario = _scenario(source)
     options = scenario.options
-    changes = {} if method is None else {"method": method}
+    # no wall-clock stop: a first run compiles the kernels inside the time limit, and under
+    # load that once cut ur5-greedy to 0 steps
+    changes: dict = {"time_limit": 3600.0}
+    if method is not None:
+        changes["method"] = method
     if max_steps is not None:
         changes["max_steps"] = max_steps
     if quick:

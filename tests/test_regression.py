@@ -1,23 +1,21 @@
 """Regression guard: fixed scenarios and seeds give the recorded waypoints, bit for bit.
 
-The records (``tests/data/regression/plans.json``) were made by
-``scripts/record_regression.py`` before code was moved; any change in behaviour, however
-small, shows here.  Re-record only for a deliberate change of behaviour, and say so in the
+The records (``tests/data/regression/plans.json``, and ``plans-openblas-<core>.json`` for
+a process run with ``OPENBLAS_CORETYPE`` set: :func:`regression_cases.records_path`) were
+made by ``scripts/record_regression.py`` before code was moved; any change in behaviour,
+however small, shows here.  Re-record only for a deliberate change of behaviour, and say so in the
 commit.
 """
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
-from regression_cases import CASES, plan_case
+from regression_cases import CASES, plan_case, records_path
 
-RECORDS = json.loads(
-    (Path(__file__).resolve().parent / "data" / "regression" / "plans.json").read_text()
-)
+RECORDS = json.loads(records_path().read_text())
 
 
 def test_every_case_is_recorded():
