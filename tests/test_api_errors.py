@@ -17,7 +17,7 @@ from conftest import EXAMPLES
 from deplan.config.method_options import CostOptions, PathOptions
 from deplan.config.planner_options import PlannerOptions
 from deplan.errors import DeplanError, OptionError
-from deplan.online.options import OnlineOptions
+from deplan.config.online_options import OnlineOptions
 from deplan.optimize.options import DEOptions
 from deplan.world import Keyframes, Obstacle, World
 

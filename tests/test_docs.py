@@ -58,3 +58,42 @@ def test_no_function_over_80_lines():
                 if length > 80:
                     long.append(f"{path.relative_to(ROOT)}:{node.name} ({length})")
     assert not long
+
+
+SCENARIO_FORMAT = ROOT / "docs" / "scenario-format.md"
+API = ROOT / "docs" / "api.md"
+
+
+def test_scenario_format_says_what_the_code_does_with_shapes_and_the_floor():
+    text = " ".join(SCENARIO_FORMAT.read_text().split())
+    for stale in ("refused by them with a one-line `UnsupportedShapeError`", "recorded but not"):
+        assert stale not in text, f"scenario-format.md still says {stale!r}"
+    assert "Obstacles are numbered from 1" in text
+
+
+def test_the_example_names_the_default_backend():
+    from deplan.config.planner_options import PlannerOptions
+
+    default = PlannerOptions().backend
+    lines = [line for line in SCENARIO_FORMAT.read_text().splitlines() if "default" in line]
+    said = [line for line in lines if line.startswith("backend = ")]
+    assert said, "the example's [planner] backend line says which backend is the default"
+    for line in said:
+        assert re.search(rf'"{default}"[^"]*\bthe default\b|"{default}"[^"]*; default', line), line
+
+
+def test_api_lists_every_error_and_every_plan_attribute_a_user_reads():
+    import deplan
+    from deplan import errors
+
+    text = API.read_text()
+    for name in [n for n in deplan.__all__ if n.endswith("Error")] + ["OptionError"]:
+        assert f"| `{name}` |" in text, f"docs/api.md's errors table lacks {name}"
+    assert issubclass(errors.OptionError, errors.DeplanError)
+    for attribute in (
+        "metrics.electrical", "metrics.mechanical", "metrics.minimised", "trajectory",
+        "energy_proxy", "path_check", "motion_check", "time_scale", "obstacle_clearance",
+        "floor_clearance", "with_options(methd=",
+    ):  # fmt: skip
+        assert attribute in text, f"docs/api.md does not mention {attribute}"
+    assert "writes the waypoints" in text  # to_csv: not "the joint trajectory"

@@ -9,7 +9,7 @@ with both ends resting not at all.  This module checks the claim from the URDF a
 (Pinocchio; none of :mod:`deplan.robot.floor_contact`):
 
 * the end's capsule hangs on a revolute joint ``k`` whose parent chain cannot change
-  heights over the floor (:func:`deplan.validate_world.vertical_motion` of ``k``'s parent
+  heights over the floor (:func:`vertical_motion` of ``k``'s parent
   is None: every joint before it turns about the floor's normal ``n``);
 * then ``k``'s axis keeps its tilt to ``n`` and its points their heights, whatever those
   joints do, and an end at distance ``rho`` from the axis (foot ``f``) never comes below
@@ -27,7 +27,43 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from deplan.validate_world import REVOLUTE, vertical_motion
+#: How far (rad, m) from vertical a joint axis of an exempt capsule may be.
+AXIS_TOLERANCE = 1e-9
+#: Pinocchio joint models with one revolute degree of freedom (bounded or continuous).
+REVOLUTE = (
+    "JointModelRX",
+    "JointModelRY",
+    "JointModelRZ",
+    "JointModelRevoluteUnaligned",
+    "JointModelRUBX",
+    "JointModelRUBY",
+    "JointModelRUBZ",
+    "JointModelRevoluteUnboundedUnaligned",
+)
+
+
+def vertical_motion(model: pin.Model, joint_id: int, normal: np.ndarray) -> tuple[str, str] | None:
+    """The first joint between the root and joint ``joint_id`` that can move the joint's
+    points along ``normal`` (unit, world), and why, or None when none can: every joint on
+    the way is revolute, its axis along ``normal`` at q = 0 (the neutral configuration),
+    with no motion along ``normal`` (the world-frame Jacobian column ``(v, w)`` has
+    ``w x n = 0`` and ``v . n = 0``)."""
+    data = model.createData()
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    n = np.asarray(normal, dtype=float)
+    joint = joint_id
+    while joint > 0:
+        jmodel, name = model.joints[joint], model.names[joint]
+        kind = jmodel.shortname()
+        if kind not in REVOLUTE:
+            return name, f"is a {kind.removeprefix('JointModel')} joint, not a revolute one"
+        column = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.WORLD)[:, jmodel.idx_v]
+        v, w = column[:3], column[3:]
+        if np.linalg.norm(np.cross(w, n)) > AXIS_TOLERANCE or abs(v @ n) > AXIS_TOLERANCE:
+            axis = np.round(w / np.linalg.norm(w), 6).tolist()
+            return name, f"turns about {axis} (world, at q = 0), not the vertical {n.tolist()}"
+        joint = model.parents[joint]
+    return None
 
 
 def lowest_height(model: pin.Model, cap, end: str, normal: np.ndarray, centre: np.ndarray):

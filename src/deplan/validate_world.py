@@ -48,6 +48,7 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import PlanFileError
+from deplan.validate_resting import lowest_height, vertical_motion
 from deplan.world import shapes
 from deplan.world.coal_shapes import coal_geometry
 from deplan.world.obstacle_set import ObstacleSet
@@ -57,19 +58,6 @@ TIGHT_TOLERANCE = 1e-12
 TIGHT_ITERATIONS = 1000
 #: Coal reports a failed distance query as -DBL_MAX.
 COAL_FAILED = -1e300
-#: How far (rad, m) from vertical a joint axis of an exempt capsule may be.
-AXIS_TOLERANCE = 1e-9
-#: Pinocchio joint models with one revolute degree of freedom (bounded or continuous).
-REVOLUTE = (
-    "JointModelRX",
-    "JointModelRY",
-    "JointModelRZ",
-    "JointModelRevoluteUnaligned",
-    "JointModelRUBX",
-    "JointModelRUBY",
-    "JointModelRUBZ",
-    "JointModelRevoluteUnboundedUnaligned",
-)
 
 
 @dataclass(frozen=True)
@@ -285,30 +273,6 @@ def continuous_check(
 # ------------------------------------------------------------------ the floor
 
 
-def vertical_motion(model: pin.Model, joint_id: int, normal: np.ndarray) -> tuple[str, str] | None:
-    """The first joint between the root and joint ``joint_id`` that can move the joint's
-    points along ``normal`` (unit, world), and why, or None when none can: every joint on
-    the way is revolute, its axis along ``normal`` at q = 0 (the neutral configuration),
-    with no motion along ``normal`` (the world-frame Jacobian column ``(v, w)`` has
-    ``w x n = 0`` and ``v . n = 0``)."""
-    data = model.createData()
-    pin.computeJointJacobians(model, data, pin.neutral(model))
-    n = np.asarray(normal, dtype=float)
-    joint = joint_id
-    while joint > 0:
-        jmodel, name = model.joints[joint], model.names[joint]
-        kind = jmodel.shortname()
-        if kind not in REVOLUTE:
-            return name, f"is a {kind.removeprefix('JointModel')} joint, not a revolute one"
-        column = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.WORLD)[:, jmodel.idx_v]
-        v, w = column[:3], column[3:]
-        if np.linalg.norm(np.cross(w, n)) > AXIS_TOLERANCE or abs(v @ n) > AXIS_TOLERANCE:
-            axis = np.round(w / np.linalg.norm(w), 6).tolist()
-            return name, f"turns about {axis} (world, at q = 0), not the vertical {n.tolist()}"
-        joint = model.parents[joint]
-    return None
-
-
 def floor_entries(plan) -> list[tuple[int, list[int] | None]]:
     """``(obstacle index, exempt capsule indices or None)`` of each floor entry of the plan
     document; raises PlanFileError on a malformed ``exempt_capsules``."""
@@ -336,8 +300,6 @@ def _ends_rest(robot, cap, normal: np.ndarray, centre: np.ndarray, margin) -> bo
     """Whether both ends of ``cap`` rest (:mod:`deplan.validate_resting`): each never
     reaches the floor and always lies within the plan's safety ``margin`` (m) of it -- the
     planner's rule for exempting such a capsule; False without a margin."""
-    from deplan.validate_resting import lowest_height  # it builds on this module
-
     if not isinstance(margin, (int, float)):
         return False
     heights = [lowest_height(robot.model, cap, end, normal, centre) for end in "ab"]
