@@ -15,7 +15,7 @@ HERE = Path(__file__).resolve().parent
 def main() -> int:
     try:
         scenario = deplan.Scenario.from_toml(HERE / "paper.toml")
-        scenario = scenario.with_options(method="greedy")  # the paper's loop: quick
+        scenario = scenario.with_options(seed=1)  # a copy with other options, checked
         plan = deplan.plan(scenario)
         with tempfile.TemporaryDirectory() as folder:
             path = plan.to_json(Path(folder) / "plan.json")
@@ -26,8 +26,9 @@ def main() -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"status: {plan.status}, {plan.steps} steps, {plan.goal_error * 1000:.2f} mm from goal")
-    if plan.metrics is not None:
-        print(f"energy: {plan.metrics.energy.energy:.1f} J")
+    if plan.metrics is not None:  # the energy the plan minimised first
+        m = plan.metrics
+        print(f"energy: {m.planned_energy:.1f} J {m.minimised} (mechanical {m.mechanical.energy:.1f} J)")
     print(f"valid: {report.valid}" + "".join(f"\n  - {p}" for p in report.problems))
     return 0 if plan.reached and report.valid else 1
 

@@ -47,10 +47,18 @@ def paper_plan(paper_scenario):
     return deplan.plan(paper_scenario)
 
 
+#: the paper's scenario as the paper has it: the arm from its URDF, no acceleration limits
+#: (examples/paper.toml loads it by name, with them; there the greedy loop's motion, slowed
+#: to 2 rad/s^2, collides)
+PAPER_URDF = Path(__file__).resolve().parent / "data" / "paper_urdf.toml"
+
+
 @pytest.fixture(scope="session")
-def paper_greedy_plan(paper_scenario):
-    """The paper's scenario planned with the paper's greedy loop."""
-    return deplan.plan(paper_scenario.with_options(method="greedy"))
+def paper_greedy_plan():
+    """The paper's scenario (:data:`PAPER_URDF`, no acceleration limits, as in the paper)
+    planned with the paper's greedy loop: a reached, collision-free plan for the output
+    tests."""
+    return deplan.plan(deplan.load_scenario(PAPER_URDF).with_options(method="greedy"))
 
 
 BASE_SCENARIO = """
