@@ -28,7 +28,8 @@ def main() -> int:
     print(f"status: {plan.status}, {plan.steps} steps, {plan.goal_error * 1000:.2f} mm from goal")
     if plan.metrics is not None:  # the energy the plan minimised first
         m = plan.metrics
-        print(f"energy: {m.planned_energy:.1f} J {m.minimised}, {m.mechanical.energy:.1f} J mechanical")
+        print(f"energy: {m.planned_energy:.1f} J {m.minimised} (minimised)")
+        print(f"        {m.mechanical.energy:.1f} J mechanical")
     print(f"valid: {report.valid}" + "".join(f"\n  - {p}" for p in report.problems))
     return 0 if plan.reached and report.valid else 1
 
