@@ -16,9 +16,10 @@ from deplan.config.scenario_writer import scenario_to_dict
 
 
 @pytest.fixture(scope="module")
-def greedy_plan():
-    scenario = deplan.Scenario.from_toml(EXAMPLES / "paper.toml")
-    return deplan.plan(scenario.with_options(method="greedy"))
+def greedy_plan(paper_greedy_plan):
+    """A reached greedy plan (conftest: the paper's scenario without acceleration limits;
+    examples/paper.toml's greedy motion, slowed to its limits, collides)."""
+    return paper_greedy_plan
 
 
 def test_the_public_names_import_from_deplan():

@@ -57,8 +57,15 @@ def test_the_plan_records_every_option_and_the_version(tmp_path, paper_scenario)
     assert planner == schema.to_table(scenario.options)
     assert schema.from_table(PlannerOptions, planner, "[planner]") == scenario.options
     block = doc["scenario"]
-    assert block["robot"]["urdf"].endswith("arm3dof.urdf")
-    assert not block["robot"]["urdf"].startswith("/"), "relative to the plan file"
+    assert block["robot"].get("name") == "arm3dof"  # the example loads the arm by name
+    from conftest import PAPER_URDF
+
+    by_file = deplan.load_scenario(PAPER_URDF).with_options(method="greedy", max_steps=2)
+    plan, out = _plan_to(tmp_path, by_file)
+    deplan.write_plan_json(plan, out)
+    robot = json.loads(out.read_text())["scenario"]["robot"]
+    assert robot["urdf"].endswith("arm3dof.urdf")
+    assert not robot["urdf"].startswith("/"), "relative to the plan file"
     assert block["start"]["q"] == scenario.start.tolist()
     assert [o["radius"] for o in block["obstacle"]] == [o.radius for o in scenario.obstacles]
 
