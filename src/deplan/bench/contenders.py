@@ -1,4 +1,5 @@
-"""The planners the benchmark compares, each behind one interface: scenario in, plan out.
+"""The planners the benchmark compares, each a planning function of the methods' one shape,
+``(Request) -> Plan``, planned through :func:`deplan.planning.plan`: scenario in, plan out.
 
 * ``deplan`` -- deplan as the scenario configures it (its ``[planner] method``);
 * ``greedy``, ``path``, ``rescue`` -- deplan's three methods (:mod:`deplan.planning.planner`),
@@ -32,42 +33,48 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.config.scenario import Scenario
-from deplan.errors import DeplanError, lookup
+from deplan.errors import DeplanError
 from deplan.optimize import adapters as optimizers
 from deplan.planning import plan
 from deplan.planning.ik import ik_solutions
 from deplan.planning.result import Plan
-from deplan.planning.run import Run
+from deplan.planning.run import Request, Run
+from deplan.registry import Entry, Registry
 
 
 @dataclass(frozen=True)
-class Contender:
-    name: str
-    description: str
-    run: Callable[[Scenario], Plan]
+class Contender(Entry):
+    """A planner the benchmark compares.  ``target`` is a planning function of the methods'
+    one shape, ``(Request) -> Plan`` (None: the scenario's own ``[planner] method``);
+    ``configure`` changes the scenario's options first (the method, the obstacle model);
+    ``optimizer`` picks each greedy waypoint; ``deterministic``: the same rows on every run.
+    Every contender plans through :func:`deplan.planning.plan`, so each gets the same time
+    budget, fixed duration and final check."""
+
+    configure: Callable[[Scenario], Scenario] | None = None
+    optimizer: Callable | None = None
     deterministic: bool = True
 
+    def run(self, scenario: Scenario) -> Plan:
+        """Plan ``scenario`` as this contender does."""
+        if self.configure is not None:
+            scenario = self.configure(scenario)
+        return plan(scenario, optimizer=self.optimizer, method=self.load())
 
-def _with_model(model: str) -> Callable[[Scenario], Plan]:
-    def run(scenario: Scenario) -> Plan:
+
+def _with_model(model: str) -> Callable[[Scenario], Scenario]:
+    def configure(scenario: Scenario) -> Scenario:
         cost = dataclasses.replace(scenario.options.cost, obstacle_model=model)
-        return plan(scenario.with_options(cost=cost, method="greedy"))
+        return scenario.with_options(cost=cost, method="greedy")
 
-    return run
-
-
-def _with_method(method: str) -> Callable[[Scenario], Plan]:
-    def run(scenario: Scenario) -> Plan:
-        return plan(scenario.with_options(method=method))
-
-    return run
+    return configure
 
 
-def _with_optimizer(optimizer) -> Callable[[Scenario], Plan]:
-    def run(scenario: Scenario) -> Plan:
-        return plan(scenario.with_options(method="greedy"), optimizer=optimizer)
+def _with_method(method: str) -> Callable[[Scenario], Scenario]:
+    def configure(scenario: Scenario) -> Scenario:
+        return scenario.with_options(method=method)
 
-    return run
+    return configure
 
 
 def _goal_configuration(attempt: Run, rng: np.random.Generator) -> np.ndarray | None:
@@ -94,8 +101,11 @@ def follow(
     return out
 
 
-def straight_line(scenario: Scenario) -> Plan:
-    attempt = Run.start(scenario)
+def straight_line(request: Request) -> Plan:
+    """Straight joint interpolation at the velocity limits to the IK solution nearest the
+    start, ignoring obstacles (a planning method: ``(Request) -> Plan``)."""
+    scenario = request.scenario
+    attempt = Run.start(scenario, request.backend)
     rng = np.random.default_rng(scenario.options.seed)
     stopped = attempt.precheck(rng)
     if stopped is not None:
@@ -107,7 +117,10 @@ def straight_line(scenario: Scenario) -> Plan:
     return attempt.conclude()
 
 
-def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.5) -> Plan:
+def rrt_connect(request: Request, horizon: float = 0.5, solve_time: float = 0.5) -> Plan:
+    """OMPL's RRT-Connect, replanned every ``horizon`` s (see the module docstring; a
+    planning method: ``(Request) -> Plan``)."""
+    scenario = request.scenario
     try:
         from ompl import base as ob
         from ompl import geometric as og
@@ -115,7 +128,7 @@ def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.
     except ImportError:
         raise DeplanError('rrt-connect needs OMPL: pip install -e ".[bench]"') from None
     ou.setLogLevel(ou.LOG_NONE)
-    attempt = Run.start(scenario)
+    attempt = Run.start(scenario, request.backend)
     opts, robot = scenario.options, scenario.robot
     rng = np.random.default_rng(opts.seed)
     stopped = attempt.precheck(rng)
@@ -177,50 +190,56 @@ def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.
     return attempt.conclude()
 
 
-CONTENDERS: dict[str, Contender] = {
-    c.name: c
-    for c in (
-        Contender("deplan", "deplan with the scenario's [planner] method", plan),
-        Contender("greedy", "the paper's greedy loop, DE, clearance model", _with_method("greedy")),
-        Contender("path", "whole-path DE seeded with the greedy plan", _with_method("path")),
+GREEDY = _with_method("greedy")
+
+CONTENDERS = Registry(
+    "planner",
+    (
+        Contender("deplan", None, "deplan with the scenario's [planner] method"),
+        Contender("greedy", None, "the paper's greedy loop, DE, clearance model", GREEDY),
+        Contender(
+            "path", None, "whole-path DE seeded with the greedy plan", _with_method("path")
+        ),
         Contender(
             "rescue",
+            None,
             "greedy, handing over to the whole-path search on a stall",
             _with_method("rescue"),
         ),
         Contender(
-            "de-paper", "greedy DE, the paper's refined obstacle model", _with_model("paper")
+            "de-paper", None, "greedy DE, the paper's refined obstacle model", _with_model("paper")
         ),
         Contender(
             "de-paper-basic",
+            None,
             "greedy DE, the paper's basic obstacle model",
             _with_model("paper-basic"),
         ),
         Contender(
             "scipy-de",
+            None,
             "greedy, scipy differential_evolution per waypoint",
-            _with_optimizer(optimizers.scipy_de),
+            GREEDY,
+            optimizers.scipy_de,
         ),
-        Contender("ga", "greedy, pymoo GA per waypoint", _with_optimizer(optimizers.pymoo_ga)),
-        Contender("pso", "greedy, pymoo PSO per waypoint", _with_optimizer(optimizers.pymoo_pso)),
-        Contender("cmaes", "greedy, CMA-ES (cma) per waypoint", _with_optimizer(optimizers.cma_es)),
+        Contender("ga", None, "greedy, pymoo GA per waypoint", GREEDY, optimizers.pymoo_ga),
+        Contender("pso", None, "greedy, pymoo PSO per waypoint", GREEDY, optimizers.pymoo_pso),
+        Contender("cmaes", None, "greedy, CMA-ES (cma) per waypoint", GREEDY, optimizers.cma_es),
         Contender(
-            "random",
-            "greedy, random search per waypoint",
-            _with_optimizer(optimizers.random_search),
+            "random", None, "greedy, random search per waypoint", GREEDY, optimizers.random_search
         ),
         Contender(
-            "straight", "straight joint line to an IK solution, ignores obstacles", straight_line
+            "straight", straight_line, "straight joint line to an IK solution, ignores obstacles"
         ),
         Contender(
             "rrt-connect",
-            "OMPL RRT-Connect, replanned every 0.5 s",
             rrt_connect,
+            "OMPL RRT-Connect, replanned every 0.5 s",
             deterministic=False,
         ),
-    )
-}
+    ),
+)
 
 
 def contender(name: str) -> Contender:
-    return lookup(CONTENDERS, name, "planner")
+    return CONTENDERS.entry(name)

@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     from deplan.config.scenario import Scenario
     from deplan.planning.greedy import WaypointCallback, WaypointOptimizer
     from deplan.planning.result import Plan
+    from deplan.planning.run import Request
 
 
 def plan(
@@ -30,6 +31,7 @@ def plan(
     on_waypoint: WaypointCallback | None = None,
     optimizer: WaypointOptimizer | None = None,
     on_progress: Callable[[str], None] | None = None,
+    method: Callable[[Request], Plan] | None = None,
 ) -> Plan:
     """Plan ``scenario`` with its options; ``backend`` overrides the one the options name
     (built for ``scenario.world_obstacles``: :func:`deplan.planning.run.scenario_backend`).
@@ -43,6 +45,8 @@ def plan(
     waypoint (deplan's DE/rand/1/bin by default) -- the benchmark swaps in other
     optimisers with the same evaluation budget.  ``[planner] duration`` fixes how long the
     executed motion lasts, ``max_duration`` bounds it (:meth:`PlannerOptions.timed`).
+    ``method`` replaces ``[planner] method`` by a planning function of the methods' one
+    shape, ``(Request) -> Plan`` (the benchmark's own planners, :mod:`deplan.bench.contenders`).
     """
     from deplan.optimize import de
     from deplan.planning.budget import Budget
@@ -51,7 +55,8 @@ def plan(
     if backend is None:
         backend = scenario_backend(scenario)
     check_backend(scenario, backend)
-    method = METHODS.load(scenario.options.method)
+    if method is None:
+        method = METHODS.load(scenario.options.method)
     budget = Budget.start(scenario.options.time_limit)
     # a fixed or bounded duration sets the methods' step (the plan records the scenario)
     timed = dataclasses.replace(scenario, options=scenario.options.timed())
