@@ -62,17 +62,18 @@ def test_a_collision_row_is_not_valid(monkeypatch):
 
     real = contenders.contender
 
-    def colliding(name):
-        found = real(name)
-        run = found.run
-        return dataclasses.replace(
-            found, run=lambda s: dataclasses.replace(run(s), status="collision")
-        )
+    class Colliding:
+        """A contender whose plan its own check found colliding (the rest unchanged)."""
 
-    monkeypatch.setattr(runner, "contender", colliding)
+        def __init__(self, name):
+            self.found = real(name)
+
+        def run(self, scenario):
+            return dataclasses.replace(self.found.run(scenario), status="collision")
+
+    monkeypatch.setattr(runner, "contender", Colliding)
     path = Path(__file__).resolve().parents[1] / "examples" / "static.toml"
-    job = (str(path), "straight", 0, None, None)
-    row = runner.run_one(job)
+    row = runner.run_one((str(path), "straight", 0, None, None))
     assert row["status"] == "collision" and row["valid"] is False and not row["success"]
 
 
