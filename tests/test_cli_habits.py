@@ -198,7 +198,9 @@ def test_check_helpers_accept_writable_targets(tmp_path):
 
 def test_plan_json_prints_one_object_and_nothing_else(tmp_path, capsys):
     out, csv_path = tmp_path / "plan.json", tmp_path / "plan.csv"
-    argv = ["plan", PAPER, "--method", "greedy", "--json", "--out", str(out)]
+    from conftest import PAPER_URDF  # the greedy loop reaches there (no acceleration limits)
+
+    argv = ["plan", str(PAPER_URDF), "--method", "greedy", "--json", "--out", str(out)]
     assert main([*argv, "--csv", str(csv_path)]) == 0
     captured = capsys.readouterr()
     result = json.loads(captured.out)  # the whole of stdout is one JSON object

@@ -1,7 +1,7 @@
 """Fuzzing the scenario reader: malformed scenario dicts either give a Scenario or raise a
 DeplanError whose message is one line -- never any other exception.
 
-The dicts start from the paper's scenario (``scenario_to_dict`` of ``examples/paper.toml``)
+The dicts start from the paper's scenario (``scenario_to_dict`` of ``tests/data/paper_urdf.toml``)
 and are mutated: values replaced with wrong types, NaN, inf, huge and negative numbers,
 empty and wrong-length lists, unicode strings; keys deleted or added; lists cut or grown.
 The suite runs a fixed, derandomized subset; set ``DEPLAN_FUZZ_EXAMPLES=5000`` for more.
@@ -19,14 +19,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import deplan
-from conftest import EXAMPLES
+from conftest import EXAMPLES, PAPER_URDF
 from deplan import schema
 from deplan.config import scenario as reader
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import scenario_to_dict
 
 EXAMPLES_TO_RUN = int(os.environ.get("DEPLAN_FUZZ_EXAMPLES", "200"))
-BASE = scenario_to_dict(deplan.load_scenario(EXAMPLES / "paper.toml"), EXAMPLES)
+# the paper's scenario with its arm from the URDF file (the reader's file paths are fuzzed)
+BASE = scenario_to_dict(deplan.load_scenario(PAPER_URDF), EXAMPLES)
 
 
 def _option_names(cls: type) -> set[str]:

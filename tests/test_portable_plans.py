@@ -55,9 +55,13 @@ def test_a_scenario_can_name_the_paper_arm(write_scenario):
 
 
 def test_known_name_needs_the_known_file(paper_scenario):
-    # the examples give the arm by the repository's urdf/arm3dof.urdf: not "by name"
-    assert paper_scenario.robot.name == "arm3dof"
-    assert known.known_name_of(paper_scenario.robot) is None
+    # a scenario giving the arm by the repository's urdf/arm3dof.urdf: not "by name"
+    from conftest import PAPER_URDF
+
+    by_file = deplan.load_scenario(PAPER_URDF)
+    assert by_file.robot.name == "arm3dof"
+    assert known.known_name_of(by_file.robot) is None
+    assert known.known_name_of(paper_scenario.robot) == "arm3dof"  # examples/paper.toml
 
 
 # --- what a plan records ----------------------------------------------------------------------
