@@ -63,8 +63,11 @@ def test_same_seed_same_plan_bit_for_bit(paper_scenario, paper_plan):
     assert other.q.tobytes() != paper_plan.q.tobytes()
 
 
-def test_pinocchio_backend_plans_the_paper_example(paper_scenario, paper_greedy_plan):
-    p = deplan.plan(paper_scenario.with_options(backend="pinocchio", method="greedy"))
+def test_pinocchio_backend_plans_the_paper_example(paper_greedy_plan):
+    from conftest import PAPER_URDF  # the greedy plan's scenario (no acceleration limits)
+
+    by_file = deplan.load_scenario(PAPER_URDF)
+    p = deplan.plan(by_file.with_options(backend="pinocchio", method="greedy"))
     assert p.status == "reached" and p.backend == "pinocchio"
     # Same physics, same seed: the two backends make the same choices, bit for bit until
     # the loop brakes near the goal (its cost is flat there, so rounding-level differences
