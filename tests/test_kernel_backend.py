@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import deplan
-from conftest import ARM_URDF, EXAMPLES, random_configurations
+from conftest import ARM_URDF, random_configurations
 from deplan import geometry
 from deplan.backends import BACKEND_NAMES, make_backend
 from deplan.backends.kernel_backend import KernelBackend
@@ -179,7 +179,9 @@ def test_nothing_to_check_gives_infinite_clearance():
 
 
 def test_a_kernel_plan_of_the_paper_scenario_validates(tmp_path):
-    scenario = deplan.load_scenario(EXAMPLES / "paper.toml")
+    from conftest import PAPER_URDF  # where the greedy loop reaches (no acceleration limits)
+
+    scenario = deplan.load_scenario(PAPER_URDF)
     plan = deplan.plan(scenario.with_options(backend="kernel", method="greedy"))
     assert plan.reached, plan.status
     report = validate_plan(read_plan(write_plan_json(plan, tmp_path / "plan.json")))

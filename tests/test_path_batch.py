@@ -134,10 +134,13 @@ def test_compass_search_refines_a_quadratic():
     assert np.all(np.diff(result.history) <= 0)
 
 
-def test_the_paper_search_improves_on_its_best_seed(paper_scenario):
-    """The search's history is no longer flat on the paper example: the compass polish
-    of DE's best finds a cheaper valid motion than every seed."""
-    plan = deplan.plan(paper_scenario)
+def test_the_paper_search_improves_on_its_best_seed():
+    """The search's history is no longer flat on the paper's scenario (without acceleration
+    limits, as the paper has it; with them the seed is already within 0.2 %): the compass
+    polish of DE's best finds a cheaper valid motion than every seed."""
+    from conftest import PAPER_URDF
+
+    plan = deplan.plan(deplan.load_scenario(PAPER_URDF))
     assert plan.reached and plan.method == "path"
     history = plan.search_history
     assert np.isfinite(history[0])

@@ -41,8 +41,10 @@ def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
 
 def _degrees_hint(robot: Robot, array: np.ndarray, key: str) -> str:
     """``"; these look like degrees: write q_deg = [...]"`` when radians given as ``q``
-    are out of range but, read as degrees (each within +-360), within every limit."""
-    if key != "q" or np.any(np.abs(array) > 360.0):
+    are out of range, some beyond a turn (2 pi) and none beyond 360, and read as degrees
+    within every limit."""
+    largest = float(np.abs(array).max(initial=0.0))
+    if key != "q" or largest > 360.0 or largest <= 2.0 * math.pi:  # radians up to a turn
         return ""
     as_radians = np.radians(array)
     if np.any(as_radians < robot.lower) or np.any(as_radians > robot.upper):
