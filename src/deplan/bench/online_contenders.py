@@ -200,7 +200,7 @@ def check_overrides(planners: list[str], max_steps: int | None, duration: float 
     closed-loop ones (they run to the deadline, not to a step count) and a ``duration``
     override for any of them (the loop runs until it arrives; ``offline-path`` plans on
     the prediction as the scenario asks)."""
-    loops = [p for p in planners if is_online(p) and contender(p).run is not blind_path]
+    loops = [p for p in planners if is_online(p) and contender(p).target is not blind_path]
     if max_steps is not None and loops:
         raise DeplanError(
             f"--max-steps {max_steps}: {', '.join(loops)} run to the scenario's [online] "
