@@ -36,7 +36,7 @@ from deplan.bench.jobs import Job, job_scenario
 from deplan.config.scenario import Scenario
 from deplan.errors import DeplanError, lookup
 from deplan.io.plan_file import parse_plan, plan_to_dict
-from deplan.motion.energy import mechanical_power
+from deplan.motion.energy import mechanical_power, sampled_energy
 from deplan.motion.trajectory import Trajectory
 from deplan.online.options import PLANNERS, OnlineOptions
 from deplan.planning.ik import solve_ik
@@ -228,13 +228,10 @@ def energies(robot, trajectory: Trajectory) -> tuple[float | None, float]:
     integral of the drives' supply power (None without drive parameters) and of
     ``sum |tau qd|``."""
     t, qd, qdd, tau = trajectory.t, trajectory.qd, trajectory.qdd, trajectory.tau
-
-    def integral(power: np.ndarray) -> float:
-        return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
-
-    mechanical = integral(mechanical_power(qd, qdd, tau))
+    mechanical = sampled_energy(t, qd, qdd, tau, mechanical_power).energy
     drive = getattr(robot, "drive", None)
-    return (None if drive is None else integral(drive.power(qd, qdd, tau))), mechanical
+    electrical = None if drive is None else sampled_energy(t, qd, qdd, tau, drive.power).energy
+    return electrical, mechanical
 
 
 def collision_split(report: ValidationReport, trajectory: Trajectory) -> dict[str, int]:

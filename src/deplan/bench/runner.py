@@ -25,6 +25,7 @@ from deplan.bench.fair import energy_fields
 from deplan.bench.jobs import Job, job_fields, job_scenario, match_done, scenario_digest
 from deplan.errors import lookup
 from deplan.io.plan_file import parse_plan, plan_to_dict
+from deplan.numbers import finite_or_none
 from deplan.validate import validate_plan
 
 log = logging.getLogger(__name__)
@@ -67,17 +68,12 @@ def run_one(job: Job) -> dict:
         "peak_torque_Nm": float(metrics.energy.peak_torque.max(initial=0.0)),
         "duration_s": float(plan.t[-1]) if len(plan.t) else 0.0,
         **{
-            f"peak_{name}_fraction": _finite_or_none(report.peak_fractions.get(name))
+            f"peak_{name}_fraction": finite_or_none(report.peak_fractions.get(name))
             for name in ("velocity", "acceleration", "effort")
         },
         "planning_time_s": plan.planning_time_s,
         "evaluations": plan.evaluations,
     }
-
-
-def _finite_or_none(value: float | None) -> float | None:
-    """A peak fraction as JSON keeps it: None where unknown (no limit, or no trajectory)."""
-    return None if value is None or not math.isfinite(value) else float(value)
 
 
 def scenario_files(paths: Iterable[str | Path]) -> list[Path]:

@@ -39,6 +39,7 @@ from deplan.cli.live_view import add_viewer_arguments
 from deplan.cli.motion_rows import duration, energy_rows, executed_rows
 from deplan.config.methods import ENERGY_MODELS
 from deplan.errors import DeplanError
+from deplan.numbers import finite_or_none
 
 if TYPE_CHECKING:
     from rich.table import Table
@@ -186,30 +187,26 @@ def summary_table(plan: Plan) -> Table:
     return table
 
 
-def _finite(value: float | None) -> float | None:
-    return None if value is None or not math.isfinite(value) else float(value)
-
-
 def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
     """What ``--json`` prints: the plan's result in SI units, and the files written
     (None when not asked for).  Numbers that are not finite are null."""
     check = plan.path_check
-    mechanical = None if plan.metrics is None else _finite(plan.metrics.energy.energy)
+    mechanical = None if plan.metrics is None else finite_or_none(plan.metrics.energy.energy)
     return {
         "status": plan.status,
         "reached": plan.reached,
         "message": plan.message,
         "steps": plan.steps,
         "duration_s": duration(plan),
-        "goal_error_m": _finite(plan.goal_error),
+        "goal_error_m": finite_or_none(plan.goal_error),
         "energy_J": mechanical,
         "energy_mechanical_J": mechanical,
         "energy_electrical_J": (
             None
             if plan.metrics is None or plan.metrics.electrical is None
-            else _finite(plan.metrics.electrical.energy)
+            else finite_or_none(plan.metrics.electrical.energy)
         ),
-        "min_clearance_m": None if check is None else _finite(check.min_clearance),
+        "min_clearance_m": None if check is None else finite_or_none(check.min_clearance),
         "planning_time_s": plan.planning_time_s,
         "time_limit_hit": plan.time_limit_hit,
         "method": plan.method,

@@ -30,6 +30,7 @@ from deplan.io.plan_obstacles import (
     rule_floor_contact,
 )
 from deplan.io.plan_robot import RobotRef, load_plan_robot, robot_block, robot_refs
+from deplan.numbers import finite_or_none
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
 
@@ -49,13 +50,9 @@ def _floats(array: np.ndarray) -> Any:
     def clean(v: Any) -> Any:
         if isinstance(v, list):
             return [clean(x) for x in v]
-        return v if math.isfinite(v) else None
+        return finite_or_none(v)
 
     return clean(values)
-
-
-def _number(value: float) -> float | None:
-    return float(value) if math.isfinite(value) else None
 
 
 def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
@@ -77,7 +74,7 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         ],
         "status": plan.status,
         "message": plan.message,
-        "goal_error": _number(plan.goal_error),
+        "goal_error": finite_or_none(plan.goal_error),
         "planning_time_s": plan.planning_time_s,
         "evaluations": plan.evaluations,
         "history": [_floats(h) for h in plan.history],
@@ -120,8 +117,8 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         doc["rescued_at_step"] = plan.rescued_at_step
     if plan.search_history is not None:
         doc["search_history_J"] = _floats(plan.search_history)
-        doc["search_seed_energy_J"] = _number(plan.search_seed_energy)
-        doc["search_energy_J"] = _number(plan.search_energy)
+        doc["search_seed_energy_J"] = finite_or_none(plan.search_seed_energy)
+        doc["search_energy_J"] = finite_or_none(plan.search_energy)
     if check is not None:
         doc["collision_check"] = _check_block(check)
     if plan.motion_check is not None:
@@ -155,7 +152,7 @@ def trajectory_block(plan: Plan) -> dict[str, Any]:
         robot.velocity_limit, robot.acceleration_limit, robot.effort_limit
     )
     block = {key: _floats(value) for key, value in trajectory.as_dict().items()}
-    block["peak_fraction"] = {k: _number(v) for k, v in fractions.items()}
+    block["peak_fraction"] = {k: finite_or_none(v) for k, v in fractions.items()}
     return block
 
 
@@ -176,9 +173,9 @@ def _goal_block(plan: Plan) -> dict[str, Any]:
 def _check_block(check: PathCheck) -> dict[str, Any]:
     """The ``collision_check`` block: the final path check's figures."""
     return {
-        "min_clearance_m": _number(check.min_clearance),
+        "min_clearance_m": finite_or_none(check.min_clearance),
         "time_of_min_s": check.time_of_min,
-        "lower_bound_m": _number(check.lower_bound),
+        "lower_bound_m": finite_or_none(check.lower_bound),
         "resolution_m": check.resolution,
         "samples": check.samples,
         "collision_free": check.collision_free,

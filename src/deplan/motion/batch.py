@@ -20,7 +20,7 @@ from collections.abc import Callable
 import numba
 import numpy as np
 
-from deplan.motion.energy import Power, mechanical_power
+from deplan.motion.energy import Power, mechanical_power, trapezoids
 
 
 @numba.njit(cache=True)
@@ -160,7 +160,7 @@ def energies_and_peaks(
     )
     tau = rnea(pos, vel, acc)
     watts = power(vel, acc, tau)
-    pieces = 0.5 * (watts[1:] + watts[:-1]) * np.diff(times)
+    pieces = trapezoids(watts, times)
     ends = starts[1:] - 1  # the last sample of each motion
     # the trapezoids of motion c are pieces[starts[c] : ends[c]] (none between motions)
     cumulative = np.concatenate([[0.0], np.cumsum(pieces)])

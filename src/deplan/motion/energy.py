@@ -141,6 +141,19 @@ class EnergyReport:
     power: np.ndarray  # the power integrated at each time (W)
 
 
+def trapezoids(watts: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The trapezoidal rule's pieces ``(w_i + w_(i+1)) / 2 * (t_(i+1) - t_i)`` (J) of power
+    samples ``watts`` (W) at times ``t`` (s), ``(S - 1,)``: the one energy integral, summed
+    whole (:func:`trapezoid`) or per motion (:func:`deplan.motion.batch.energies`)."""
+    return 0.5 * (watts[1:] + watts[:-1]) * np.diff(t)
+
+
+def trapezoid(watts: np.ndarray, t: np.ndarray) -> float:
+    """``integral of P dt`` (J) of power samples ``watts`` (W) at times ``t`` (s), by the
+    trapezoidal rule; 0 for fewer than two samples."""
+    return float(np.sum(trapezoids(np.asarray(watts, dtype=float), np.asarray(t, dtype=float))))
+
+
 def sampled_energy(
     t: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray, power: Power
 ) -> EnergyReport:
@@ -149,7 +162,7 @@ def sampled_energy(
     known only by its samples (the closed loop's executed record)."""
     t = np.asarray(t, dtype=float)
     watts = power(qd, qdd, tau)
-    energy = float(np.sum(0.5 * (watts[1:] + watts[:-1]) * np.diff(t)))
+    energy = trapezoid(watts, t)
     return EnergyReport(energy, np.abs(tau).max(axis=0), np.abs(qd).max(axis=0), t, watts)
 
 
@@ -189,6 +202,4 @@ def motion_energy(
     tau = pin.rneaInParallel(
         1, pool, np.asfortranarray(pos.T), np.asfortranarray(vel.T), np.asfortranarray(acc.T)
     ).T
-    watts = power(vel, acc, tau)
-    energy = float(np.sum(0.5 * (watts[1:] + watts[:-1]) * np.diff(grid)))
-    return EnergyReport(energy, np.abs(tau).max(axis=0), np.abs(vel).max(axis=0), grid, watts)
+    return sampled_energy(grid, vel, acc, tau, power)

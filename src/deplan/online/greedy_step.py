@@ -29,6 +29,7 @@ from deplan.online.bspline import brake_points
 from deplan.online.candidates import TickProblem
 from deplan.optimize import de
 from deplan.optimize.options import DEOptions
+from deplan.planning.cost import paper_step_cost, violation_penalty
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,12 +71,11 @@ class GreedyCost:
         distance = self.goal_cost(X)
         clearance = self.problem.clearance(new)
         excess = self.problem.limit_excess(new)
-        violation = opts.safety_margin - clearance
         L = self.length_scale
-        penalty = np.where(violation > 0, opts.penalty * (1.0 + violation / L), 0.0)
-        penalty += np.where(excess > 0, opts.penalty * (1.0 + excess / L), 0.0)
-        cost = (opts.w_potential * potential + opts.w_kinetic * kinetic) / self.energy_scale
-        cost = cost + opts.w_distance * distance / L + penalty
+        penalty = violation_penalty(opts.safety_margin - clearance, opts.penalty, L)
+        penalty += violation_penalty(excess, opts.penalty, L)
+        cost = paper_step_cost(opts, self.energy_scale, L, potential, kinetic, distance)
+        cost += penalty
         return {"cost": cost, "clearance": clearance, "excess": excess, "new": new}
 
     def __call__(self, X: np.ndarray) -> np.ndarray:

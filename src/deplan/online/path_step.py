@@ -42,6 +42,7 @@ from deplan.online import follow
 from deplan.online.greedy_step import GreedyPlanner, Proposal
 from deplan.optimize import de
 from deplan.optimize.options import DEOptions
+from deplan.planning.cost import violation_penalty
 
 #: the slowest speed fraction of a candidate
 LAM_MIN = 0.2
@@ -83,9 +84,8 @@ class MotionCost:
         clearance = problem.clearance(new)
         excess = problem.limit_excess(new)
         L, opts = self.length_scale, self.opts
-        violation = opts.safety_margin - clearance
-        penalty = np.where(violation > 0, opts.penalty * (1.0 + violation / L), 0.0)
-        penalty += np.where(excess > 0, opts.penalty * (1.0 + excess), 0.0)
+        penalty = violation_penalty(opts.safety_margin - clearance, opts.penalty, L)
+        penalty += violation_penalty(excess, opts.penalty, 1.0)  # rad over 1 rad
         penalty += np.where(effort > 1.0, opts.penalty * effort, 0.0)
         cost = energy / self.energy_scale + opts.w_distance * distance / L + penalty
         return {"cost": cost, "clearance": clearance, "excess": excess, "energy": energy}

@@ -70,6 +70,32 @@ from deplan.world import shapes
 from deplan.world.obstacles import ObstacleSet
 
 
+def violation_penalty(excess: np.ndarray, penalty: float, scale: float) -> np.ndarray:
+    """The paper's penalty of a violated bound, ``n_f (1 + excess / scale)`` where
+    ``excess > 0``, else 0 (dimensionless; ``excess`` and ``scale`` in the same unit: the
+    clearance short of the margin over the length scale ``L``, m / m).  The slope lets DE
+    climb out of a violation."""
+    return np.where(excess > 0, penalty * (1.0 + excess / scale), 0.0)
+
+
+def paper_step_cost(
+    options: CostOptions,
+    energy_scale: float,
+    length_scale: float,
+    potential_change: np.ndarray,
+    kinetic: np.ndarray,
+    distance: np.ndarray,
+) -> np.ndarray:
+    """The paper's step cost without its obstacle term (module docstring),
+    ``w_P |dP| / E + w_K K / E + w_D D / L`` (dimensionless) for ``|dP|`` and ``K`` (J)
+    and ``D`` (m): the offline greedy's (:class:`StepCost`) and the online greedy step's
+    (:class:`deplan.online.greedy_step.GreedyCost`)."""
+    cost = options.w_potential / energy_scale * potential_change
+    cost += options.w_kinetic / energy_scale * kinetic
+    cost += options.w_distance / length_scale * distance
+    return cost
+
+
 @dataclass(frozen=True, eq=False)
 class StepTerms:
     """The cost's terms for each candidate, SI: ``potential_change`` and ``kinetic`` (J),
@@ -109,9 +135,6 @@ class StepCost:
         self.q_prev = np.asarray(q_prev, dtype=float)
         self.dt = dt
         self.energy_scale, self.length_scale = options.scales(backend.robot)
-        self._w_potential = options.w_potential / self.energy_scale
-        self._w_kinetic = options.w_kinetic / self.energy_scale
-        self._w_distance = options.w_distance / self.length_scale
         self.p_prev = float(backend.potential_energy(self.q_prev[None])[0])
         self.obstacles = obstacles
         self.grid = grid
@@ -141,9 +164,9 @@ class StepCost:
         offset = backend.ee_position(Q) - self.goal
         distance = np.sqrt(np.einsum("ij,ij->i", offset, offset))
         obstacle, clearance = self._obstacle_term(Q)
-        cost = self._w_potential * potential_change
-        cost += self._w_kinetic * kinetic
-        cost += self._w_distance * distance
+        cost = paper_step_cost(
+            self.options, self.energy_scale, self.length_scale, potential_change, kinetic, distance
+        )
         if self.goal_term is not None:
             cost += self.options.w_distance * self.goal_term(Q)
         cost += obstacle
@@ -159,8 +182,7 @@ class StepCost:
             if not (self.has_obstacles or self.has_self_pairs):
                 return np.zeros(n), np.full(n, np.inf)
             clearance = self.backend.sweep_clearance(self.sweep_step, Q)
-            violation = opt.safety_margin - clearance
-            term = np.where(violation > 0, opt.penalty * (1.0 + violation / scale), 0.0)
+            term = violation_penalty(opt.safety_margin - clearance, opt.penalty, scale)
             return term, clearance
         if not self.has_obstacles:
             return np.zeros(n), np.full(n, np.nan)
