@@ -32,9 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.config.scenario import Scenario
-from deplan.errors import DeplanError, lookup
+from deplan.errors import lookup
 from deplan.optimize import adapters as optimizers
-from deplan.planning import plan
+from deplan.planning import ompl_rrt, plan
 from deplan.planning.ik import ik_solutions
 from deplan.planning.result import Plan
 from deplan.planning.run import Run
@@ -108,13 +108,7 @@ def straight_line(scenario: Scenario) -> Plan:
 
 
 def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.5) -> Plan:
-    try:
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
-    except ImportError:
-        raise DeplanError('rrt-connect needs OMPL: pip install -e ".[bench]"') from None
-    ou.setLogLevel(ou.LOG_NONE)
+    space = ompl_rrt.JointSpace(scenario.robot.lower, scenario.robot.upper)
     attempt = Run.start(scenario)
     opts, robot = scenario.options, scenario.robot
     rng = np.random.default_rng(opts.seed)
@@ -131,48 +125,17 @@ def rrt_connect(scenario: Scenario, horizon: float = 0.5, solve_time: float = 0.
     grow = obstacles.speeds * horizon
     step = robot.velocity_limit * opts.dt
     period = max(1, int(round(horizon / opts.dt)))
-    space = ob.RealVectorStateSpace(robot.nq)
-    bounds = ob.RealVectorBounds(robot.nq)
-    for j in range(robot.nq):
-        bounds.setLow(j, float(robot.lower[j]))
-        bounds.setHigh(j, float(robot.upper[j]))
-    space.setBounds(bounds)
-    checks = 0
     while len(attempt.q) - 1 < opts.max_steps:
         q_now = attempt.q[-1]
         if np.abs(q_now - goal_q).max() < 1e-9:
             break
         t_now = (len(attempt.q) - 1) * opts.dt
-        centres = obstacles.at(t_now)
-
-        def valid(state, centres=centres) -> bool:
-            nonlocal checks
-            checks += 1
-            q = np.array([state[j] for j in range(robot.nq)])[None, None]
-            clear = backend.clearances(q, centres)[0, 0] - grow
-            own = backend.self_clearances(q)[0, 0]
-            return bool(min(clear.min(initial=np.inf), own.min(initial=np.inf)) >= margin)
-
-        setup = og.SimpleSetup(space)
-        setup.setStateValidityChecker(valid)
-        setup.getSpaceInformation().setStateValidityCheckingResolution(0.005)
-        start, target = space.allocState(), space.allocState()
-        for j in range(robot.nq):
-            start[j], target[j] = float(q_now[j]), float(goal_q[j])
-        setup.setStartAndGoalStates(start, target)
-        setup.setPlanner(og.RRTConnect(setup.getSpaceInformation()))
-        path = None
-        if setup.solve(solve_time) and setup.haveExactSolutionPath():
-            setup.simplifySolution()
-            solution = setup.getSolutionPath()
-            path = [
-                np.array([solution.getState(i)[j] for j in range(robot.nq)])
-                for i in range(1, solution.getStateCount())
-            ]
+        valid = ompl_rrt.clearance_check(backend, obstacles.at(t_now), grow, margin)
+        found = space.search(q_now, goal_q, valid, solve_time)
+        path = list(found[1:]) if found is not None else []
         moves = follow(q_now, path, step, period) if path else []
         attempt.q += moves or [q_now.copy()] * period  # no way found: hold still
-        del setup
-    attempt.evaluations += checks
+    attempt.evaluations += space.checks
     del attempt.q[opts.max_steps + 1 :]
     return attempt.conclude()
 

@@ -5,7 +5,7 @@ At tick ``k`` RRT-Connect searches joint space from ``C_(k+3)`` (where a new mot
 from) to the goal configuration ``g``, a state being valid when every obstacle, at its
 predicted centre at ``t_(k+1)`` and grown by how far its observed velocity carries it in
 ``LOOKAHEAD`` seconds, and every self pair clear the safety margin (the offline contender's
-rule, :func:`deplan.bench.contenders.rrt_connect`, with the prediction for the truth).  The
+rule, :func:`deplan.planning.ompl_rrt.clearance_check`, with the prediction for the truth).  The
 solve is given ``SOLVE_SHARE`` of the tick's budget (wall clock; simplification included).
 The path found (simplified) is run through at the velocity limits and followed for
 ``horizon`` seconds within the box limits, then braked to rest
@@ -19,31 +19,17 @@ evaluations are the validity checks.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
-from deplan.errors import DeplanError
 from deplan.online import follow
 from deplan.online.greedy_step import Proposal
+from deplan.planning import ompl_rrt
 
 #: how far ahead (s) an obstacle's observed velocity grows it
 LOOKAHEAD = 0.5
 #: the share of the tick's budget given to OMPL's solve and simplification
 SOLVE_SHARE = 0.5
-
-
-def _ompl():
-    try:
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
-    except ImportError:
-        raise DeplanError(
-            'online planner rrt-connect needs OMPL: pip install -e ".[bench]"'
-        ) from None
-    ou.setLogLevel(ou.LOG_NONE)
-    return ob, og
 
 
 class RrtPlanner:
@@ -54,47 +40,19 @@ class RrtPlanner:
 
     def __init__(self, sim) -> None:
         self.sim = sim
-        self.ob, self.og = _ompl()
         robot = sim.scenario.robot
-        self.space = self.ob.RealVectorStateSpace(robot.nq)
-        bounds = self.ob.RealVectorBounds(robot.nq)
-        for j in range(robot.nq):
-            bounds.setLow(j, float(robot.lower[j]))
-            bounds.setHigh(j, float(robot.upper[j]))
-        self.space.setBounds(bounds)
+        self.space = ompl_rrt.JointSpace(robot.lower, robot.upper, "online planner rrt-connect")
         self.ticks = max(1, math.ceil(sim.options.horizon / sim.options.replan_period - 1e-9))
 
     def search(self, start: np.ndarray, goal: np.ndarray, centres: np.ndarray, grow, seconds):
         """RRT-Connect's simplified path from ``start`` to ``goal`` (rad, ``(P, nq)``, the
         start first) among obstacles at ``centres`` ``(1, J, 3)`` grown by ``grow`` (m), or
-        None; and the validity checks it made."""
-        sim, nq = self.sim, len(start)
-        backend, margin = sim.backend, sim.scenario.options.cost.safety_margin
-        checks = 0
-
-        def valid(state) -> bool:
-            nonlocal checks
-            checks += 1
-            q = np.array([state[j] for j in range(nq)])[None, None]
-            clear = backend.clearances(q, centres)[0, 0] - grow
-            own = backend.self_clearances(q)[0, 0]
-            return bool(min(clear.min(initial=np.inf), own.min(initial=np.inf)) >= margin)
-
-        setup = self.og.SimpleSetup(self.space)
-        setup.setStateValidityChecker(valid)
-        setup.getSpaceInformation().setStateValidityCheckingResolution(0.005)
-        a, b = self.space.allocState(), self.space.allocState()
-        for j in range(nq):
-            a[j], b[j] = float(start[j]), float(goal[j])
-        setup.setStartAndGoalStates(a, b)
-        setup.setPlanner(self.og.RRTConnect(setup.getSpaceInformation()))
-        began = time.perf_counter()
-        if not (setup.solve(seconds) and setup.haveExactSolutionPath()):
-            return None, checks
-        setup.simplifySolution(max(1e-3, seconds - (time.perf_counter() - began)))
-        found = setup.getSolutionPath()
-        path = [[found.getState(i)[j] for j in range(nq)] for i in range(found.getStateCount())]
-        return np.array(path), checks
+        None; and the validity checks it made (:mod:`deplan.planning.ompl_rrt`)."""
+        margin = self.sim.scenario.options.cost.safety_margin
+        valid = ompl_rrt.clearance_check(self.sim.backend, centres, grow, margin)
+        before = self.space.checks
+        path = self.space.search(start, goal, valid, seconds, budgeted=True)
+        return path, self.space.checks - before
 
     def propose(self, k: int) -> Proposal:
         sim = self.sim
