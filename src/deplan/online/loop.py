@@ -42,9 +42,9 @@ from deplan.online.greedy_step import Proposal
 from deplan.online.options import PLANNERS, OnlineOptions
 from deplan.online.sensor import Observation, Predictor, Sensor
 from deplan.optimize.options import DEOptions
-from deplan.planning.goal import goal_errors, goal_term, pose_kinematics
+from deplan.planning.goal import goal_errors, goal_term
 from deplan.planning.greedy import goal_configuration
-from deplan.planning.ik import ik_solutions
+from deplan.planning.ik import ik_solutions, pose_kinematics
 from deplan.planning.run import scenario_backend
 
 log = logging.getLogger(__name__)

@@ -32,8 +32,8 @@ from deplan.config.scenario import Scenario
 from deplan.optimize.result import OptimizeResult
 from deplan.planning.budget import Budget
 from deplan.planning.cost import StepCost
-from deplan.planning.goal import goal_errors, goal_term, pose_kinematics
-from deplan.planning.ik import solve_ik
+from deplan.planning.goal import goal_errors, goal_term
+from deplan.planning.ik import pose_kinematics, solve_ik
 from deplan.planning.result import Plan
 from deplan.planning.run import Request, Run
 

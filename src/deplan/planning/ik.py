@@ -1,20 +1,25 @@
-"""Position inverse kinematics with Pinocchio: damped least squares within joint limits.
+"""Inverse kinematics for the planners: thin wrappers over deplan's one compiled IK.
 
-Each iteration solves ``dq = J^T (J J^T + lambda^2 I)^-1 e`` for the end
-effector's position error ``e`` (``J``: the translational rows of the frame
-Jacobian in the world-aligned frame), steps, and clips to the joint limits.
-Several starts find the goal's different branches (elbow up or down, base
-turned the other way); :func:`ik_solutions` returns the distinct ones,
-nearest the start configuration first.
+Every IK here is :func:`deplan.kernel.ik.dls_rows`, damped least squares within the
+joint limits from many starts at once, ``dq = J^T (J J^T + lambda^2 I)^-1 e`` at most
+``MAX_STEP`` rad per joint (its module docstring): position IK is its 3-row case, pose IK
+(position and orientation, :func:`solve_pose_ik_batch`) its 6-row case.
 
-:func:`closest_configuration` answers "is the goal within reach?" for any backend: a
-global DE search over the whole joint box for ``min_q ||x_ee(q) - x_goal||``, then a
-damped least-squares (Levenberg-Marquardt) polish with a finite-difference Jacobian;
-the planner uses it to say ``goal_unreachable`` instead of searching in vain.
+* :func:`solve_ik_batch`, :func:`solve_ik` -- position IK from many starts, from one;
+* :func:`ik_solutions` -- the goal's distinct branches (elbow up or down, base turned
+  the other way) from the start and random starts, nearest the start first;
+* :func:`closest_configuration` answers "is the goal within reach?" for any backend: a
+  global DE search over the whole joint box for ``min_q ||x_ee(q) - x_goal||``, polished
+  by the same IK from DE's best (kept when it gets closer); the planner uses it to say
+  ``goal_unreachable`` instead of searching in vain.
+
+Pinocchio is the oracle the compiled kinematics are tested against (``tests/test_ik.py``,
+``tests/test_kernel.py``).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -22,34 +27,114 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.backends.base import Backend
+from deplan.kernel import Kernel
+from deplan.kernel import ik as compiled
 from deplan.optimize import de
 from deplan.robot import Robot
 
 TOLERANCE = 1e-5  # m
 DAMPING = 1e-3
 DISTINCT = 0.1  # rad: solutions closer than this (max over joints) count as one
+MAX_STEP = compiled.MAX_STEP  # rad
+
+
+@functools.lru_cache(maxsize=16)
+def robot_kernel(robot: Robot) -> Kernel:
+    """The compiled kernel of ``robot`` (one per robot object, kept for reuse)."""
+    return Kernel.for_robot(robot)
+
+
+class PoseKinematics:
+    """The end-effector frame of a :class:`deplan.kernel.Kernel`: its joint, offset (m)
+    and rotation on that joint, and its world rotations."""
+
+    def __init__(self, kernel: Kernel, robot: Robot) -> None:
+        self.kernel = kernel
+        frame = robot.model.frames[robot.ee_frame_id]
+        self.joint = int(frame.parentJoint)
+        self.offset = np.ascontiguousarray(frame.placement.translation, dtype=float)
+        self.frame_rotation = np.ascontiguousarray(frame.placement.rotation, dtype=float)
+
+    def rotations(self, Q: np.ndarray) -> np.ndarray:
+        """World rotations of the end-effector frame ``(N, 3, 3)``."""
+        R, _ = self.kernel.joint_placements(Q)
+        return R[:, self.joint] @ self.frame_rotation
+
+
+def pose_kinematics(robot: Robot) -> PoseKinematics:
+    """:class:`PoseKinematics` of ``robot`` on its compiled kernel."""
+    return PoseKinematics(robot_kernel(robot), robot)
+
+
+def solve_ik_batch(
+    kinematics: Kernel,
+    goal: np.ndarray,
+    Q0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    iterations: int = 200,
+    tolerance: float = TOLERANCE,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Position IK from every row of ``Q0`` (rad, clipped to the limits) at once:
+    ``(Q, errors)``, errors (m) as last measured; each row stops once within
+    ``tolerance``.  ``kinematics`` is the robot's :class:`deplan.kernel.Kernel`."""
+    return kinematics.solve_ik(goal, Q0, lower, upper, iterations, tolerance, DAMPING)
+
+
+def solve_pose_ik_batch(
+    kinematics: PoseKinematics,
+    position: np.ndarray,
+    rotation: np.ndarray,
+    Q0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    iterations: int,
+    tolerance: float,
+    angle_tolerance: float,
+    weight: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pose IK from every row of ``Q0``: ``(Q, position errors (m), angles (rad))``, each
+    row stopping once within both tolerances (errors as last measured).  The orientation
+    rows ``log3(R_goal R^T)`` (rad) weigh ``weight`` (m/rad) against the position rows; with
+    ``weight = 0`` and ``angle_tolerance = inf`` this is position IK."""
+    kernel = kinematics.kernel
+    Q = np.clip(np.array(Q0, dtype=float, order="C"), lower, upper)
+    errors, angles = np.full(len(Q), np.inf), np.full(len(Q), np.inf)
+    compiled.dls_rows(
+        kernel.tree.kin,
+        kinematics.joint,
+        kinematics.offset,
+        kinematics.frame_rotation,
+        np.ascontiguousarray(position, dtype=float),
+        np.ascontiguousarray(rotation, dtype=float),
+        6,
+        float(weight),
+        Q,
+        np.ascontiguousarray(lower, dtype=float),
+        np.ascontiguousarray(upper, dtype=float),
+        int(iterations),
+        float(tolerance),
+        float(angle_tolerance),
+        DAMPING,
+        errors,
+        angles,
+    )
+    return Q, errors, angles
 
 
 @numba.njit(cache=True)
 def _dls_step(J, e, damping):
-    """``J^T (J J^T + damping^2 I)^-1 e`` for a 3-row ``J``, the 3x3 solve by Cramer's rule."""
+    """``J^T (J J^T + damping^2 I)^-1 e`` for a 3-row ``J``, the 3x3 solve by Cramer's rule
+    (numba's matrix products: the rounding the recorded plans were made with)."""
     A = J @ J.T
     for i in range(3):
         A[i, i] += damping * damping
-    det = (
-        A[0, 0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1])
-        - A[0, 1] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
-        + A[0, 2] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0])
-    )
+    det = compiled.det3(A)
     y = np.empty(3)
     for k in range(3):
         M = A.copy()
         M[:, k] = e
-        y[k] = (
-            M[0, 0] * (M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1])
-            - M[0, 1] * (M[1, 0] * M[2, 2] - M[1, 2] * M[2, 0])
-            + M[0, 2] * (M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0])
-        ) / det
+        y[k] = compiled.det3(M) / det
     return J.T @ y
 
 
@@ -59,12 +144,14 @@ def solve_ik(
     q0: np.ndarray,
     iterations: int = 200,
     tolerance: float = TOLERANCE,
-    data: pin.Data | None = None,
 ) -> tuple[np.ndarray, float]:
-    """``(q, error)`` from damped least squares started at ``q0``; error in m.  ``data`` is a
-    reusable ``robot.model.createData()`` for callers that solve many times."""
+    """``(q, error)``: position IK from the one start ``q0`` (rad), error (m) as last
+    measured -- the iteration of :func:`deplan.kernel.ik.dls_rows` (3 rows) on Pinocchio's
+    kinematics, the oracle: the compiled IK follows it to rounding (``tests/test_ik.py``).
+    The goal's branches and the greedy loop's braking target keep this one, the rounding
+    their recorded plans were made with (``tests/test_regression.py``)."""
     model, fid = robot.model, robot.ee_frame_id
-    data = model.createData() if data is None else data
+    data = model.createData()
     lower, upper = robot.lower, robot.upper
     q = np.clip(np.asarray(q0, dtype=float), lower, upper)
     goal = np.asarray(goal, dtype=float)
@@ -78,29 +165,10 @@ def solve_ik(
         J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
         dq = _dls_step(np.ascontiguousarray(J), e, DAMPING)
         step = np.abs(dq).max()
-        if step > 0.5:  # keep steps small where the linearisation holds
-            dq *= 0.5 / step
+        if step > MAX_STEP:  # keep steps small where the linearisation holds
+            dq *= MAX_STEP / step
         q = np.minimum(np.maximum(q + dq, lower), upper)
     return q, error
-
-
-def solve_ik_batch(
-    kinematics,
-    goal: np.ndarray,
-    Q0: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    iterations: int = 200,
-    tolerance: float = TOLERANCE,
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`solve_ik` from every row of ``Q0`` at once: ``(Q, errors)``, errors in m.
-
-    ``kinematics`` is a :class:`deplan.kernel.Kernel`; each row follows the same
-    iteration as :func:`solve_ik` -- the damped least-squares step, at most 0.5 rad per
-    joint, clipped to the limits -- compiled (:mod:`deplan.kernel.ik`), and stops once
-    within ``tolerance``.
-    """
-    return kinematics.solve_ik(goal, Q0, lower, upper, iterations, tolerance, DAMPING)
 
 
 def ik_solutions(
@@ -112,7 +180,8 @@ def ik_solutions(
     tolerance: float = TOLERANCE,
 ) -> list[np.ndarray]:
     """Distinct configurations within limits that put the end effector on ``goal``,
-    from the start and ``restarts`` random starts; nearest ``start`` first."""
+    from the start and ``restarts`` random starts (:func:`solve_ik`); nearest ``start``
+    first."""
     starts = [np.asarray(start, dtype=float)]
     starts += list(rng.uniform(robot.lower, robot.upper, (restarts, robot.nq)))
     found: list[np.ndarray] = []
@@ -132,32 +201,20 @@ def closest_configuration(
     rng: np.random.Generator,
     iterations: int = 40,
 ) -> tuple[np.ndarray, float]:
-    """Return ``(q, error)``: the configuration within limits nearest ``goal``, its distance (m)."""
+    """Return ``(q, error)``: the configuration within limits nearest ``goal``, its distance
+    (m, by ``backend``): DE's best over the joint box, polished by ``iterations`` steps of
+    position IK when that gets closer."""
     robot = backend.robot
     goal = np.asarray(goal, dtype=float)
-    lower, upper = robot.lower, robot.upper
 
     def distance(Q: np.ndarray) -> np.ndarray:
         return np.linalg.norm(backend.ee_position(Q) - goal, axis=1)
 
-    result = de.minimize(distance, lower, upper, rng, SEARCH)
-    q, err = result.x, result.fun
-    step, damping = 1e-7, 1e-6
-    eye = np.eye(robot.nq)
-    for _ in range(iterations):
-        probes = np.vstack([q, q + step * eye])
-        x = backend.ee_position(probes)
-        residual = x[0] - goal
-        jac = (x[1:] - x[0]).T / step  # (3, nq)
-        delta = -np.linalg.solve(jac.T @ jac + damping * eye, jac.T @ residual)
-        candidate = np.clip(q + delta, lower, upper)
-        cand_err = float(distance(candidate[None])[0])
-        if cand_err >= err:
-            damping *= 10.0
-            if damping > 1e6:
-                break
-            continue
-        q, err, damping = candidate, cand_err, max(damping / 10.0, 1e-12)
-        if err < 1e-12:
-            break
-    return q, float(err)
+    result = de.minimize(distance, robot.lower, robot.upper, rng, SEARCH)
+    Q, _ = solve_ik_batch(
+        robot_kernel(robot), goal, result.x[None], robot.lower, robot.upper, iterations, 1e-12
+    )
+    polished = float(distance(Q)[0])
+    if polished < result.fun:
+        return Q[0], polished
+    return np.asarray(result.x, dtype=float), float(result.fun)

@@ -31,8 +31,7 @@ import numpy as np
 
 from deplan.collision.clearance import steps_samples
 from deplan.motion.batch import energies_and_peaks, sample_knot_splines
-from deplan.planning.goal import solve_pose_ik_batch
-from deplan.planning.ik import solve_ik_batch
+from deplan.planning.ik import solve_ik_batch, solve_pose_ik_batch
 
 PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
 REST_TO_REST = 6.0  # peak acceleration of the rest-to-rest cubic, times T^2 / |dq|

@@ -61,8 +61,7 @@ from deplan.motion.energy import Power, energy_model, mechanical_power, power_of
 from deplan.optimize import compass, de
 from deplan.planning.budget import Budget
 from deplan.planning.detours import detour_configurations
-from deplan.planning.goal import PoseKinematics, solve_pose_ik_batch
-from deplan.planning.ik import ik_solutions
+from deplan.planning.ik import PoseKinematics, ik_solutions, solve_pose_ik_batch
 from deplan.planning.path_decode import PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
