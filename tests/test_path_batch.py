@@ -17,7 +17,7 @@ from deplan.kernel import Kernel
 from deplan.motion.batch import energies, sample_knot_splines
 from deplan.motion.energy import ClampedSpline, mechanical_energy, motion_energy
 from deplan.optimize.compass import refine
-from deplan.planning.ik import solve_ik, solve_ik_batch
+from deplan.planning.ik import PoseKinematics, solve_ik, solve_ik_batch
 from deplan.planning.path_decode import PEAK_MARGIN, PEAK_TO_MEAN, decode_batch
 from deplan.planning.run import scenario_backend
 from deplan.planning.whole_path import PathProblem
@@ -54,7 +54,8 @@ def test_batched_ik_follows_the_one_start_ik(name, arm, known_arms):
     rng = np.random.default_rng(2)
     starts = rng.uniform(robot.lower, robot.upper, (12, robot.nq))
     goal = kernel.ee_position(rng.uniform(robot.lower, robot.upper, (1, robot.nq)))[0]
-    Q, errors = solve_ik_batch(kernel, goal, starts, robot.lower, robot.upper, 30, 1e-4)
+    kinematics = PoseKinematics(kernel, robot)
+    Q, errors = solve_ik_batch(kinematics, goal, starts, robot.lower, robot.upper, 30, 1e-4)
     for q0, q, error in zip(starts, Q, errors):
         q_ref, error_ref = solve_ik(robot, goal, q0, iterations=30, tolerance=1e-4)
         np.testing.assert_allclose(q, q_ref, atol=1e-8)

@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import BackendError
-from deplan.kernel import distance, dynamics, fk, ik
+from deplan.kernel import distance, dynamics, fk
 from deplan.kernel.distance import point_segment_distance, segment_segment_distance
 from deplan.kernel.obstacles import ShapeTable, as_table
 from deplan.kernel.tree import (
@@ -208,37 +208,6 @@ class Kernel:
         out = np.empty((Q2.shape[0], 3, self.nq))
         self._run(len(Q2), fk.jacobian_rows, self.tree.kin, Q2, joint, offset, out)
         return out.reshape(lead + (3, self.nq))
-
-    def solve_ik(
-        self,
-        goal: np.ndarray,
-        Q0: np.ndarray,
-        lower: np.ndarray,
-        upper: np.ndarray,
-        iterations: int,
-        tolerance: float,
-        damping: float,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Damped least-squares position IK of the end effector from every row of ``Q0``
-        (rad) towards ``goal`` (m), within ``[lower, upper]``: ``(Q, errors)``
-        (:mod:`deplan.kernel.ik`)."""
-        joint, offset = self._frame(None)
-        Q = np.clip(np.array(Q0, dtype=float, order="C"), lower, upper)
-        errors = np.full(len(Q), np.inf)
-        ik.ik_rows(
-            self.tree.kin,
-            joint,
-            offset,
-            np.ascontiguousarray(goal, dtype=float),
-            Q,
-            np.ascontiguousarray(lower, dtype=float),
-            np.ascontiguousarray(upper, dtype=float),
-            int(iterations),
-            float(tolerance),
-            float(damping),
-            errors,
-        )
-        return Q, errors
 
     def segments(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World capsule segment ends ``A, B (..., C, 3)`` (m)."""

@@ -208,27 +208,3 @@ def dls_rows(
                     dq += J[r, k] * y[r]
                 dq *= scale
                 q[k] = min(max(q[k] + dq, lower[k]), upper[k])
-
-
-@numba.njit(cache=True, nogil=True)
-def ik_rows(
-    kin: tuple,
-    joint: int,
-    offset: np.ndarray,
-    goal: np.ndarray,
-    Q: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    iterations: int,
-    tolerance: float,
-    damping: float,
-    errors: np.ndarray,
-) -> None:
-    """Position IK in place, the 3-row case of :func:`dls_rows`: each row of ``Q`` (rad)
-    moves towards ``goal`` (m); ``errors[n]`` (m) is its last measured distance."""
-    eye = np.eye(3)
-    angles = np.empty(Q.shape[0])
-    dls_rows(
-        kin, joint, offset, eye, goal, eye, 3, 0.0, Q, lower, upper, iterations, tolerance,
-        np.inf, damping, errors, angles,
-    )

@@ -67,7 +67,7 @@ def pose_kinematics(robot: Robot) -> PoseKinematics:
 
 
 def solve_ik_batch(
-    kinematics: Kernel,
+    kinematics: PoseKinematics,
     goal: np.ndarray,
     Q0: np.ndarray,
     lower: np.ndarray,
@@ -76,15 +76,18 @@ def solve_ik_batch(
     tolerance: float = TOLERANCE,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Position IK from every row of ``Q0`` (rad, clipped to the limits) at once:
-    ``(Q, errors)``, errors (m) as last measured; each row stops once within
-    ``tolerance``.  ``kinematics`` is the robot's :class:`deplan.kernel.Kernel`."""
-    return kinematics.solve_ik(goal, Q0, lower, upper, iterations, tolerance, DAMPING)
+    ``(Q, errors)``, errors (m) as last measured; each row stops once within ``tolerance``
+    (:func:`solve_pose_ik_batch` without a rotation)."""
+    Q, errors, _ = solve_pose_ik_batch(
+        kinematics, goal, None, Q0, lower, upper, iterations, tolerance, math.inf
+    )
+    return Q, errors
 
 
 def solve_pose_ik_batch(
     kinematics: PoseKinematics,
     position: np.ndarray,
-    rotation: np.ndarray,
+    rotation: np.ndarray | None,
     Q0: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,
@@ -96,18 +99,19 @@ def solve_pose_ik_batch(
     """Pose IK from every row of ``Q0``: ``(Q, position errors (m), angles (rad))``, each
     row stopping once within both tolerances (errors as last measured).  The orientation
     rows ``log3(R_goal R^T)`` (rad) weigh ``weight`` (m/rad) against the position rows; with
-    ``weight = 0`` and ``angle_tolerance = inf`` this is position IK."""
-    kernel = kinematics.kernel
+    ``weight = 0`` and ``angle_tolerance = inf`` this is position IK, which ``rotation =
+    None`` solves as the 3-row case (angles then inf)."""
     Q = np.clip(np.array(Q0, dtype=float, order="C"), lower, upper)
     errors, angles = np.full(len(Q), np.inf), np.full(len(Q), np.inf)
+    rows = 3 if rotation is None else 6
     compiled.dls_rows(
-        kernel.tree.kin,
+        kinematics.kernel.tree.kin,
         kinematics.joint,
         kinematics.offset,
         kinematics.frame_rotation,
         np.ascontiguousarray(position, dtype=float),
-        np.ascontiguousarray(rotation, dtype=float),
-        6,
+        np.eye(3) if rotation is None else np.ascontiguousarray(rotation, dtype=float),
+        rows,
         float(weight),
         Q,
         np.ascontiguousarray(lower, dtype=float),
@@ -212,7 +216,7 @@ def closest_configuration(
 
     result = de.minimize(distance, robot.lower, robot.upper, rng, SEARCH)
     Q, _ = solve_ik_batch(
-        robot_kernel(robot), goal, result.x[None], robot.lower, robot.upper, iterations, 1e-12
+        pose_kinematics(robot), goal, result.x[None], robot.lower, robot.upper, iterations, 1e-12
     )
     polished = float(distance(Q)[0])
     if polished < result.fun:

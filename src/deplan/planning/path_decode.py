@@ -139,7 +139,7 @@ def _repair(problem, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return np.broadcast_to(spec.q, ends.shape).copy(), np.zeros(len(ends))
     if spec.rotation is None:
         end, error = solve_ik_batch(
-            problem.kinematics,
+            problem.pose,
             problem.goal,
             ends,
             robot.lower,
