@@ -84,14 +84,17 @@ def rotation_angle(trace: float) -> float:
 @numba.njit(cache=True)
 def log3(M: np.ndarray, out: np.ndarray) -> None:
     """``out``: the rotation vector (rad, axis times angle) of the rotation ``M`` (3x3);
-    near pi the axis comes from the symmetric part ``(M + M^T) / 2 = c I + (1 - c) a a^T``."""
+    within 1e-3 rad of pi the axis comes from the symmetric part
+    ``(M + M^T) / 2 = c I + (1 - c) a a^T`` (``c = cos(angle)``), its sign from ``vee(M)``."""
     angle = rotation_angle(M[0, 0] + M[1, 1] + M[2, 2])
     vx, vy, vz = M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]
     if angle <= math.pi - 1e-3:
         f = 0.5 if angle < 1e-8 else angle / (2.0 * math.sin(max(angle, 1e-8)))
         out[0], out[1], out[2] = f * vx, f * vy, f * vz
         return
-    c = math.cos(angle)
+    # near pi arccos loses half the digits: the angle from atan2(sin, cos), sin = |vee| / 2
+    c = min(1.0, max(-1.0, (M[0, 0] + M[1, 1] + M[2, 2] - 1.0) / 2.0))
+    angle = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), c)
     i = 0
     for k in range(1, 3):
         if M[k, k] > M[i, i]:
