@@ -12,7 +12,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "deplan"
 
 #: deplan's packages (and top-level modules), lowest first; one row is one layer
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "geometry", "lazy"),
+    ("errors", "geometry", "lazy", "numbers"),
     ("schema", "registry"),
     ("kernel",),
     ("robot", "world"),

@@ -108,6 +108,74 @@ def log3(M: np.ndarray, out: np.ndarray) -> None:
         out[k] *= angle
 
 
+@numba.njit(cache=True, inline="always")
+def _ee_rotation(R: np.ndarray, joint: int, frame_rotation: np.ndarray, rotation, Ree) -> float:
+    """``Ree = R_joint frame_rotation`` (the frame's world rotation); returns the angle
+    (rad) of ``rotation^T Ree``."""
+    trace = 0.0
+    for r in range(3):
+        for c in range(3):
+            Ree[r, c] = (
+                R[joint, r, 0] * frame_rotation[0, c]
+                + R[joint, r, 1] * frame_rotation[1, c]
+                + R[joint, r, 2] * frame_rotation[2, c]
+            )
+            trace += rotation[r, c] * Ree[r, c]
+    return rotation_angle(trace)
+
+
+@numba.njit(cache=True, inline="always")
+def _orientation_rows(kin, R, joint, rotation, Ree, weight, D, w, e, J) -> None:
+    """Rows 3-5 of ``e`` and ``J``: ``weight log3(rotation Ree^T)`` and ``weight`` times the
+    world axes of the joints from ``joint`` to the base (``D``, ``w`` scratch)."""
+    parents, axis, idx_q = kin[0], kin[3], kin[4]
+    for r in range(3):  # D = R_goal R_ee^T
+        for c in range(3):
+            D[r, c] = rotation[r, 0] * Ree[c, 0] + rotation[r, 1] * Ree[c, 1]
+            D[r, c] += rotation[r, 2] * Ree[c, 2]
+    log3(D, w)
+    for r in range(3):
+        e[3 + r] = weight * w[r]
+    J[3:] = 0.0
+    j = joint
+    while j > 0:
+        a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
+        for r in range(3):
+            J[3 + r, idx_q[j]] = weight * (R[j, r, 0] * a0 + R[j, r, 1] * a1 + R[j, r, 2] * a2)
+        j = parents[j]
+
+
+@numba.njit(cache=True, inline="always")
+def _step(J, e, rows: int, damping: float, A, M, y, q, lower, upper) -> None:
+    """``q += dq``, ``dq = J^T (J J^T + damping^2 I)^-1 e`` over the first ``rows`` rows,
+    scaled to at most ``MAX_STEP`` per joint, clipped to ``[lower, upper]``."""
+    nq = J.shape[1]
+    for r in range(rows):
+        for c in range(rows):
+            s = 0.0
+            for k in range(nq):
+                s += J[r, k] * J[c, k]
+            A[r, c] = s + (damping * damping if r == c else 0.0)
+    if rows == 3:
+        _cramer3(A[:3, :3], e, M, y)
+    else:
+        _cholesky_solve(A, e, 6, y)
+    step = 0.0
+    for k in range(nq):
+        dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
+        for r in range(3, rows):
+            dq += J[r, k] * y[r]
+        if abs(dq) > step:
+            step = abs(dq)
+    scale = MAX_STEP / step if step > MAX_STEP else 1.0
+    for k in range(nq):
+        dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
+        for r in range(3, rows):
+            dq += J[r, k] * y[r]
+        dq *= scale
+        q[k] = min(max(q[k] + dq, lower[k]), upper[k])
+
+
 @numba.njit(cache=True, nogil=True)
 def dls_rows(
     kin: tuple,
@@ -133,7 +201,6 @@ def dls_rows(
     (m/rad); the frame sits at ``offset`` (m), rotated by ``frame_rotation``, on ``joint``.
     ``errors[n]`` (m) and ``angles[n]`` (rad, for ``rows = 6``) as last measured."""
     nj, nq = kin[0].shape[0], Q.shape[1]
-    parents, axis, idx_q = kin[0], kin[3], kin[4]
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     x, e, y = np.empty(3), np.empty(6), np.empty(6)
@@ -152,62 +219,12 @@ def dls_rows(
                 err2 += e[r] * e[r]
             errors[n] = np.sqrt(err2)
             if rows == 6:
-                trace = 0.0
-                for r in range(3):
-                    for c in range(3):
-                        Ree[r, c] = (
-                            R[joint, r, 0] * frame_rotation[0, c]
-                            + R[joint, r, 1] * frame_rotation[1, c]
-                            + R[joint, r, 2] * frame_rotation[2, c]
-                        )
-                        trace += rotation[r, c] * Ree[r, c]
-                angles[n] = rotation_angle(trace)
+                angles[n] = _ee_rotation(R, joint, frame_rotation, rotation, Ree)
                 if errors[n] < tolerance and angles[n] < angle_tolerance:
                     break
             elif errors[n] < tolerance:
                 break
             position_jacobian(kin, R, p, x, joint, J[:3])
             if rows == 6:
-                for r in range(3):  # D = R_goal R_ee^T
-                    for c in range(3):
-                        D[r, c] = (
-                            rotation[r, 0] * Ree[c, 0]
-                            + rotation[r, 1] * Ree[c, 1]
-                            + rotation[r, 2] * Ree[c, 2]
-                        )
-                log3(D, w)
-                for r in range(3):
-                    e[3 + r] = weight * w[r]
-                J[3:] = 0.0
-                j = joint
-                while j > 0:
-                    a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
-                    for r in range(3):
-                        J[3 + r, idx_q[j]] = weight * (
-                            R[j, r, 0] * a0 + R[j, r, 1] * a1 + R[j, r, 2] * a2
-                        )
-                    j = parents[j]
-            for r in range(rows):
-                for c in range(rows):
-                    s = 0.0
-                    for k in range(nq):
-                        s += J[r, k] * J[c, k]
-                    A[r, c] = s + (damping * damping if r == c else 0.0)
-            if rows == 3:
-                _cramer3(A[:3, :3], e, M, y)
-            else:
-                _cholesky_solve(A, e, 6, y)
-            step = 0.0
-            for k in range(nq):
-                dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
-                for r in range(3, rows):
-                    dq += J[r, k] * y[r]
-                if abs(dq) > step:
-                    step = abs(dq)
-            scale = MAX_STEP / step if step > MAX_STEP else 1.0
-            for k in range(nq):
-                dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
-                for r in range(3, rows):
-                    dq += J[r, k] * y[r]
-                dq *= scale
-                q[k] = min(max(q[k] + dq, lower[k]), upper[k])
+                _orientation_rows(kin, R, joint, rotation, Ree, weight, D, w, e, J)
+            _step(J, e, rows, damping, A, M, y, q, lower, upper)
