@@ -146,6 +146,15 @@ def _orientation_rows(kin, R, joint, rotation, Ree, weight, D, w, e, J) -> None:
 
 
 @numba.njit(cache=True, inline="always")
+def _column_dot(J: np.ndarray, y: np.ndarray, rows: int, k: int) -> float:
+    """``(J^T y)[k]`` over the first ``rows`` rows, summed in row order."""
+    dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
+    for r in range(3, rows):
+        dq += J[r, k] * y[r]
+    return dq
+
+
+@numba.njit(cache=True, inline="always")
 def _step(J, e, rows: int, damping: float, A, M, y, q, lower, upper) -> None:
     """``q += dq``, ``dq = J^T (J J^T + damping^2 I)^-1 e`` over the first ``rows`` rows,
     scaled to at most ``MAX_STEP`` per joint, clipped to ``[lower, upper]``."""
@@ -162,17 +171,12 @@ def _step(J, e, rows: int, damping: float, A, M, y, q, lower, upper) -> None:
         _cholesky_solve(A, e, 6, y)
     step = 0.0
     for k in range(nq):
-        dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
-        for r in range(3, rows):
-            dq += J[r, k] * y[r]
-        if abs(dq) > step:
-            step = abs(dq)
+        size = abs(_column_dot(J, y, rows, k))
+        if size > step:
+            step = size
     scale = MAX_STEP / step if step > MAX_STEP else 1.0
     for k in range(nq):
-        dq = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
-        for r in range(3, rows):
-            dq += J[r, k] * y[r]
-        dq *= scale
+        dq = _column_dot(J, y, rows, k) * scale
         q[k] = min(max(q[k] + dq, lower[k]), upper[k])
 
 
