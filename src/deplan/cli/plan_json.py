@@ -4,17 +4,13 @@ minimised first) and clearances under the names every output uses, and the files
 from __future__ import annotations
 
 import argparse
-import math
 from typing import TYPE_CHECKING, Any
 
 from deplan.cli.motion_rows import duration
+from deplan.numbers import finite_or_none
 
 if TYPE_CHECKING:
     from deplan.planning.result import Plan
-
-
-def _finite(value: float | None) -> float | None:
-    return None if value is None or not math.isfinite(value) else float(value)
 
 
 def energy_keys(plan: Plan) -> dict[str, Any]:
@@ -24,17 +20,17 @@ def energy_keys(plan: Plan) -> dict[str, Any]:
     ``energy_mechanical_J``, ``energy_proxy_J`` (the paper's ``sum |dP| + sum K``), and
     ``energy_J``, the mechanical energy under its old name."""
     metrics = plan.metrics
-    mechanical = None if metrics is None else _finite(metrics.energy.energy)
+    mechanical = None if metrics is None else finite_or_none(metrics.energy.energy)
     return {
         "energy_minimised": None if metrics is None else metrics.minimised,
-        "energy_minimised_J": None if metrics is None else _finite(metrics.planned_energy),
+        "energy_minimised_J": None if metrics is None else finite_or_none(metrics.planned_energy),
         "energy_electrical_J": (
             None
             if metrics is None or metrics.electrical is None
-            else _finite(metrics.electrical.energy)
+            else finite_or_none(metrics.electrical.energy)
         ),
         "energy_mechanical_J": mechanical,
-        "energy_proxy_J": _finite(plan.energy_proxy),
+        "energy_proxy_J": finite_or_none(plan.energy_proxy),
         "energy_J": mechanical,
     }
 
@@ -49,8 +45,10 @@ def clearance_keys(check) -> dict[str, float | None]:
         return dict.fromkeys(
             ("min_clearance_m", "obstacle_clearance_m", "floor_clearance_m", "self_clearance_m")
         )
-    out = {"min_clearance_m": _finite(check.min_clearance)}
-    out.update({f"{kind}_clearance_m": _finite(value) for kind, value in check.kinds.items()})
+    out = {"min_clearance_m": finite_or_none(check.min_clearance)}
+    out.update(
+        {f"{kind}_clearance_m": finite_or_none(value) for kind, value in check.kinds.items()}
+    )
     return out
 
 
@@ -64,7 +62,7 @@ def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
         "message": plan.message,
         "steps": plan.steps,
         "duration_s": duration(plan),
-        "goal_error_m": _finite(plan.goal_error),
+        "goal_error_m": finite_or_none(plan.goal_error),
         **energy_keys(plan),
         **clearance_keys(plan.motion_check if plan.motion_check is not None else check),
         "planning_time_s": plan.planning_time_s,
