@@ -76,7 +76,7 @@ def test_pinocchio_backend_plans_the_paper_example(paper_greedy_plan):
     # OPENBLAS_CORETYPE=Haswell), so only their arrival is compared.
     assert p.steps == paper_greedy_plan.steps
     np.testing.assert_allclose(p.q[:30], paper_greedy_plan.q[:30], atol=1e-9)
-    tolerance = paper_scenario.options.goal_tolerance
+    tolerance = by_file.options.goal_tolerance
     assert p.goal_error <= tolerance and paper_greedy_plan.goal_error <= tolerance
     np.testing.assert_allclose(p.q[-1], paper_greedy_plan.q[-1], atol=0.05)
 
