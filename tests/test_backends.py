@@ -17,7 +17,8 @@ from deplan.collision.sweep import SweepStep, grid_size
 from deplan.errors import BackendError
 from deplan.planning.cost import CostOptions, StepCost
 from deplan.robot import load_robot
-from deplan.world.obstacles import Obstacle, ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.obstacles import Obstacle
 
 TOL = 1e-9
 

@@ -20,7 +20,7 @@ from deplan.io.plan_file import read_plan, write_plan_json
 from deplan.planning.cost import CostOptions, StepCost
 from deplan.robot import load_robot
 from deplan.validate import validate_plan
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 TOL = 1e-9
 ARMS = ["arm3dof", "ur5", "panda"]

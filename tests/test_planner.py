@@ -13,7 +13,8 @@ from deplan.backends import make_backend
 from deplan.collision.path_check import check_path
 from deplan.collision.sweep import grid_size
 from deplan.planning.cost import CostOptions, StepCost
-from deplan.world.obstacles import Obstacle, ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.obstacles import Obstacle
 
 
 def with_cost(scenario, **changes):

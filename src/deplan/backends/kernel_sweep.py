@@ -40,7 +40,7 @@ def sweep_rows(
     nj, C = kin[0].shape[0], caps[0].shape[0]
     nq = q_prev.shape[0]
     cap_radius = caps[3]
-    kinds, rots, dims, mode, radius, plain = shapes
+    kinds, rots, dims, mode, radius, plain, clouds = shapes
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
@@ -59,7 +59,9 @@ def sweep_rows(
             if plain:
                 best = sphere_min(A, B, cap_radius, x, radius, pairs, half)
             else:
-                best = shapes_min(A, B, cap_radius, x, kinds, rots, dims, mode, pairs, half)
+                best = shapes_min(
+                    A, B, cap_radius, x, kinds, rots, dims, mode, clouds, pairs, half
+                )
             found = min(best, floor)
             if found < best_n:
                 best_n = found

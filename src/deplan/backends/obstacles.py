@@ -19,6 +19,7 @@ import numpy as np
 
 from deplan.config.method_options import CostOptions
 from deplan.kernel.obstacles import ShapeTable
+from deplan.kernel.points_distance import PointClouds
 from deplan.robot import Robot
 from deplan.robot.floor_contact import floor_ends, floor_exempt
 from deplan.world.obstacle_set import ObstacleSet
@@ -58,7 +59,8 @@ class HeldObstacles:
     * ``obstacles`` -- the :class:`ObstacleSet` the backend was built for;
     * ``kinds (J,)``, ``dims (J, 3)``, ``rotations (J, 3, 3)`` -- its shapes;
     * ``checked (C, J)`` -- the pairs checked, ``ends (C, J)`` -- by what (module docstring);
-    * ``shape_table`` -- the same as the compiled kernels read it.
+    * ``shape_table`` -- the same as the compiled kernels read it (with the trees of its
+      point clouds, built once here).
     """
 
     obstacles: ObstacleSet
@@ -78,8 +80,9 @@ class HeldObstacles:
         self.dims = self.obstacles.dims
         self.rotations = self.obstacles.rotations
         self.checked, self.ends = checked_pairs(robot, self.obstacles, margin)
+        clouds = PointClouds.of(self.obstacles)
         self.shape_table = ShapeTable(
-            self.kinds, self.rotations, self.dims, self.checked, self.ends
+            self.kinds, self.rotations, self.dims, self.checked, self.ends, clouds
         )
 
     @property

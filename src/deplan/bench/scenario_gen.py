@@ -40,7 +40,8 @@ from deplan.config.scenario import Scenario
 from deplan.config.world_reader import default_world
 from deplan.planning.ik import ik_solutions
 from deplan.robot import Robot
-from deplan.world.obstacles import Obstacle, ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.obstacles import Obstacle
 
 
 @dataclass(frozen=True)

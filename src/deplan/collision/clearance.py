@@ -14,8 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from deplan.backends.base import Backend
+from deplan.kernel.points_distance import PointClouds
 from deplan.kernel.shape_distance import clearances
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 
 def interpolate_path(t: np.ndarray, q: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -103,6 +104,7 @@ def shape_clearances(
     r = np.tile(radii, S)
     shifts = obstacles.at(np.asarray(times, dtype=float)) - obstacles.centers[None]  # (S, J, 3)
     out = np.empty((S, J))
+    clouds = PointClouds.of(obstacles)
     for j in range(J):
         shift = shifts[:, j, None, :]
         table = clearances(
@@ -113,6 +115,7 @@ def shape_clearances(
             obstacles.centers[j : j + 1],
             obstacles.rotations[j : j + 1],
             obstacles.dims[j : j + 1],
+            clouds.select(np.array([j])),
         )
         out[:, j] = table.reshape(S, C).min(axis=1)
     return out

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.backends.base import Backend
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 
 @dataclass(frozen=True, eq=False)

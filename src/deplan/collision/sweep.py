@@ -48,7 +48,7 @@ import numba
 import numpy as np
 
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,7 +190,8 @@ class StepFilter:
 
 def obstacles_key(obstacles: ObstacleSet) -> tuple:
     """What a step's pair data depends on of its obstacles: every shape and motion array
-    (centres, velocities, keyframes, shapes, dimensions, rotations, the floor flags)."""
+    (centres, velocities, keyframes, shapes, dimensions, rotations, the floor flags, the
+    clouds' points)."""
     arrays = (
         obstacles.centers,
         obstacles.velocities,
@@ -201,6 +202,8 @@ def obstacles_key(obstacles: ObstacleSet) -> tuple:
         obstacles.dims,
         obstacles.rotations,
         obstacles.is_floor,
+        obstacles.point_start,
+        obstacles.points,
     )
     return tuple(a.tobytes() for a in arrays)
 

@@ -33,7 +33,8 @@ from deplan.errors import DeplanError, OptionError, ScenarioError, path_of, show
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 from deplan.robot import known as robots
 from deplan.world.floor import World, floor_problem
-from deplan.world.obstacles import Obstacle, ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.obstacles import Obstacle
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -333,7 +334,7 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
     raw_obstacles = data.get("obstacle", [])
     if not isinstance(raw_obstacles, list):
         top.fail("obstacles are written as [[obstacle]] tables")
-    obstacles = tuple(read_obstacle(source, i, o) for i, o in enumerate(raw_obstacles))
+    obstacles = tuple(read_obstacle(source, i, o, base_dir) for i, o in enumerate(raw_obstacles))
     world = read_world(source, data.get("world"), robot)
     options = _planner_options(source, data.get("planner", {}))
     online = read_online(source, data.get("online"))

@@ -31,7 +31,7 @@ from deplan.io.plan_obstacles import (
 )
 from deplan.io.plan_robot import RobotRef, load_plan_robot, robot_block, robot_refs
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 if TYPE_CHECKING:  # a type only: planning.result imports this module for Plan.to_json
     from deplan.planning.result import Plan

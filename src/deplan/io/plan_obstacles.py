@@ -2,15 +2,14 @@
 :class:`~deplan.world.obstacle_set.ObstacleSet`, read back to one.
 
 ``deplan.plan/2`` (``docs/plan-format.md``): one object per obstacle, the floor included,
+in the keys of a scenario's obstacle table -- the one codec of
+:mod:`deplan.world.obstacle_codec` writes and reads both:
 
-* ``shape``: ``"sphere"``, ``"box"``, ``"capsule"``, ``"cylinder"`` or ``"plane"``;
-* ``center`` (m, at t = 0);
-* dimensions: ``radius`` (sphere); ``size`` (box, full edge lengths); ``radius`` and
-  ``length`` (capsule, cylinder: the full length of the axis, along local z); ``normal``
-  (plane, unit, out of the solid ``n · (x - center) <= 0``);
-* ``rotation``: 3×3, row-major, world from local, for a rotated box, capsule or cylinder
-  (absent: the identity; never for a sphere or a plane, whose rotation comes from its
-  normal);
+* ``shape`` (always written), ``center`` (m, at t = 0; written with keyframes too);
+* the shape's dimension keys (its description's: ``radius``; ``size``; ``radius`` and
+  ``length``; ``normal``; ``radius`` and ``points``, inline);
+* ``rotation``: 3×3, row-major, world from local, for a rotated shape (absent: the
+  identity);
 * ``velocity`` (m/s, ``c(t) = center + t velocity``; zeros when static) or
   ``keyframes`` ``{t, center}`` (linear between keys, held after the last);
 * ``floor``: ``true`` on the floor plane only, which also holds ``exempt_capsules``: the
@@ -34,39 +33,27 @@ from deplan.errors import ObstacleError, PlanFileError, shown
 from deplan.kernel.obstacles import END_B
 from deplan.robot import Robot
 from deplan.robot.floor_contact import floor_ends, floor_exempt
-from deplan.world import shapes
-from deplan.world.motion import Keyframes
+from deplan.world.obstacle_codec import PlainEntry, read_entry, write_entry
 from deplan.world.obstacle_set import ObstacleSet
 from deplan.world.obstacles import Obstacle
+from deplan.world.shape_kinds.registry import KINDS
 
 FORMAT_1, FORMAT_2 = "deplan.plan/1", "deplan.plan/2"
 
 
 def _entry(obstacles: ObstacleSet, j: int, contact: tuple = ((), ())) -> dict[str, Any]:
-    kind, dims, rotation = int(obstacles.kinds[j]), obstacles.dims[j], obstacles.rotations[j]
-    entry: dict[str, Any] = {
-        "shape": shapes.SHAPE_NAMES[kind],
-        "center": obstacles.centers[j].tolist(),
-    }
-    if kind == shapes.SPHERE:
-        entry["radius"] = float(dims[0])
-    elif kind == shapes.BOX:
-        entry["size"] = (2.0 * dims).tolist()
-    elif kind in (shapes.CAPSULE, shapes.CYLINDER):
-        entry["radius"], entry["length"] = float(dims[0]), float(2.0 * dims[1])
-    else:
-        entry["normal"] = rotation[:, 2].tolist()
-    if kind in (shapes.BOX, shapes.CAPSULE, shapes.CYLINDER):
-        if not np.array_equal(rotation, np.eye(3)):
-            entry["rotation"] = rotation.tolist()
     count = int(obstacles.key_count[j])
-    if count:
-        entry["keyframes"] = {
-            "t": obstacles.key_t[j, :count].tolist(),
-            "center": obstacles.key_centers[j, :count].tolist(),
-        }
-    else:
-        entry["velocity"] = obstacles.velocities[j].tolist()
+    course = (obstacles.key_t[j, :count], obstacles.key_centers[j, :count]) if count else None
+    entry = write_entry(
+        KINDS[int(obstacles.kinds[j])],
+        obstacles.centers[j],
+        obstacles.velocities[j],
+        obstacles.rotations[j],
+        course,
+        obstacles.dims[j],
+        obstacles.cloud(j),
+        plan=True,
+    )
     if obstacles.is_floor[j]:
         entry["floor"] = True
         entry["exempt_capsules"] = [int(c) for c in contact[0]]
@@ -162,25 +149,8 @@ def _spheres(entries: list[dict[str, Any]], path: Path) -> ObstacleSet:
 
 def _obstacle(entry: dict[str, Any], j: int, path: Path) -> Obstacle:
     """One ``deplan.plan/2`` obstacle; PlanFileError naming ``obstacles[j]`` and the key."""
-    course = entry.get("keyframes")
     try:
-        if course is not None:
-            if not isinstance(course, dict):
-                raise ObstacleError(
-                    f"keyframes = {shown(course)}: expected an object {{t, center}}"
-                )
-            course = Keyframes(course.get("t"), course.get("center"))
-        return Obstacle(
-            center=entry.get("center"),
-            radius=entry.get("radius"),
-            velocity=entry.get("velocity", [0.0, 0.0, 0.0]),
-            shape=entry.get("shape", "sphere"),
-            size=entry.get("size"),
-            length=entry.get("length"),
-            normal=entry.get("normal"),
-            rotation=entry.get("rotation"),
-            keyframes=course,
-        )
+        return read_entry(PlainEntry(entry, path.parent))
     except ObstacleError as exc:
         raise PlanFileError(f"{path}: obstacles[{j}] {exc.problem}") from None
 

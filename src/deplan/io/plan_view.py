@@ -21,7 +21,7 @@ from deplan.errors import DeplanError, PlanFileError
 from deplan.io.plan_file import PlanFile, plan_to_dict
 from deplan.planning.result import Plan
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 # The name it had in deplan.viewer.source, so that log lines read as they always have.
 log = logging.getLogger("deplan.viewer.source")

@@ -19,7 +19,8 @@ copy of it).  Segments shorter than ``sqrt(POINT_EPS2)`` are points.
 
 Obstacles are a shape table (:mod:`deplan.kernel.obstacles`, passed to the kernels as the
 tuple ``ShapeTable.args``: ``kinds (J,)``, ``rots (J, 3, 3)``, ``dims (J, 3)``, ``mode (C,
-J)``, ``radius (J,)``, ``plain``): a pair of mode 0 is not checked (``+inf``), mode 1 is
+J)``, ``radius (J,)``, ``plain``, ``clouds`` (the point clouds' trees,
+:mod:`deplan.kernel.points_distance`)): a pair of mode 0 is not checked (``+inf``), mode 1 is
 the capsule, modes 2 and 3 the ball of its radius at its end A or B.  A table of spheres
 checked whole (``plain``) takes the loop of spheres alone, as fast as before shapes.
 
@@ -38,10 +39,8 @@ import numpy as np
 
 from deplan.geometry import POINT_EPS2, segment_distance
 from deplan.kernel.fk import fk_one, segments_one
-from deplan.kernel.shape_distance import (
-    SPHERE,
-    shape_clearance,
-)
+from deplan.kernel.points_distance import cloud_clearance
+from deplan.kernel.shape_distance import POINTS, SPHERE, shape_clearance
 
 #: Slack (m) of the self-pair culling bound in :func:`min_rows`, far above rounding.
 CULL_MARGIN = 1e-9
@@ -82,11 +81,15 @@ def pair_clearance(
     kinds: np.ndarray,
     rots: np.ndarray,
     dims: np.ndarray,
+    clouds: tuple,
+    bound: float,
 ) -> float:
     """Signed clearance (m) of capsule ``c`` (``A[c]``-``B[c]``, radius ``r``) and obstacle
     ``j`` centred at ``centers[j]``, pair ``mode`` 1 (the capsule), 2 or 3 (the ball of
     radius ``r`` at end A or B): ``d(x_j, A_c B_c) - r - R_j`` for a sphere of mode 1 (the
-    expression planning among spheres has always used), else :func:`shape_clearance`."""
+    expression planning among spheres has always used), a cloud's
+    :func:`~deplan.kernel.points_distance.cloud_clearance` (exact below ``bound``, m), else
+    :func:`shape_clearance`."""
     kind = kinds[j]
     if kind == SPHERE and mode == 1:
         return point_segment_distance(A[c], B[c], centers[j]) - r - dims[j, 0]
@@ -99,18 +102,22 @@ def pair_clearance(
     x = (centers[j, 0], centers[j, 1], centers[j, 2])
     m = (rots[j, 0, 0], rots[j, 0, 1], rots[j, 0, 2], rots[j, 1, 0], rots[j, 1, 1])
     m = m + (rots[j, 1, 2], rots[j, 2, 0], rots[j, 2, 1], rots[j, 2, 2])
+    if kind == POINTS:
+        return cloud_clearance(a, b, r, x, m, dims[j, 0], clouds, j, bound)
     return shape_clearance(a, b, r, kind, x, m, (dims[j, 0], dims[j, 1], dims[j, 2]))
 
 
 @numba.njit(cache=True)
-def shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, out) -> None:
+def shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, clouds, out) -> None:
     """``out[c, j]``: :func:`pair_clearance` of every pair of one configuration (m), ``+inf``
     where the pair is not checked (mode 0); the table's arrays as in :func:`shapes_min`."""
     for c in range(A.shape[0]):
         for j in range(kinds.shape[0]):
             m = mode[c, j]
             if m:
-                out[c, j] = pair_clearance(A, B, c, cap_radius[c], j, m, x, kinds, rots, dims)
+                out[c, j] = pair_clearance(
+                    A, B, c, cap_radius[c], j, m, x, kinds, rots, dims, clouds, np.inf
+                )
             else:
                 out[c, j] = np.inf
 
@@ -132,7 +139,7 @@ def obstacle_rows(
     :attr:`deplan.kernel.obstacles.ShapeTable.args`."""
     nj, C = kin[0].shape[0], caps[0].shape[0]
     cap_radius = caps[3]
-    kinds, rots, dims, mode, radius, plain = shapes
+    kinds, rots, dims, mode, radius, plain, clouds = shapes
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
@@ -142,7 +149,7 @@ def obstacle_rows(
         segments_one(R, p, caps, A, B)
         x = centers[s]
         if not plain:
-            shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, out[n])
+            shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, clouds, out[n])
             continue
         for c in range(C):
             for j in range(radius.shape[0]):
@@ -243,11 +250,13 @@ def shapes_min(
     rots: np.ndarray,
     dims: np.ndarray,
     mode: np.ndarray,
+    clouds: tuple,
     pairs: np.ndarray,
     half: np.ndarray,
 ) -> float:
     """:func:`sphere_min` of any table (:func:`pair_clearance` of every checked pair, the
-    table's arrays of :attr:`~deplan.kernel.obstacles.ShapeTable.args`).  Not inlined:
+    table's arrays of :attr:`~deplan.kernel.obstacles.ShapeTable.args`; a cloud searched
+    only below the smallest clearance so far, which keeps the minimum exact).  Not inlined:
     callers branch on ``plain`` between the two, and an array argument used past a branch
     of an inlined function costs reference counts on every call."""
     best = np.inf
@@ -255,7 +264,9 @@ def shapes_min(
         for j in range(kinds.shape[0]):
             m = mode[c, j]
             if m:
-                d = pair_clearance(A, B, c, cap_radius[c], j, m, centers, kinds, rots, dims)
+                d = pair_clearance(
+                    A, B, c, cap_radius[c], j, m, centers, kinds, rots, dims, clouds, best
+                )
                 if d < best:
                     best = d
     if pairs.shape[0]:
@@ -286,7 +297,7 @@ def min_rows(
     """
     nj, C = kin[0].shape[0], caps[0].shape[0]
     cap_radius = caps[3]
-    kinds, rots, dims, mode, radius, plain = shapes
+    kinds, rots, dims, mode, radius, plain, clouds = shapes
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
@@ -299,4 +310,6 @@ def min_rows(
         if plain:
             out[n] = sphere_min(A, B, cap_radius, x, radius, pairs, half)
         else:
-            out[n] = shapes_min(A, B, cap_radius, x, kinds, rots, dims, mode, pairs, half)
+            out[n] = shapes_min(
+                A, B, cap_radius, x, kinds, rots, dims, mode, clouds, pairs, half
+            )

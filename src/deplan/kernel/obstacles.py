@@ -5,7 +5,8 @@ For J obstacles and C capsules (the encoding of :mod:`deplan.kernel.shape_distan
 =========  ================  =====================================================
 array      shape             meaning
 =========  ================  =====================================================
-kinds      (J,) int64        shape code: SPHERE 0, BOX 1, CAPSULE 2, CYLINDER 3, PLANE 4
+kinds      (J,) int64        shape code: SPHERE 0, BOX 1, CAPSULE 2, CYLINDER 3, PLANE 4,
+                             POINTS 5 (the registry's, :mod:`.shape_distance`)
 rots       (J, 3, 3) float   world from local (a plane's normal is ``rots[j][:, 2]``)
 dims       (J, 3) float      the shape's dimensions (m); a sphere's radius is ``dims[j, 0]``
 checked    (C, J) bool       whether the pair (capsule c, obstacle j) is checked at all
@@ -14,10 +15,12 @@ ends       (C, J) int8       what of capsule c meets obstacle j: its segment (SE
 mode       (C, J) int8       what the kernels read: 0 not checked, else ``1 + ends``
 radius     (J,) float        ``dims[:, 0]``, contiguous (a sphere's radius)
 plain      bool              every obstacle a sphere and every pair checked whole
+clouds     PointClouds       the trees of the point clouds among them (variable size:
+                             :mod:`.points_distance`), shared by :meth:`ShapeTable.columns`
 =========  ================  =====================================================
 
 The kernels take the tuple :attr:`ShapeTable.args` ``(kinds, rots, dims, mode, radius,
-plain)``.
+plain, clouds.args)``.
 
 An unchecked pair (a link standing on the floor, :mod:`deplan.robot.floor_contact`) has
 clearance ``+inf`` in every kernel; a pair checked by one end is the clearance of the
@@ -32,7 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from deplan.kernel.shape_distance import SHAPES, SPHERE
+from deplan.kernel.points_distance import PointClouds
+from deplan.kernel.shape_distance import ALL_SHAPES, POINTS, SPHERE
 from deplan.kernel.tree import writable
 
 #: What of a capsule meets an obstacle (``ends``): its segment, or only one end.
@@ -48,6 +52,7 @@ class ShapeTable:
     dims: np.ndarray
     checked: np.ndarray
     ends: np.ndarray | None = None
+    clouds: PointClouds | None = None
     mode: np.ndarray = field(init=False)
     radius: np.ndarray = field(init=False)
     plain: bool = field(init=False)
@@ -62,8 +67,12 @@ class ShapeTable:
         object.__setattr__(self, "rots", writable(np.reshape(self.rots, (J, 3, 3))))
         object.__setattr__(self, "dims", writable(np.reshape(self.dims, (J, 3))))
         object.__setattr__(self, "checked", checked)
-        if J and not np.isin(kinds, SHAPES).all():
-            raise ValueError(f"kinds = {kinds.tolist()}: expected shape codes {SHAPES}")
+        if J and not np.isin(kinds, ALL_SHAPES).all():
+            raise ValueError(f"kinds = {kinds.tolist()}: expected shape codes {ALL_SHAPES}")
+        clouds = PointClouds.empty(J) if self.clouds is None else self.clouds
+        if len(clouds.root) != J or np.any((clouds.root >= 0) != (kinds == POINTS)):
+            raise ValueError("clouds: expected a tree for each point cloud and none for the rest")
+        object.__setattr__(self, "clouds", clouds)
         ends = np.zeros(checked.shape, np.int8) if self.ends is None else self.ends
         ends = writable(np.asarray(ends), np.int8)
         if ends.shape != checked.shape or not np.isin(ends, (SEGMENT, END_A, END_B)).all():
@@ -77,8 +86,10 @@ class ShapeTable:
 
     @property
     def args(self) -> tuple:
-        """What the compiled kernels take: ``(kinds, rots, dims, mode, radius, plain)``."""
-        return (self.kinds, self.rots, self.dims, self.mode, self.radius, self.plain)
+        """What the compiled kernels take: ``(kinds, rots, dims, mode, radius, plain,
+        clouds)`` (``clouds``: :attr:`PointClouds.args`)."""
+        clouds = self.clouds.args
+        return (self.kinds, self.rots, self.dims, self.mode, self.radius, self.plain, clouds)
 
     @classmethod
     def spheres(cls, radii: np.ndarray, capsules: int) -> ShapeTable:
@@ -109,6 +120,7 @@ class ShapeTable:
             self.dims[index],
             self.checked[:, index],
             self.ends[:, index],
+            self.clouds.select(index),
         )
 
 

@@ -1,4 +1,5 @@
-"""Signed clearances between a link capsule and obstacles of five shapes, compiled with numba.
+"""Signed clearances between a link capsule and obstacles of every shape, compiled with numba:
+the kernels' dispatch on the shape codes of :mod:`deplan.world.shape_kinds.registry`.
 
 A link is a capsule: every point within ``r`` of the segment ``A``-``B`` (world, m).  An
 obstacle ``j`` is ``(kind, center, rot, dims)``: a shape code below, the world position of
@@ -10,6 +11,8 @@ its centre (for a plane: a point on it), its world-from-local rotation ``rot (3,
     CAPSULE   (radius, half_length, 0): the segment center +- half_length z_local
     CYLINDER  (radius, half_length, 0): axis along local z, flat caps
     PLANE     (0, 0, 0): the solid half-space n . (x - center) <= 0, n = rot[:, 2]
+    POINTS    (R, 0, 0): balls of radius R about its points (a table of variable size,
+              :class:`~deplan.kernel.points_distance.PointClouds`)
 
 The signed clearance follows Coal: the separation distance when positive, minus the
 penetration depth (the length of the shortest translation that separates the solids)
@@ -22,6 +25,8 @@ segment-segment distance of :mod:`deplan.kernel.distance` / :mod:`deplan.geometr
     box       :mod:`deplan.kernel.box_distance`                        exact
     cylinder  :mod:`deplan.kernel.cylinder_distance`                   root searches
                                                                        converged to rounding
+    points    min_k d(p_k, AB) - r - R, culled by a tree               exact
+              (:mod:`deplan.kernel.points_distance`)
 
 (the penetrating branches too: a capsule's depth is its segment's plus ``r``).  Being a
 signed distance between the two solids, the clearance changes by at most ``|delta|``
@@ -42,15 +47,22 @@ import numpy as np
 from deplan.geometry import segment_distance
 from deplan.kernel.box_distance import capsule_box_clearance
 from deplan.kernel.cylinder_distance import capsule_cylinder_clearance
+from deplan.kernel.points_distance import PointClouds, cloud_clearance
+from deplan.world.shape_kinds.registry import (
+    BOX,
+    CAPSULE,
+    CYLINDER,
+    FIXED_SIZE,
+    PLANE,
+    POINTS,
+    SHAPE_CODES,
+    SPHERE,
+)
 
-#: Shape codes of the obstacle encoding (module docstring).
-SPHERE = 0
-BOX = 1
-CAPSULE = 2
-CYLINDER = 3
-PLANE = 4
-#: Every shape code, in order.
-SHAPES = (SPHERE, BOX, CAPSULE, CYLINDER, PLANE)
+#: The codes of the shapes whose ``dims`` row is the whole shape, in order.
+SHAPES = FIXED_SIZE
+#: Every shape code: those and the point cloud.
+ALL_SHAPES = tuple(SHAPE_CODES.values())
 
 
 @numba.njit(cache=True, inline="always")
@@ -143,13 +155,23 @@ def clearance_table(
     centers: np.ndarray,
     rots: np.ndarray,
     dims: np.ndarray,
+    cloud: tuple,
     out: np.ndarray,
 ) -> None:
     """``out[c, j]``: :func:`capsule_obstacle_clearance` of capsule ``c`` and obstacle
     ``j`` (m), for ``A, B (C, 3)``, ``r (C,)``, ``kinds (J,)``, ``centers (J, 3)``,
-    ``rots (J, 3, 3)``, ``dims (J, 3)``, ``out (C, J)``."""
+    ``rots (J, 3, 3)``, ``dims (J, 3)``, ``out (C, J)``; a cloud's from ``cloud``
+    (:attr:`~deplan.kernel.points_distance.PointClouds.args`)."""
     for c in range(A.shape[0]):
         for j in range(kinds.shape[0]):
+            if kinds[j] == POINTS:
+                a = (A[c, 0], A[c, 1], A[c, 2])
+                b = (B[c, 0], B[c, 1], B[c, 2])
+                x = (centers[j, 0], centers[j, 1], centers[j, 2])
+                m = (rots[j, 0, 0], rots[j, 0, 1], rots[j, 0, 2], rots[j, 1, 0], rots[j, 1, 1])
+                m = m + (rots[j, 1, 2], rots[j, 2, 0], rots[j, 2, 1], rots[j, 2, 2])
+                out[c, j] = cloud_clearance(a, b, r[c], x, m, dims[j, 0], cloud, j, np.inf)
+                continue
             out[c, j] = capsule_obstacle_clearance(
                 A[c], B[c], r[c], kinds[j], centers[j], rots[j], dims[j]
             )
@@ -163,12 +185,14 @@ def clearances(
     centers: np.ndarray,
     rots: np.ndarray,
     dims: np.ndarray,
+    clouds: PointClouds | None = None,
 ) -> np.ndarray:
     """Signed clearances (m) of every capsule and obstacle, ``(C, J)``.
 
     ``A, B (C, 3)`` segment ends (m), ``r (C,)`` radii (m); ``kinds (J,)`` shape codes,
     ``centers (J, 3)`` (m), ``rots (J, 3, 3)``, ``dims (J, 3)`` (m) as in the module
-    docstring.  Inputs are converted to contiguous float64 (``kinds`` to int64).
+    docstring, and the trees of the clouds among them (``clouds``, needed when there are
+    any).  Inputs are converted to contiguous float64 (``kinds`` to int64).
     """
     A = np.ascontiguousarray(A, dtype=np.float64).reshape(-1, 3)
     B = np.ascontiguousarray(B, dtype=np.float64).reshape(-1, 3)
@@ -180,6 +204,10 @@ def clearances(
     dims = np.ascontiguousarray(dims, dtype=np.float64).reshape(J, 3)
     if B.shape != A.shape or r.shape != (A.shape[0],):
         raise ValueError(f"A {A.shape}, B {B.shape}, r {r.shape}: expected (C, 3), (C, 3), (C,)")
+    if clouds is None:
+        if np.any(kinds == POINTS):
+            raise ValueError("kinds holds a point cloud: pass its PointClouds as clouds")
+        clouds = PointClouds.empty(J)
     out = np.empty((A.shape[0], J))
-    clearance_table(A, B, r, kinds, centers, rots, dims, out)
+    clearance_table(A, B, r, kinds, centers, rots, dims, clouds.args, out)
     return out

@@ -67,7 +67,7 @@ from deplan.collision.sweep import SweepStep
 from deplan.config.method_options import OBSTACLE_MODELS, CostOptions  # noqa: F401
 from deplan.errors import UnsupportedShapeError
 from deplan.world import shapes
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 
 @dataclass(frozen=True, eq=False)

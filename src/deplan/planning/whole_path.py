@@ -65,7 +65,7 @@ from deplan.planning.goal import PoseKinematics, solve_pose_ik_batch
 from deplan.planning.ik import ik_solutions
 from deplan.planning.path_decode import PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 log = logging.getLogger(__name__)
 

@@ -15,9 +15,8 @@ import numpy as np
 
 from deplan.viewer.meshcat_compat import Animation, meshcat, mg
 from deplan.viewer.palette import Palette, hex_color
-from deplan.viewer.shapes import PLANE_OPACITY, bounding_radius, obstacle_geometry, phong, placement
-from deplan.world import shapes
-from deplan.world.obstacles import ObstacleSet
+from deplan.viewer.shapes import bounding_radius, obstacle_geometry, obstacle_material, placement
+from deplan.world.obstacle_set import ObstacleSet
 
 #: Two times (s) closer than this in frames are the same animation key.
 SAME_FRAME = 1e-9
@@ -49,7 +48,8 @@ class ObstacleView:
         (infinite) along its route over ``[0, duration]`` (s), for the camera."""
         points, radii = [np.zeros((0, 3))], [np.zeros(0)]
         for j in self.drawn:
-            radius = bounding_radius(int(self.obstacles.kinds[j]), self.obstacles.dims[j])
+            obstacles = self.obstacles
+            radius = bounding_radius(int(obstacles.kinds[j]), obstacles.dims[j], obstacles.cloud(j))
             if np.isfinite(radius):
                 centres = self.obstacles.at(self.route_times(j, duration))[:, j]
                 points.append(centres)
@@ -65,16 +65,15 @@ class ObstacleView:
         plane nearest to ``target`` (m, the scene's centre).  Then the routes."""
         pal, obstacles = self.palette, self.obstacles
         for j in self.drawn:
-            kind = int(obstacles.kinds[j])
-            plane = kind == shapes.PLANE
-            offset = obstacles.rotations[j].T @ (target - obstacles.centers[j]) if plane else None
+            kind, dims = int(obstacles.kinds[j]), obstacles.dims[j]
+            offset = obstacles.rotations[j].T @ (target - obstacles.centers[j])
             node = vis[self._node(j)]
             for name, color, visible in (
                 ("normal", pal.obstacle, True),
                 ("warning", pal.warning, False),
             ):
-                geometry, local = obstacle_geometry(kind, obstacles.dims[j], offset)
-                node[name].set_object(geometry, phong(color, PLANE_OPACITY if plane else 1.0))
+                geometry, local = obstacle_geometry(kind, dims, offset, obstacles.cloud(j))
+                node[name].set_object(geometry, obstacle_material(kind, color, dims))
                 if not np.array_equal(local, np.eye(4)):
                     node[name].set_transform(local)  # after set_object, which resets it
                 node[name].set_property("visible", visible)

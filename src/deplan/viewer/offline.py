@@ -14,7 +14,7 @@ from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.windows import RecordingWindow
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 log = logging.getLogger(__name__)
 

@@ -62,7 +62,7 @@ from deplan.viewer.timeline import (
     sample_path,
     warning_frames,
 )
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 __all__ = [
     "ANIMATION_RATE",

@@ -1,14 +1,17 @@
-"""Coal's view of the obstacle encoding of :mod:`deplan.kernel.shape_distance`.
+"""Coal's view of the obstacles: each shape's Coal geometry is its description's
+(:meth:`~deplan.world.shape_kinds.base.ShapeKind.coal_geometry`, ``coal_parts``), placed
+by the obstacle's centre and rotation; and the capsule of a link.
 
-An obstacle is ``(kind, center, rot, dims)``: its shape code, the world position of its
-centre (m; a point on it for a plane), its world-from-local rotation ``rot (3, 3)``
-(columns are the local axes) and its dimensions ``dims (3,)`` (m)::
+An obstacle is ``(kind, center, rot, dims)`` (and its points, for a cloud): its shape
+code, the world position of its centre (m; a point on it for a plane), its
+world-from-local rotation ``rot (3, 3)`` and ``dims (3,)`` (m)::
 
     SPHERE   (R, 0, 0)                       coal.Sphere(R)
     BOX      (hx, hy, hz) half extents       coal.Box(2 hx, 2 hy, 2 hz)   (full edges)
     CAPSULE  (radius, half_length, 0), z     coal.Capsule(radius, 2 half_length)
     CYLINDER (radius, half_length, 0), z     coal.Cylinder(radius, 2 half_length)
     PLANE    (0, 0, 0), outward normal z     coal.Halfspace((0, 0, 1), 0): local z <= 0
+    POINTS   (R, 0, 0), points p_k (local)   one coal.Sphere(R) at each p_k (the union)
 
 These are the reference the compiled clearances are tested against; nothing here is on
 a hot path.
@@ -19,24 +22,26 @@ from __future__ import annotations
 import coal
 import numpy as np
 
-from deplan.world.shapes import BOX, CAPSULE, CYLINDER, PLANE, SPHERE
+from deplan.world.shape_kinds.registry import kind_of
 
 
 def coal_geometry(kind: int, dims: np.ndarray) -> coal.CollisionGeometry:
     """The Coal shape of an obstacle of shape code ``kind`` and dimensions ``dims`` (m),
-    in its local frame."""
-    d = [float(x) for x in dims]
-    if kind == SPHERE:
-        return coal.Sphere(d[0])
-    if kind == BOX:
-        return coal.Box(2.0 * d[0], 2.0 * d[1], 2.0 * d[2])
-    if kind == CAPSULE:
-        return coal.Capsule(d[0], 2.0 * d[1])
-    if kind == CYLINDER:
-        return coal.Cylinder(d[0], 2.0 * d[1])
-    if kind == PLANE:
-        return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
-    raise ValueError(f"unknown obstacle shape code {kind}")
+    in its local frame (a shape of one part); ValueError for an unknown code."""
+    try:
+        shape = kind_of(kind)
+    except ValueError:
+        raise ValueError(f"unknown obstacle shape code {kind}") from None
+    return shape.coal_geometry(np.asarray(dims, dtype=float))
+
+
+def coal_parts(
+    kind: int, dims: np.ndarray, points: np.ndarray | None = None
+) -> list[tuple[coal.CollisionGeometry, np.ndarray]]:
+    """The Coal shapes whose union is the obstacle, each with its offset (m, local frame):
+    one for every shape but a point cloud, a ball per point for a cloud."""
+    cloud = np.zeros((0, 3)) if points is None else np.asarray(points, dtype=float)
+    return kind_of(kind).coal_parts(np.asarray(dims, dtype=float), cloud)
 
 
 def coal_transform(center: np.ndarray, rot: np.ndarray) -> coal.Transform3s:
@@ -90,15 +95,21 @@ def coal_clearance(
     rot: np.ndarray,
     dims: np.ndarray,
     tolerance: float | None = None,
+    points: np.ndarray | None = None,
 ) -> float:
     """Coal's signed distance (m) between the capsule ``A``-``B`` of radius ``r`` and one
     obstacle: the separation when positive, minus the penetration depth when negative.
 
     Each call uses a fresh ``DistanceRequest`` / ``DistanceResult`` (a reused result keeps
-    a stale minimum); ``tolerance`` is passed to :func:`distance_request`.
+    a stale minimum); ``tolerance`` is passed to :func:`distance_request`.  A cloud
+    (``points``, local) is the smallest over its balls.
     """
     link, link_tf = link_geometry(A, B, r)
-    shape, shape_tf = coal_geometry(kind, dims), coal_transform(center, rot)
-    result = coal.DistanceResult()
-    coal.distance(link, link_tf, shape, shape_tf, distance_request(tolerance), result)
-    return float(result.min_distance)
+    rot = np.asarray(rot, dtype=float)
+    best = np.inf
+    for shape, offset in coal_parts(kind, dims, points):
+        shape_tf = coal_transform(np.asarray(center, dtype=float) + rot @ offset, rot)
+        result = coal.DistanceResult()
+        coal.distance(link, link_tf, shape, shape_tf, distance_request(tolerance), result)
+        best = min(best, float(result.min_distance))
+    return best

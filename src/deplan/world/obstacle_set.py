@@ -7,8 +7,12 @@ array         shape          meaning
 ============  =============  ===========================================================
 centers       (J, 3) float   centre at t = 0 (m)
 velocities    (J, 3) float   constant velocity (m/s); zeros for static and keyframed ones
-kinds         (J,) int64     shape code (:mod:`deplan.world.shapes`: SPHERE ... PLANE)
-dims          (J, 3) float   the shape's dimensions (m), encoded per shape
+kinds         (J,) int64     shape code (:mod:`deplan.world.shape_kinds.registry`)
+dims          (J, 3) float   the shape's dimensions (m), packed by its description
+points        (P, 3) float   the points of every point cloud, one after the other (m,
+                             each in its obstacle's local frame)
+point_start   (J + 1,) int   obstacle j's points are ``points[point_start[j]:
+                             point_start[j + 1]]`` (none but for a cloud)
 rotations     (J, 3, 3)      world from local; a plane's third column is its normal
 key_t         (J, K) float   keyframe times (s); padding repeats the last key
 key_centers   (J, K, 3)      keyframe centres (m); padding repeats the last key
@@ -27,20 +31,24 @@ import numpy as np
 
 from deplan import geometry
 from deplan.errors import ObstacleError, UnsupportedShapeError
-from deplan.world import shapes
 from deplan.world.motion import (
     keyed_max_speed,
     keyframe_centers,
     padded_keyframes,
     segment_speeds,
 )
+from deplan.world.shape_kinds.registry import KINDS, PLANE, SHAPE_NAMES, SPHERE
 
 if TYPE_CHECKING:
     from deplan.world.obstacles import Obstacle
 
 
-def _rows(name: str, value: object, shape: tuple[int, ...], dtype: type) -> np.ndarray:
+def _rows(name: str, value: object, shape: tuple[int, ...] | None, dtype: type) -> np.ndarray:
+    """``value`` as an array of ``dtype`` and ``shape`` (None: any ``(n, 3)``)."""
     array = np.asarray(value, dtype=dtype)
+    if shape is None:
+        array = array.reshape(-1, 3) if array.size == 0 else array
+        shape = (len(array), 3)
     if array.shape != shape:
         raise ObstacleError(f"{name} has shape {array.shape}; expected {shape}", "ObstacleSet ")
     return array
@@ -60,6 +68,8 @@ class ObstacleSet:
     key_centers: np.ndarray
     key_count: np.ndarray
     is_floor: np.ndarray
+    points: np.ndarray
+    point_start: np.ndarray
 
     def __init__(
         self,
@@ -74,6 +84,8 @@ class ObstacleSet:
         key_centers: np.ndarray | None = None,
         key_count: np.ndarray | None = None,
         is_floor: np.ndarray | None = None,
+        points: np.ndarray | None = None,
+        point_start: np.ndarray | None = None,
     ) -> None:
         centers = np.asarray(centers, dtype=float).reshape(-1, 3)
         J = len(centers)
@@ -105,7 +117,22 @@ class ObstacleSet:
             "is_floor": _rows(
                 "is_floor", np.zeros(J, bool) if is_floor is None else is_floor, (J,), bool
             ),
+            "points": _rows(
+                "points", np.zeros((0, 3)) if points is None else points, None, float
+            ),
         }
+        P = len(values["points"])
+        start = np.zeros(J + 1, np.int64) if point_start is None else point_start
+        if point_start is None and P:
+            raise ObstacleError("takes points with their point_start", "ObstacleSet ")
+        values["point_start"] = _rows("point_start", start, (J + 1,), np.int64)
+        steps = np.diff(values["point_start"])
+        if values["point_start"][0] != 0 or values["point_start"][-1] != P or np.any(steps < 0):
+            raise ObstacleError(
+                f"point_start = {values['point_start'].tolist()}: expected a nondecreasing "
+                f"index from 0 to {P} (the number of points)",
+                "ObstacleSet ",
+            )
         for key, value in values.items():
             object.__setattr__(self, key, value)
         # what the hot paths (at, max_speed) would otherwise recompute on every call
@@ -123,6 +150,7 @@ class ObstacleSet:
             return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
         centers = np.array([o.center for o in obstacles], dtype=float)
         key_t, key_centers, key_count = padded_keyframes([o.keyframes for o in obstacles], centers)
+        clouds = [o.cloud for o in obstacles]
         return cls(
             centers,
             np.array([o.velocity for o in obstacles], dtype=float),
@@ -133,6 +161,8 @@ class ObstacleSet:
             key_centers=key_centers,
             key_count=key_count,
             is_floor=None if is_floor is None else np.array(is_floor, dtype=bool),
+            points=np.concatenate(clouds),
+            point_start=np.concatenate([[0], np.cumsum([len(c) for c in clouds])]),
         )
 
     def __len__(self) -> int:
@@ -141,7 +171,7 @@ class ObstacleSet:
     @property
     def all_spheres(self) -> bool:
         """Whether every obstacle is a sphere (true for an empty set)."""
-        return bool(np.all(self.kinds == shapes.SPHERE))
+        return bool(np.all(self.kinds == SPHERE))
 
     @property
     def has_keyframes(self) -> bool:
@@ -151,7 +181,11 @@ class ObstacleSet:
     @property
     def shape_names(self) -> tuple[str, ...]:
         """Each obstacle's shape name (``"sphere"``, ``"box"`` ...)."""
-        return tuple(shapes.SHAPE_NAMES[int(k)] for k in self.kinds)
+        return tuple(SHAPE_NAMES[int(k)] for k in self.kinds)
+
+    def cloud(self, j: int) -> np.ndarray:
+        """Obstacle ``j``'s points (local frame, m), ``(n, 3)``: empty but for a cloud."""
+        return self.points[self.point_start[j] : self.point_start[j + 1]]
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -166,8 +200,8 @@ class ObstacleSet:
         :class:`~deplan.errors.UnsupportedShapeError` naming the first other shape, so that
         code written for spheres fails loudly rather than treating a box as a ball."""
         if not self.all_spheres:
-            j = int(np.argmax(self.kinds != shapes.SPHERE))
-            name = shapes.SHAPE_NAMES[int(self.kinds[j])]
+            j = int(np.argmax(self.kinds != SPHERE))
+            name = SHAPE_NAMES[int(self.kinds[j])]
             what = "the floor (a plane)" if self.is_floor[j] else f"{self.labels[j]} is a {name};"
             raise UnsupportedShapeError(
                 f"{what} this code handles spherical obstacles only (ObstacleSet.radii); "
@@ -187,20 +221,17 @@ class ObstacleSet:
 
     @property
     def bounding_radii(self) -> np.ndarray:
-        """Radius (m) of each obstacle's bounding sphere about its centre, ``(J,)``: a
-        sphere's radius; a box's half diagonal ``|h|``; a capsule's ``L/2 + r``; a
-        cylinder's ``sqrt(r^2 + (L/2)^2)``; ``inf`` for a plane (unbounded).  For heuristics
-        (seeding); checks use the exact shapes."""
-        d = self.dims
-        radii = d[:, 0].copy()
-        box = self.kinds == shapes.BOX
-        radii[box] = np.linalg.norm(d[box], axis=1)
-        capsule = self.kinds == shapes.CAPSULE
-        radii[capsule] = d[capsule, 1] + d[capsule, 0]
-        cylinder = self.kinds == shapes.CYLINDER
-        radii[cylinder] = np.hypot(d[cylinder, 0], d[cylinder, 1])
-        radii[self.kinds == shapes.PLANE] = np.inf
-        return radii
+        """Radius (m) of each obstacle's bounding sphere about its centre, ``(J,)``: its
+        description's (a sphere's radius; a box's half diagonal ``|h|``; a capsule's ``L/2 +
+        r``; a cylinder's ``sqrt(r^2 + (L/2)^2)``; a cloud's farthest point plus its
+        radius; ``inf`` for a plane).  For heuristics (seeding); checks use the exact shapes."""
+        return np.array(
+            [
+                KINDS[int(k)].bounding_radius(self.dims[j], self.cloud(j))
+                for j, k in enumerate(self.kinds)
+            ],
+            dtype=float,
+        )
 
     @property
     def max_speed(self) -> float:
@@ -226,6 +257,7 @@ class ObstacleSet:
     def subset(self, mask: np.ndarray) -> ObstacleSet:
         """The obstacles where ``mask`` (bool, ``(J,)``) is true, in order."""
         mask = np.asarray(mask, dtype=bool)
+        clouds = [self.cloud(j) for j in np.flatnonzero(mask)]
         return ObstacleSet(
             self.centers[mask],
             self.velocities[mask],
@@ -236,6 +268,8 @@ class ObstacleSet:
             key_centers=self.key_centers[mask],
             key_count=self.key_count[mask],
             is_floor=self.is_floor[mask],
+            points=np.concatenate([np.zeros((0, 3)), *clouds]),
+            point_start=np.concatenate([[0], np.cumsum([len(c) for c in clouds])]),
         )
 
     def without_floor(self) -> ObstacleSet:
@@ -251,11 +285,13 @@ class ObstacleSet:
         return ObstacleSet(
             np.concatenate([own.centers, center]),
             np.concatenate([own.velocities, np.zeros((1, 3))]),
-            kinds=np.append(own.kinds, shapes.PLANE),
+            kinds=np.append(own.kinds, PLANE),
             dims=np.concatenate([own.dims, np.zeros((1, 3))]),
             rotations=np.concatenate([own.rotations, np.eye(3)[None]]),
             key_t=np.concatenate([own.key_t, np.zeros((1, K))]),
             key_centers=np.concatenate([own.key_centers, np.repeat(center[:, None], K, axis=1)]),
             key_count=np.append(own.key_count, 0),
             is_floor=np.append(own.is_floor, True),
+            points=own.points,
+            point_start=np.append(own.point_start, own.point_start[-1]),
         )

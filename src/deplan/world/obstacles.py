@@ -1,30 +1,27 @@
-"""Obstacles: a shape (sphere, box, capsule, cylinder, plane) placed by a centre and a
+"""Obstacles: a shape (sphere, box, capsule, cylinder, plane, points) placed by a centre and a
 rotation, moving by a motion (static, constant velocity, keyframes; translation only).
 
 The paper's obstacles (Sec. II-B-3) are spheres at constant velocity:
-``Obstacle(center, radius, velocity)``.  Shapes and their ``dims`` are described in
-:mod:`deplan.world.shapes`, motions in :mod:`deplan.world.motion`; the arrays the
-kernels read are :class:`~deplan.world.obstacle_set.ObstacleSet`.
+``Obstacle(center, radius, velocity)``.  Each shape's keys, checks and ``dims`` are its
+description's (:mod:`deplan.world.shape_kinds`), motions are in :mod:`deplan.world.motion`;
+the arrays the kernels read are :class:`~deplan.world.obstacle_set.ObstacleSet`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from deplan.errors import ObstacleError, did_you_mean, shown
-from deplan.world import shapes
+from deplan.errors import ObstacleError, shown
 from deplan.world.motion import MAX_SPEED, Keyframes, keyframe_centers, speed_problem
-from deplan.world.obstacle_set import ObstacleSet
-from deplan.world.values import floats, positive, shown_value, vector3
+from deplan.world.shape_kinds.base import DIMENSION_FIELDS, ShapeKind
+from deplan.world.shape_kinds.registry import kind_of, shape_problem
+from deplan.world.shape_kinds.sphere import CUBE_TO_SPHERE
+from deplan.world.values import positive, shown_value, vector3
 
-__all__ = ["CUBE_TO_SPHERE", "MAX_SPEED", "Keyframes", "Obstacle", "ObstacleSet"]
-
-#: A cube of edge s is replaced by its circumsphere, R = sqrt(3)/2 s (the paper's Sec. V).
-CUBE_TO_SPHERE = math.sqrt(3.0) / 2.0
+__all__ = ["CUBE_TO_SPHERE", "MAX_SPEED", "Keyframes", "Obstacle", "shape_problem"]
 
 
 def _vector_problem(key: str, value: object, unit: str) -> str | None:
@@ -51,67 +48,17 @@ def obstacle_problem(center: object, radius: object, velocity: object) -> str | 
     return problem
 
 
-def shape_problem(shape: object) -> str | None:
-    """``shape = ...: expected one of ...`` (with a near miss), or None."""
-    if isinstance(shape, str) and shape in shapes.SHAPE_NAMES:
-        return None
-    hint = did_you_mean(shape, list(shapes.SHAPE_NAMES)) if isinstance(shape, str) else ""
-    names = ", ".join(repr(n) for n in shapes.SHAPE_NAMES)
-    return f"shape = {shown(shape)}: expected one of {names}{hint}"
-
-
-def _dimension_problem(o: Obstacle) -> str | None:
-    """The shape's own keys: present and valid; the other shapes' keys absent."""
-    given = {"radius": o.radius, "size": o.size, "length": o.length, "normal": o.normal}
-    takes = shapes.DIMENSION_KEYS[o.shape]
-    for key, value in given.items():
+def _dimension_problem(o: Obstacle, kind: ShapeKind) -> str | None:
+    """The shape's own keys valid (its description's check); the other shapes' keys absent."""
+    takes = kind.keys
+    for key in DIMENSION_FIELDS:
+        value = getattr(o, key)
         if key not in takes and value is not None:
             return (
                 f"{key} = {shown_value(value)}: means nothing for a {o.shape}; a {o.shape} "
                 f"takes {' and '.join(takes)}"
             )
-    if "radius" in takes and not positive(o.radius):
-        return f"radius = {shown(o.radius)}: expected a finite number > 0 (m)"
-    if "length" in takes and not positive(o.length):
-        return f"length = {shown(o.length)}: expected a finite number > 0 (m)"
-    if o.shape == "box":
-        size = vector3(o.size)
-        if size is None or not np.all(np.isfinite(size)) or not np.all(size > 0):
-            return (
-                f"size = {shown_value(o.size)}: expected 3 finite numbers > 0 (m, full edge "
-                f"lengths)"
-            )
-    if o.shape == "plane":
-        problem = _vector_problem("normal", o.normal, "a direction")
-        if problem is not None:
-            return problem
-        if not np.linalg.norm(vector3(o.normal)) > 0:
-            return (
-                f"normal = {shown_value(o.normal)}: expected a non-zero vector (out of the solid)"
-            )
-    return None
-
-
-def _rotation(o: Obstacle) -> tuple[np.ndarray | None, str | None]:
-    """The obstacle's rotation matrix (world from local), or a problem."""
-    given = o.rotation
-    if o.shape == "plane":
-        built = shapes.normal_matrix(shapes.unit_normal(vector3(o.normal)))
-        if given is None or np.array_equal(floats(given), built):
-            return built, None
-        return None, "rotation: a plane takes no rotation; its rotation is built from its normal"
-    if given is None:
-        return np.eye(3), None
-    matrix = floats(given)
-    if o.shape == "sphere":
-        if matrix is not None and np.array_equal(matrix, np.eye(3)):
-            return matrix, None
-        return None, f"rotation = {shown_value(given)}: means nothing for a sphere; expected none"
-    matrix = np.full((0,), np.nan) if matrix is None else matrix
-    problem = shapes.rotation_problem(matrix)
-    if problem is not None:
-        return None, f"rotation = {shown_value(given)}: {problem}"
-    return matrix, None
+    return kind.problem(o)
 
 
 def _motion_problem(o: Obstacle) -> str | None:
@@ -149,8 +96,9 @@ class Obstacle:
     * shape: ``"sphere"`` (``radius``), ``"box"`` (``size``, full edge lengths along the
       local axes), ``"capsule"`` or ``"cylinder"`` (``radius``; ``length``, the full
       length of the axis segment along local z), ``"plane"`` (``normal``, pointing out
-      of the solid half-space ``n · (x - center) <= 0``; its rotation is built from it).
-      Lengths in m.
+      of the solid half-space ``n · (x - center) <= 0``; its rotation is built from it),
+      ``"points"`` (``radius`` and ``points (n, 3)``, local frame: balls about each point).
+      Lengths in m; each shape is described in :mod:`deplan.world.shape_kinds`.
     * motion: static, constant ``velocity`` (m/s; ``c(t) = center + t velocity``), or
       ``keyframes`` (linear between keys, held after the last; ``center`` may be left out
       and is then the first key's).
@@ -170,12 +118,15 @@ class Obstacle:
     normal: np.ndarray | None = None
     rotation: np.ndarray | None = None
     keyframes: Keyframes | None = None
+    points: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        problem = shape_problem(self.shape) or _motion_problem(self) or _dimension_problem(self)
+        problem = shape_problem(self.shape) or _motion_problem(self)
         rotation = None
         if problem is None:
-            rotation, problem = _rotation(self)
+            problem = _dimension_problem(self, kind_of(self.shape))
+        if problem is None:
+            rotation, problem = kind_of(self.shape).rotation(self)
         if problem is not None:
             raise ObstacleError(problem, "Obstacle ")
         course = self.keyframes
@@ -188,19 +139,30 @@ class Obstacle:
             "length": None if self.length is None else float(self.length),
             "size": None if self.size is None else vector3(self.size),
             "normal": None if self.normal is None else rotation[:, 2].copy(),
+            "points": None if self.points is None else np.array(self.points, dtype=float),
         }
         for key, value in values.items():
             object.__setattr__(self, key, value)
 
     @property
+    def description(self) -> ShapeKind:
+        """The shape's description (:mod:`deplan.world.shape_kinds`)."""
+        return kind_of(self.shape)
+
+    @property
     def kind(self) -> int:
         """The shape's code (:data:`deplan.world.shapes.SPHERE` ...)."""
-        return shapes.SHAPE_CODES[self.shape]
+        return kind_of(self.shape).code
 
     @property
     def dims(self) -> np.ndarray:
-        """The shape's ``dims`` row (m), as :mod:`deplan.world.shapes` encodes it."""
-        return shapes.dims_of(self.shape, self.radius, self.size, self.length)
+        """The shape's ``dims`` row (m), as its description packs it."""
+        return kind_of(self.shape).dims(self)
+
+    @property
+    def cloud(self) -> np.ndarray:
+        """Its points (local frame, m), ``(n, 3)``: empty but for a point cloud."""
+        return kind_of(self.shape).points(self)
 
     @property
     def max_speed(self) -> float:

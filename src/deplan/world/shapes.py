@@ -1,8 +1,6 @@
-"""Obstacle shapes: their integer codes, the ``dims`` encoding the kernels read, and
-orientation helpers (roll-pitch-yaw, quaternion and plane normal to a rotation matrix).
-
-Every shape is placed by a centre ``c`` (m) and a rotation ``R`` (world from local, 3×3):
-a point ``x`` of the world is ``c + R p`` for ``p`` in the shape's local frame.
+"""The obstacle shapes' codes and names (from :mod:`deplan.world.shape_kinds.registry`, the one
+list of shapes) and the orientation helpers (:mod:`deplan.world.orientation`), in one place
+for callers that want both.
 
 ========  ====  =========================================  ===============================
 shape     code  solid (local frame)                        ``dims`` (m)
@@ -13,6 +11,8 @@ capsule   2     points within ``r`` of the segment         ``(r, L/2, 0)``, axis
               ``z in [-L/2, L/2]`` on the local z axis
 cylinder  3     ``x² + y² <= r²`` and ``|z| <= L/2``       ``(r, L/2, 0)``, axis local z
 plane     4     the half-space ``z <= 0``                  ``(0, 0, 0)``
+points    5     balls of radius ``R`` about each point     ``(R, 0, 0)``; the points (local)
+              ``p_k`` (a point cloud)                      in ``ObstacleSet.points``
 ========  ====  =========================================  ===============================
 
 A plane's outward normal is ``n = R[:, 2]``; its solid is ``n · (x - c) <= 0``.
@@ -20,105 +20,42 @@ A plane's outward normal is ``n = R[:, 2]``; its solid is ``n · (x - c) <= 0``.
 
 from __future__ import annotations
 
-import math
+from deplan.world.orientation import (
+    QUATERNION_TOLERANCE,
+    ROTATION_TOLERANCE,
+    UNIT_TOLERANCE,
+    normal_matrix,
+    quaternion_matrix,
+    rotation_problem,
+    rpy_matrix,
+    unit_normal,
+)
+from deplan.world.shape_kinds.registry import (
+    BOX,
+    CAPSULE,
+    CYLINDER,
+    PLANE,
+    POINTS,
+    SHAPE_CODES,
+    SHAPE_NAMES,
+    SPHERE,
+)
 
-import numpy as np
-
-SPHERE, BOX, CAPSULE, CYLINDER, PLANE = 0, 1, 2, 3, 4
-#: shape names by code: ``SHAPE_NAMES[BOX] == "box"``
-SHAPE_NAMES = ("sphere", "box", "capsule", "cylinder", "plane")
-#: shape codes by name
-SHAPE_CODES = {name: code for code, name in enumerate(SHAPE_NAMES)}
-#: the dimension keys each shape takes (scenario TOML and plan JSON); a sphere may instead
-#: give ``cube_edge`` in a scenario (the paper's circumsphere)
-DIMENSION_KEYS = {
-    "sphere": ("radius",),
-    "box": ("size",),
-    "capsule": ("radius", "length"),
-    "cylinder": ("radius", "length"),
-    "plane": ("normal",),
-}
-#: shapes whose orientation matters and is given by a rotation key (a sphere has none, a
-#: plane's is built from its normal)
-ROTATED = ("box", "capsule", "cylinder")
-#: largest |R^T R - I| (entrywise) and | |q| - 1 | accepted for rotations and quaternions
-ROTATION_TOLERANCE = 1e-9
-QUATERNION_TOLERANCE = 1e-6
-#: a normal within this of unit length is kept as given (so a written unit normal reads
-#: back bit for bit); longer or shorter ones are divided by their length
-UNIT_TOLERANCE = 1e-12
-
-
-def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` (rad): rotations about the fixed x, y, z axes in
-    that order (extrinsic XYZ, the URDF ``rpy`` convention)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def quaternion_matrix(quaternion: np.ndarray) -> np.ndarray:
-    """The rotation of the quaternion ``(x, y, z, w)`` (divided by its length first):
-    ``R = I + 2 w [v]x + 2 [v]x²`` with ``v = (x, y, z)``."""
-    x, y, z, w = np.asarray(quaternion, dtype=float) / float(np.linalg.norm(quaternion))
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def unit_normal(normal: np.ndarray) -> np.ndarray:
-    """``normal / |normal|``; a normal already of unit length (within
-    :data:`UNIT_TOLERANCE`) is returned as given, so that unit normals are a fixed point."""
-    normal = np.asarray(normal, dtype=float)
-    length = float(np.linalg.norm(normal))
-    return normal.copy() if abs(length - 1.0) <= UNIT_TOLERANCE else normal / length
-
-
-def normal_matrix(normal: np.ndarray) -> np.ndarray:
-    """A rotation whose third column is the unit ``normal`` (given of unit length): the
-    first column is the world axis least aligned with it (x first on ties) made
-    orthogonal to it, the second ``n × e1``.  For ``n = +z`` it is the identity."""
-    n = np.asarray(normal, dtype=float)
-    axis = np.zeros(3)
-    axis[int(np.argmin(np.abs(n)))] = 1.0
-    e1 = axis - float(axis @ n) * n
-    e1 /= float(np.linalg.norm(e1))
-    return np.column_stack([e1, np.cross(n, e1), n])
-
-
-def rotation_problem(rotation: np.ndarray) -> str | None:
-    """What is wrong with ``rotation`` as a rotation matrix (orthonormal within
-    :data:`ROTATION_TOLERANCE`, determinant +1), or None."""
-    if rotation.shape != (3, 3) or not np.all(np.isfinite(rotation)):
-        return "expected a 3x3 rotation matrix of finite numbers (rows)"
-    error = float(np.abs(rotation.T @ rotation - np.eye(3)).max())
-    if error > ROTATION_TOLERANCE:
-        return (
-            f"expected an orthonormal matrix (|R^T R - I| = {error:.3g} > {ROTATION_TOLERANCE:g})"
-        )
-    if np.linalg.det(rotation) < 0:
-        return "expected a rotation (determinant +1), not a reflection"
-    return None
-
-
-def dims_of(shape: str, radius: float | None, size, length: float | None) -> np.ndarray:
-    """The ``dims`` row of a shape (see the module's table): a sphere ``(R, 0, 0)``, a box
-    its half edges ``size / 2``, a capsule or cylinder ``(r, L/2, 0)``, a plane zeros."""
-    if shape == "sphere":
-        return np.array([radius, 0.0, 0.0])
-    if shape == "box":
-        return np.asarray(size, dtype=float) / 2.0
-    if shape in ("capsule", "cylinder"):
-        return np.array([radius, length / 2.0, 0.0])
-    return np.zeros(3)
+__all__ = [
+    "BOX",
+    "CAPSULE",
+    "CYLINDER",
+    "PLANE",
+    "POINTS",
+    "QUATERNION_TOLERANCE",
+    "ROTATION_TOLERANCE",
+    "SHAPE_CODES",
+    "SHAPE_NAMES",
+    "SPHERE",
+    "UNIT_TOLERANCE",
+    "normal_matrix",
+    "quaternion_matrix",
+    "rotation_problem",
+    "rpy_matrix",
+    "unit_normal",
+]

@@ -1,0 +1,46 @@
+"""The cylinder: ``x² + y² <= r²`` and ``|z| <= L/2`` in its local frame (flat caps);
+``radius`` and ``length`` (m), ``dims = (r, L/2, 0)``."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from deplan.world.shape_kinds.base import ShapeKind, radius_problem
+
+#: meshcat's ``Cylinder`` is along its local y: this turns it onto local z (about x, +90 deg).
+Y_TO_Z = np.array(
+    [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0, 0, 0, 1.0]]
+)
+
+
+class Cylinder(ShapeKind):
+    name, code = "cylinder", 3
+    keys, rotated = ("radius", "length"), True
+    needs = "'radius' (m) and 'length' (m, of its axis)"
+    takes = "radius and length (and rotation_deg, quaternion or rotation)"
+
+    def problem(self, o) -> str | None:
+        return radius_problem(o) or radius_problem(o, "length")
+
+    def dims(self, o) -> np.ndarray:
+        return np.array([o.radius, o.length / 2.0, 0.0])
+
+    def unpack(self, dims, rotation, points) -> dict[str, Any]:
+        return {"radius": float(dims[0]), "length": float(2.0 * dims[1])}
+
+    def bounding_radius(self, dims, points) -> float:
+        return float(math.hypot(dims[0], dims[1]))
+
+    def coal_geometry(self, dims):
+        import coal
+
+        return coal.Cylinder(float(dims[0]), 2.0 * float(dims[1]))
+
+    def viewer_geometry(self, mg, dims, points, plane_offset):
+        return mg.Cylinder(2.0 * float(dims[1]), float(dims[0])), Y_TO_Z.copy()
+
+
+KIND = Cylinder()
