@@ -149,7 +149,7 @@ def test_dims_encoding_per_shape():
     assert [o.kind for o in mixed()] == [
         shapes.SPHERE, shapes.BOX, shapes.CAPSULE, shapes.CYLINDER, shapes.PLANE
     ]  # fmt: skip
-    assert shapes.SHAPE_NAMES == ("sphere", "box", "capsule", "cylinder", "plane")
+    assert shapes.SHAPE_NAMES == ("sphere", "box", "capsule", "cylinder", "plane", "points")
 
 
 def test_obstacles_store_rotation_normal_and_centre():
@@ -226,7 +226,7 @@ def test_obstacle_set_arrays_have_the_contract_shapes():
     np.testing.assert_array_equal(s.velocities[2], np.zeros(3))
     np.testing.assert_array_equal(s.rotations[3], CYCLE)
     np.testing.assert_array_equal(s.rotations[4][:, 2], [0, 0, 1])
-    assert s.shape_names == shapes.SHAPE_NAMES and not s.all_spheres and s.has_keyframes
+    assert s.shape_names == shapes.SHAPE_NAMES[:5] and not s.all_spheres and s.has_keyframes
 
 
 def test_at_evaluates_every_motion_at_once():

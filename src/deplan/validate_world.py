@@ -5,11 +5,12 @@ Like :mod:`deplan.validate` it uses only the plan's arrays, the URDF (Pinocchio)
 (through the thin constructors of :mod:`deplan.world.coal_shapes`), none of the planner's
 kernels, backends or collision sweep:
 
-* every obstacle of the plan, the floor included (``PlanFile.world_obstacles``), is a Coal
-  shape: ``Sphere``, ``Box`` (full edges), ``Capsule`` and ``Cylinder`` (axis along local
-  z), ``Halfspace`` (the solid ``n . (x - center) <= 0``); it keeps its rotation and its
-  centre follows the plan's motion (``ObstacleSet.at``: velocity or keyframes), written
-  into its placement before each measurement;
+* every obstacle of the plan, the floor included (``PlanFile.world_obstacles``), is the
+  Coal shape its description gives (``Sphere``, ``Box`` (full edges), ``Capsule`` and
+  ``Cylinder`` (axis along local z), ``Halfspace`` (the solid ``n . (x - center) <= 0``),
+  or for a point cloud one ``Sphere`` per point, their union); it keeps its rotation and
+  its centre follows the plan's motion (``ObstacleSet.at``: velocity or keyframes),
+  written into its placements before each measurement;
 * every capsule--obstacle pair and every self pair is measured at every sample by
   ``pin.computeDistances`` (signed: negative in penetration).  Boxes use GJK and EPA
   tolerances of :data:`TIGHT_TOLERANCE`, cylinders that GJK tolerance (Coal's defaults
@@ -41,9 +42,9 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import PlanFileError
-from deplan.world import shapes
-from deplan.world.coal_shapes import coal_geometry
+from deplan.world.coal_shapes import coal_parts
 from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.shape_kinds.registry import BOX, CYLINDER, SHAPE_NAMES
 
 #: GJK (boxes, cylinders) and EPA (boxes) tolerance of the distance queries.
 TIGHT_TOLERANCE = 1e-12
@@ -78,7 +79,7 @@ class CollisionInterval:
 def obstacle_labels(world: ObstacleSet) -> list[str]:
     """``"box obstacle 2"`` (shape, index in the plan's ``obstacles``) or ``"floor"``."""
     return [
-        "floor" if world.is_floor[j] else f"{shapes.SHAPE_NAMES[int(k)]} obstacle {j}"
+        "floor" if world.is_floor[j] else f"{SHAPE_NAMES[int(k)]} obstacle {j}"
         for j, k in enumerate(world.kinds)
     ]
 
@@ -95,10 +96,10 @@ def _capsule_geometry(cap) -> tuple[coal.CollisionGeometry, pin.SE3]:
 
 
 def _tighten(request: coal.DistanceRequest, kind: int) -> None:
-    if kind in (shapes.BOX, shapes.CYLINDER):
+    if kind in (BOX, CYLINDER):
         request.gjk_tolerance = TIGHT_TOLERANCE
         request.gjk_max_iterations = TIGHT_ITERATIONS
-    if kind == shapes.BOX:
+    if kind == BOX:
         request.epa_tolerance = TIGHT_TOLERANCE
         request.epa_max_iterations = TIGHT_ITERATIONS
 
@@ -108,7 +109,8 @@ class WorldScene:
 
     ``exempt`` holds ``(capsule, obstacle)`` index pairs left unmeasured.  Pair ``p``
     (``labels[p]``) is ``pairs[p] = (capsule, obstacle)``, or ``(i, -1 - j)`` for the
-    self pair of capsules ``i`` and ``j``.
+    self pair of capsules ``i`` and ``j``; an obstacle of several parts (a point cloud)
+    has a pair per part, all with its label.
     """
 
     def __init__(
@@ -121,21 +123,22 @@ class WorldScene:
             shape, placement = _capsule_geometry(cap)
             geom.addGeometryObject(pin.GeometryObject(cap.name, cap.joint_id, placement, shape))
         names = obstacle_labels(world)
-        ids = [
-            geom.addGeometryObject(
-                pin.GeometryObject(
-                    names[j],
-                    0,
-                    pin.SE3(world.rotations[j], world.centers[j]),
-                    coal_geometry(int(world.kinds[j]), world.dims[j]),
-                )
-            )
-            for j in range(len(world))
-        ]
+        ids, owners, self._offsets = [], [], []
+        for j in range(len(world)):
+            rotation = world.rotations[j]
+            for k, (shape, offset) in enumerate(
+                coal_parts(int(world.kinds[j]), world.dims[j], world.cloud(j))
+            ):
+                shift = rotation @ offset
+                placement = pin.SE3(rotation, world.centers[j] + shift)
+                name = names[j] if k == 0 else f"{names[j]} part {k}"
+                ids.append(geom.addGeometryObject(pin.GeometryObject(name, 0, placement, shape)))
+                owners.append(j)
+                self._offsets.append(shift)
         self.labels: list[str] = []
         self.pairs: list[tuple[int, int]] = []
         for i, cap in enumerate(capsules):
-            for j, sid in enumerate(ids):
+            for j, sid in zip(owners, ids):
                 if (i, j) not in exempt:
                     geom.addCollisionPair(pin.CollisionPair(i, sid))
                     self.labels.append(f"{cap.name} / {names[j]}")
@@ -152,15 +155,17 @@ class WorldScene:
         self._results = self.gdata.distanceResults  # read once: each access wraps anew
         # references taken once every object is in (adding objects may move the storage)
         self._translations = [geom.geometryObjects[sid].placement.translation for sid in ids]
+        self._owners = owners
         self.failures = 0
 
     def __len__(self) -> int:
         return len(self.labels)
 
     def place(self, centres: np.ndarray) -> None:
-        """Move the obstacles' centres to ``centres (J, 3)`` (m), rotations kept."""
-        for translation, centre in zip(self._translations, centres):
-            translation[:] = centre
+        """Move the obstacles' centres to ``centres (J, 3)`` (m), rotations kept (each part
+        at its rotated offset from its obstacle's centre)."""
+        for translation, j, shift in zip(self._translations, self._owners, self._offsets):
+            translation[:] = centres[j] + shift
 
     def _retry(self, p: int) -> float:
         """Pair ``p`` measured again with Coal's default tolerances (a fresh result), from
@@ -203,12 +208,12 @@ class WorldScene:
         return k, float(values[k])
 
     def clearance_table(self, q: np.ndarray, centres: np.ndarray) -> np.ndarray:
-        """Signed clearances (m) of every capsule and obstacle, ``(C, J)``; NaN for the
-        exempt pairs."""
+        """Signed clearances (m) of every capsule and obstacle (the smallest over its
+        parts), ``(C, J)``; NaN for the exempt pairs."""
         out = np.full((len(self.robot.capsules), len(self.world)), np.nan)
         for (i, j), value in zip(self.pairs, self.pair_clearances(q, centres)):
             if j >= 0:
-                out[i, j] = value
+                out[i, j] = np.fmin(out[i, j], value)
         return out
 
 

@@ -38,11 +38,11 @@ from deplan.collision.sweep import StepFilter, SweepStep
 from deplan.errors import BackendError
 from deplan.kernel.obstacles import END_A, END_B
 from deplan.robot import GRAVITY, Robot
-from deplan.world import shapes
 from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.shape_kinds.registry import PLANE, POINTS, SPHERE
 
-#: the obstacle shapes the closed forms cover
-ANALYTIC_SHAPES = (shapes.SPHERE, shapes.PLANE)
+#: the obstacle shapes the closed forms cover (a point cloud as its balls, spheres)
+ANALYTIC_SHAPES = (SPHERE, PLANE, POINTS)
 
 __all__ = ["MODEL_TOLERANCE", "AnalyticBackend", "PaperArm"]
 
@@ -51,8 +51,10 @@ class AnalyticBackend(HeldObstacles):
     """The paper's closed forms, batched and compiled; the oracle for other backends.
 
     Obstacles (:class:`ObstacleSet` or sphere radii; the floor exemption at
-    ``floor_margin``, m: :mod:`deplan.backends.obstacles`) may be spheres and planes (the
-    floor among them); another shape raises :class:`~deplan.errors.BackendError`.
+    ``floor_margin``, m: :mod:`deplan.backends.obstacles`) may be spheres, planes (the
+    floor among them) and point clouds, each of whose points is a sphere to the closed
+    forms (an obstacle's clearance the smallest over its spheres); another shape raises
+    :class:`~deplan.errors.BackendError`.
     """
 
     name = "analytic"
@@ -69,12 +71,18 @@ class AnalyticBackend(HeldObstacles):
         self.segment_radius = np.array([c.radius for c in robot.capsules])
         self._hold_obstacles(robot, obstacles, floor_margin)
         refuse_shapes(self.obstacles)
-        self._radius = np.ascontiguousarray(self.dims[:, 0])
-        self._normals = np.ascontiguousarray(self.rotations[:, :, 2])
-        self._planes = np.flatnonzero(self.kinds == shapes.PLANE)
-        self._is_plane = np.broadcast_to(self.kinds == shapes.PLANE, self.checked.shape)
-        self._sphere_checked = np.ascontiguousarray(self.checked & ~self._is_plane)
-        self._plane_checked = np.ascontiguousarray(self.checked & self._is_plane)
+        # The obstacles as the closed forms see them: each cloud's points as spheres
+        # (obstacle _owner[k] shifted by _shift[k]); None when there is no cloud.
+        self._owner, self._shift = sphere_parts(self.obstacles)
+        own = slice(None) if self._owner is None else self._owner
+        kinds, self._checked_x = self.kinds[own], np.ascontiguousarray(self.checked[:, own])
+        self._ends_x = np.ascontiguousarray(self.ends[:, own])
+        self._radius = np.ascontiguousarray(self.dims[own, 0])
+        self._normals = np.ascontiguousarray(self.rotations[own, :, 2])
+        self._planes = np.flatnonzero(kinds == PLANE)
+        self._is_plane = np.broadcast_to(kinds == PLANE, self._checked_x.shape)
+        self._sphere_checked = np.ascontiguousarray(self._checked_x & ~self._is_plane)
+        self._plane_checked = np.ascontiguousarray(self._checked_x & self._is_plane)
         self._pairs = np.array(robot.self_pairs, dtype=np.int64).reshape(-1, 2)
         # the only non-adjacent pair of three links in a chain is (link1, link3)
         self._check_self = len(self._pairs) > 0
@@ -103,19 +111,21 @@ class AnalyticBackend(HeldObstacles):
         """Spheres ``d(x, AB) - r - R``, planes ``min(n . (A - x), n . (B - x)) - r`` (m);
         ``+inf`` for the pairs not checked: ``(S, N, 3, J)``."""
         A, B = self.segments(Q)
-        centers = np.asarray(centers, dtype=float)
+        centers = self._spheres(np.asarray(centers, dtype=float))
         out = geometry.pair_clearance(A, B, self.segment_radius, centers, self._radius)
         if self._planes.size:
             x = centers[:, None, None, self._planes]  # (S, 1, 1, P, 3)
             n = self._normals[self._planes]  # (P, 3)
             height_a = ((A[:, :, :, None] - x) * n).sum(axis=-1)
             height_b = ((B[:, :, :, None] - x) * n).sum(axis=-1)
-            ends = self.ends[:, self._planes]  # a link met by its ends, or by one of them
+            ends = self._ends_x[:, self._planes]  # a link met by its ends, or by one of them
             lowest = np.where(ends == END_A, height_a, np.minimum(height_a, height_b))
             lowest = np.where(ends == END_B, height_b, lowest)
             out[..., self._planes] = lowest - self.segment_radius[:, None]
-        out[..., ~self.checked] = np.inf
-        return out
+        out[..., ~self._checked_x] = np.inf
+        if self._owner is None:
+            return out
+        return np.minimum.reduceat(out, np.flatnonzero(np.diff(self._owner, prepend=-1)), axis=-1)
 
     def sweep_clearance(self, step: SweepStep, Q: np.ndarray) -> np.ndarray:
         q_prev, start, t_prev, dt = step.q_prev, step.start, step.t_prev, step.dt
@@ -128,6 +138,8 @@ class AnalyticBackend(HeldObstacles):
         if not active.any():
             return np.full(len(Q), floor)
         obstacle_active = active[: C * J].reshape(C, J) & self.checked
+        if self._owner is not None:
+            obstacle_active = obstacle_active[:, self._owner]
         self_active = bool(self._check_self and active[C * J :].any())
         # the obstacles at every grid time k / grid, as obstacles.at(t_prev + k / grid * dt)
         times = t_prev + (np.arange(1, grid + 1) / grid) * dt
@@ -136,7 +148,7 @@ class AnalyticBackend(HeldObstacles):
             q_prev,
             Q,
             float(start),
-            np.ascontiguousarray(obstacles.at(times)),
+            np.ascontiguousarray(self._spheres(obstacles.at(times))),
             step.lipschitz(Q - q_prev),
             float(margin),
             int(grid),
@@ -146,7 +158,7 @@ class AnalyticBackend(HeldObstacles):
             self_active,
             obstacle_active & self._is_plane,
             self._normals,
-            self.ends,
+            self._ends_x,
             floor,
         )
 
@@ -158,7 +170,7 @@ class AnalyticBackend(HeldObstacles):
         arm = self.arm
         return analytic_clearance.min_clearance(
             as_samples(Q, 3),
-            np.asarray(centers, dtype=float),
+            self._spheres(np.asarray(centers, dtype=float)),
             arm.L1,
             arm.L2,
             arm.L3,
@@ -168,18 +180,40 @@ class AnalyticBackend(HeldObstacles):
             self._check_self,
             self._plane_checked,
             self._normals,
-            self.ends,
+            self._ends_x,
         )
+
+    def _spheres(self, centers: np.ndarray) -> np.ndarray:
+        """The obstacles' centres ``(..., J, 3)`` (m) as the closed forms' ``(..., J', 3)``:
+        each cloud's points placed about its centre; as they are without clouds."""
+        if self._owner is None:
+            return centers
+        return centers[..., self._owner, :] + self._shift
+
+
+def sphere_parts(obstacles: ObstacleSet) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """``(owner (J',), shift (J', 3))``: the obstacles with each point cloud replaced by its
+    points (obstacle ``owner[k]``, at ``shift[k]`` from its centre, m, world axes), or
+    ``(None, None)`` when there is no cloud."""
+    if not np.any(obstacles.kinds == POINTS):
+        return None, None
+    counts = np.where(obstacles.kinds == POINTS, np.diff(obstacles.point_start), 1)
+    owner = np.repeat(np.arange(len(obstacles)), counts)
+    shift = np.zeros((len(owner), 3))
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    for j in np.flatnonzero(obstacles.kinds == POINTS):
+        shift[starts[j] : starts[j + 1]] = obstacles.cloud(j) @ obstacles.rotations[j].T
+    return owner, shift
 
 
 def refuse_shapes(obstacles: ObstacleSet) -> None:
     """BackendError naming the first obstacle the closed forms do not cover (anything but
-    a sphere or a plane), and the backends that do."""
+    a sphere, a plane or a point cloud), and the backends that do."""
     other = ~np.isin(obstacles.kinds, ANALYTIC_SHAPES)
     if other.any():
         j = int(np.argmax(other))
         raise BackendError(
             f"backend 'analytic': {obstacles.labels[j]} is a {obstacles.shape_names[j]}; the "
-            f'paper\'s closed forms cover spheres and planes only; use backend = "kernel" or '
-            f'"pinocchio"'
+            f"paper's closed forms cover spheres and planes only (and point clouds, as "
+            f'spheres); use backend = "kernel" or "pinocchio"'
         )

@@ -3,12 +3,13 @@
 Positions come from ``pin.forwardKinematics``, energies from
 ``pin.computeKineticEnergy`` / ``pin.computePotentialEnergy``, and clearances
 from Coal's signed capsule-obstacle distances (``pin.computeDistances``; each obstacle
-its Coal shape, :func:`deplan.world.coal_shapes.coal_geometry`, placed by its
-rotation and centre), with the obstacles moved by mutating
+its Coal shape, :func:`deplan.world.coal_shapes.coal_parts` -- one, or a ball per point of
+a cloud -- placed by its rotation and centre), with the obstacles moved by mutating
 cached placements (Pinocchio clears each pair's result before it computes it).  All
 Pinocchio and Coal workspaces are created once, in the constructor.  Only the checked
 pairs (:mod:`deplan.backends.obstacles`) are in the geometry model; the others read
-``+inf``.  A pair checked by one capsule end pairs the obstacle with a ``coal.Sphere`` of
+``+inf``; a pair (capsule, obstacle of several parts) is the smallest over its parts.  A
+pair checked by one capsule end pairs the obstacle with a ``coal.Sphere`` of
 the capsule's radius at that end, on the capsule's joint.  Cylinder pairs ask GJK for
 ``CYLINDER_GJK_TOLERANCE`` (Coal's default, 1e-6, leaves micrometre errors on curved
 shapes; ``tests/test_shape_distance.py``).
@@ -30,9 +31,9 @@ from deplan.backends.obstacles import HeldObstacles
 from deplan.collision.sweep import StepFilter, SweepStep, next_samples, sweep_start
 from deplan.kernel.obstacles import END_A, SEGMENT
 from deplan.robot import Capsule, Robot
-from deplan.world import shapes
-from deplan.world.coal_shapes import coal_geometry
+from deplan.world.coal_shapes import coal_parts
 from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.shape_kinds.registry import CYLINDER
 
 #: GJK tolerance and iteration cap of the capsule-cylinder pairs (Coal: 1e-6, 128)
 CYLINDER_GJK_TOLERANCE = 1e-12
@@ -72,38 +73,56 @@ class PinocchioBackend(HeldObstacles):
         for cap in robot.capsules:
             shape, placement = capsule_geometry(cap)
             geom.addGeometryObject(pin.GeometryObject(cap.name, cap.joint_id, placement, shape))
-        obstacle_ids = [geom.addGeometryObject(obj) for obj in self._obstacle_objects()]
-        # Pair order: the checked pairs capsule i x obstacle j (i * J + j increasing), then
-        # the self-collision pairs; _pair_ids maps that logical index to the model's pair.
+        objects, owners, self._part_shift = self._obstacle_objects()
+        part_ids = [geom.addGeometryObject(obj) for obj in objects]
+        parts_of = [[] for _ in range(self.obstacle_count)]
+        for gid, j in zip(part_ids, owners):
+            parts_of[j].append(gid)
+        # Pair order: the checked pairs capsule i x obstacle j (i * J + j increasing; one
+        # model pair per part of j, in a run), then the self-collision pairs; a logical
+        # pair k is the model pairs first[k] : first[k] + count[k].
         checked = np.flatnonzero(self.checked.ravel())
         J = self.obstacle_count
         balls = self._end_balls(geom)
+        first = np.zeros(self.checked.size + len(robot.self_pairs), dtype=np.int64)
+        count = np.zeros_like(first)
+        model_pairs = 0
         for k in checked:
             c, j = int(k // J), int(k % J)
             link = c if self.ends[c, j] == SEGMENT else balls[(c, int(self.ends[c, j]))]
-            geom.addCollisionPair(pin.CollisionPair(link, obstacle_ids[j]))
+            first[k], count[k] = model_pairs, len(parts_of[j])
+            for gid in parts_of[j]:
+                geom.addCollisionPair(pin.CollisionPair(link, gid))
+            model_pairs += len(parts_of[j])
         for i, j in robot.self_pairs:
             geom.addCollisionPair(pin.CollisionPair(i, j))
         self._checked_flat = checked
-        self.n_obstacle_pairs = len(checked)
-        ids = np.full(self.checked.size + len(robot.self_pairs), -1, dtype=np.int64)
-        ids[checked] = np.arange(len(checked))
-        ids[self.checked.size :] = len(checked) + np.arange(len(robot.self_pairs))
-        self._pair_ids = ids
+        self.n_obstacle_pairs = model_pairs
+        first[self.checked.size :] = model_pairs + np.arange(len(robot.self_pairs))
+        count[self.checked.size :] = 1
+        self._pair_first, self._pair_count = first, count
+        self._single = bool(np.all(count[checked] == 1))
         self.geometry_model = geom
         self.geometry_data = pin.GeometryData(geom)
-        cylinders = checked[self.kinds[checked % J] == shapes.CYLINDER] if J else checked
-        for k in cylinders:
-            request = self.geometry_data.distanceRequests[int(ids[k])]
-            request.gjk_tolerance = CYLINDER_GJK_TOLERANCE
-            request.gjk_max_iterations = CYLINDER_GJK_ITERATIONS
+        for k in checked[self.kinds[checked % J] == CYLINDER] if J else checked:
+            for m in range(first[k], first[k] + count[k]):
+                request = self.geometry_data.distanceRequests[int(m)]
+                request.gjk_tolerance = CYLINDER_GJK_TOLERANCE
+                request.gjk_max_iterations = CYLINDER_GJK_ITERATIONS
         # Cached references: mutating these arrays moves the obstacles (no new SE3 per call).
-        self._obstacle_translation = [
-            geom.geometryObjects[s].placement.translation for s in obstacle_ids
-        ]
+        self._obstacle_translation = [geom.geometryObjects[g].placement.translation for g in part_ids]
+        self._part_owner = np.array(owners, dtype=np.int64)
         self._results = self.geometry_data.distanceResults
         self._ends = [(c.joint_id, c.a_joint, c.b_joint) for c in robot.capsules]
         self._step_filter = StepFilter(robot, J)
+
+    def _model_pairs(self, logical: np.ndarray) -> np.ndarray:
+        """The model's pair indices of the logical pairs ``logical`` (the checked capsule x
+        obstacle pairs at ``c * J + j``, then the self pairs); none for unchecked ones."""
+        first, count = self._pair_first[logical], self._pair_count[logical]
+        if not len(logical):
+            return np.zeros(0, dtype=np.int64)
+        return np.concatenate([np.arange(f, f + n) for f, n in zip(first, count)]).astype(np.int64)
 
     def _end_balls(self, geom: pin.GeometryModel) -> dict[tuple[int, int], int]:
         """Adds a ball of the capsule's radius at each capsule end that a pair is checked by
@@ -122,23 +141,29 @@ class PinocchioBackend(HeldObstacles):
             out[(c, end)] = geom.addGeometryObject(obj)
         return out
 
-    def _obstacle_objects(self) -> list[pin.GeometryObject]:
-        """One geometry object per obstacle: its Coal shape, placed by its rotation and its
-        centre at t = 0 (the translation is overwritten by every call)."""
+    def _obstacle_objects(self) -> tuple[list[pin.GeometryObject], list[int], list[np.ndarray]]:
+        """One geometry object per part of each obstacle (one part but for a cloud): its
+        Coal shape, placed by its rotation and its centre at t = 0 plus its rotated offset
+        (the translation is overwritten by every call); each part's obstacle and offset."""
         obstacles = self.obstacles
-        return [
-            pin.GeometryObject(
-                f"obstacle_{j}",
-                0,
-                pin.SE3(obstacles.rotations[j].copy(), obstacles.centers[j].copy()),
-                coal_geometry(int(obstacles.kinds[j]), obstacles.dims[j]),
-            )
-            for j in range(len(obstacles))
-        ]
+        objects, owners, shifts = [], [], []
+        for j in range(len(obstacles)):
+            rotation = obstacles.rotations[j]
+            parts = coal_parts(int(obstacles.kinds[j]), obstacles.dims[j], obstacles.cloud(j))
+            for k, (shape, offset) in enumerate(parts):
+                shift = rotation @ offset
+                name = f"obstacle_{j}" if k == 0 else f"obstacle_{j}_{k}"
+                placement = pin.SE3(rotation.copy(), obstacles.centers[j] + shift)
+                objects.append(pin.GeometryObject(name, 0, placement, shape))
+                owners.append(j)
+                shifts.append(shift)
+        return objects, owners, shifts
 
     def _place_obstacles(self, centers: np.ndarray) -> None:
-        for translation, centre in zip(self._obstacle_translation, centers):
-            translation[:] = centre
+        for translation, j, shift in zip(
+            self._obstacle_translation, self._part_owner, self._part_shift
+        ):
+            translation[:] = centers[j] + shift
 
     def ee_position(self, Q: np.ndarray) -> np.ndarray:
         model, data, fid = self.model, self.data, self.robot.ee_frame_id
@@ -191,9 +216,14 @@ class PinocchioBackend(HeldObstacles):
         out = np.full((S, N, C * J), np.inf)
         results, checked = self._results, self._checked_flat
         pairs = range(self.n_obstacle_pairs)
+        starts = self._pair_first[checked]
 
         def read(s, n, _):
-            out[s, n, checked] = [results[k].min_distance for k in pairs]
+            values = np.array([results[k].min_distance for k in pairs])
+            if self._single:
+                out[s, n, checked] = values
+            elif len(values):
+                out[s, n, checked] = np.minimum.reduceat(values, starts)
 
         self._for_each(Q, centers, read)
         return out.reshape(S, N, C, J)
@@ -224,8 +254,7 @@ class PinocchioBackend(HeldObstacles):
         dQ = Q - q_prev
         lipschitz = pairs.lipschitz(dQ)
         due = next_samples(0, grid, np.full(len(Q), start), margin, lipschitz)
-        skipped = self._pair_ids[~active]
-        skipped = skipped[skipped >= 0]
+        skipped = self._model_pairs(np.flatnonzero(~active))
         for k in skipped:
             gd.deactivateCollisionPair(int(k))
         try:

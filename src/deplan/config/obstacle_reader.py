@@ -25,7 +25,7 @@ from deplan.world.obstacle_codec import (
 )
 from deplan.world.obstacles import Obstacle
 from deplan.world.shape_kinds.base import ROTATION_KEYS
-from deplan.world.shape_kinds.registry import kind_of, shape_problem
+from deplan.world.shape_kinds.registry import DEFAULT_SHAPE, kind_of, shape_problem
 
 
 class ObstacleTable(TableReader):
@@ -46,10 +46,8 @@ class ObstacleTable(TableReader):
 def _foreign_key_message(shape: str, key: str) -> str:
     """Why ``key`` does not belong in a table of ``shape``."""
     kind = kind_of(shape)
-    if key in ROTATION_KEYS and kind.name == "plane":
-        return f"{key}: a plane takes no rotation; its rotation is built from its normal"
     if key in ROTATION_KEYS:
-        return f"{key} means nothing for a {shape} (it looks the same from every side); leave it out"
+        return f"{key}{kind.unrotated}"
     if key == "cube_edge":
         return (
             f"cube_edge is the paper's sphere round a cube (R = sqrt(3)/2 edge); a {shape} "
@@ -64,7 +62,7 @@ def read_obstacle(source: str, index: int, data: Any, folder: Path | str = ".") 
     ``[obstacle N]``, the key, the value and what was expected."""
     where = f"obstacle {index + 1}"
     table = ObstacleTable(source, where, data, OBSTACLE_KEYS, Path(folder))
-    shape = table.data.get("shape", "sphere")
+    shape = table.data.get("shape", DEFAULT_SHAPE)
     problem = shape_problem(shape)
     if problem is not None:
         table.refuse(problem)

@@ -36,7 +36,7 @@ from deplan.robot.floor_contact import floor_ends, floor_exempt
 from deplan.world.obstacle_codec import PlainEntry, read_entry, write_entry
 from deplan.world.obstacle_set import ObstacleSet
 from deplan.world.obstacles import Obstacle
-from deplan.world.shape_kinds.registry import KINDS
+from deplan.world.shape_kinds.registry import KINDS, PLANE
 
 FORMAT_1, FORMAT_2 = "deplan.plan/1", "deplan.plan/2"
 
@@ -159,7 +159,7 @@ def _is_floor(entry: dict[str, Any], obstacle: Obstacle, j: int, path: Path) -> 
     flag = entry.get("floor", False)
     if not isinstance(flag, bool):
         raise PlanFileError(f"{path}: obstacles[{j}] floor = {shown(flag)}: expected true or false")
-    if flag and obstacle.shape != "plane":
+    if flag and obstacle.kind != PLANE:
         raise PlanFileError(
             f"{path}: obstacles[{j}] has floor = true but is a {obstacle.shape}; expected a plane"
         )

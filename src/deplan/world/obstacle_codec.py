@@ -3,7 +3,7 @@ entry of a plan JSON share their keys, and are read and written here.
 
 Keys (lengths in m, times in s, velocities in m/s, angles in degrees):
 
-* ``shape``: a name of :mod:`deplan.world.shape_kinds.registry` (default ``"sphere"``);
+* ``shape``: a name of :mod:`deplan.world.shape_kinds.registry` (default: a sphere);
 * its dimension keys, read and written by its description
   (:meth:`~deplan.world.shape_kinds.base.ShapeKind.read`, ``unpack``);
 * orientation (rotated shapes; at most one): ``rotation_deg`` (roll, pitch, yaw,
@@ -35,7 +35,7 @@ from deplan.world.motion import Keyframes
 from deplan.world.obstacles import Obstacle
 from deplan.world.orientation import QUATERNION_TOLERANCE, quaternion_matrix, rpy_matrix
 from deplan.world.shape_kinds.base import DIMENSION_FIELDS, ROTATION_KEYS, ShapeKind
-from deplan.world.shape_kinds.registry import KINDS, kind_of, shape_problem
+from deplan.world.shape_kinds.registry import DEFAULT_SHAPE, KINDS, kind_of, shape_problem
 from deplan.world.values import floats
 
 MOTION_KEYS = ("velocity", "keyframes")
@@ -131,7 +131,7 @@ def read_entry(entry: Any) -> Obstacle:
     """The obstacle of one table or entry (module docstring), through the entry reader
     ``entry``; a bad value raises the reader's error or an ObstacleError (the caller names
     the obstacle).  Keys of other shapes are handed to the Obstacle, which refuses them."""
-    shape = entry.data.get("shape", "sphere")
+    shape = entry.data.get("shape", DEFAULT_SHAPE)
     problem = shape_problem(shape)
     if problem is not None:
         entry.refuse(problem)
@@ -167,7 +167,8 @@ def write_entry(
     ``rotation`` (the matrix, for a rotated shape not at the identity), and ``keyframes``
     ``{t, center}`` or ``velocity`` (a scenario writes it for every sphere and for other
     shapes that move; a plan always)."""
-    out: dict[str, Any] = {"shape": kind.name} if plan or kind.name != "sphere" else {}
+    default = kind.name == DEFAULT_SHAPE
+    out: dict[str, Any] = {"shape": kind.name} if plan or not default else {}
     if plan or keyframes is None:
         out["center"] = np.asarray(center).tolist()
     out.update(kind.unpack(dims, rotation, points))
@@ -175,7 +176,7 @@ def write_entry(
         out["rotation"] = np.asarray(rotation).tolist()
     if keyframes is not None:
         out["keyframes"] = {"t": keyframes[0].tolist(), "center": keyframes[1].tolist()}
-    elif plan or kind.name == "sphere" or np.any(velocity != 0):
+    elif plan or default or np.any(velocity != 0):
         out["velocity"] = np.asarray(velocity).tolist()
     return out
 

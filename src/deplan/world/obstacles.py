@@ -17,7 +17,7 @@ import numpy as np
 from deplan.errors import ObstacleError, shown
 from deplan.world.motion import MAX_SPEED, Keyframes, keyframe_centers, speed_problem
 from deplan.world.shape_kinds.base import DIMENSION_FIELDS, ShapeKind
-from deplan.world.shape_kinds.registry import kind_of, shape_problem
+from deplan.world.shape_kinds.registry import DEFAULT_SHAPE, kind_of, shape_problem
 from deplan.world.shape_kinds.sphere import CUBE_TO_SPHERE
 from deplan.world.values import positive, shown_value, vector3
 
@@ -112,7 +112,7 @@ class Obstacle:
     center: np.ndarray | None = None
     radius: float | None = None
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    shape: str = "sphere"
+    shape: str = DEFAULT_SHAPE
     size: np.ndarray | None = None
     length: float | None = None
     normal: np.ndarray | None = None

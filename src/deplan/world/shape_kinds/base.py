@@ -61,6 +61,9 @@ class ShapeKind:
     takes: str = ""
     #: the drawn opacity (a plane is see-through)
     opacity: float = 1.0
+    #: why a scenario's rotation key means nothing for it (a shape that is not rotated),
+    #: after the key's name
+    unrotated: str = ""
 
     # -- reading and writing -------------------------------------------------------------
 

@@ -27,6 +27,7 @@ class Plane(ShapeKind):
     keys = ("normal",)
     needs, takes = "'normal' (3 numbers, out of the solid)", "normal"
     opacity = PLANE_OPACITY
+    unrotated = ": a plane takes no rotation; its rotation is built from its normal"
 
     def read(self, entry: Any) -> dict[str, Any]:
         if not entry.has("normal"):

@@ -26,6 +26,9 @@ SHAPE_NAMES = tuple(kind.name for kind in KINDS)
 #: shape codes by name
 SHAPE_CODES = {kind.name: kind.code for kind in KINDS}
 SPHERE, BOX, CAPSULE, CYLINDER, PLANE, POINTS = (SHAPE_CODES[k.name] for k in KINDS)
+#: the shape of a table that names none (the paper's obstacles are spheres); a scenario
+#: writes it without ``shape``, and always with its velocity
+DEFAULT_SHAPE = sphere.KIND.name
 #: the shapes whose ``dims`` row is the whole shape (all but the point cloud)
 FIXED_SIZE = tuple(k.code for k in KINDS if k is not points.KIND)
 

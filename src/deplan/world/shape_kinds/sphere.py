@@ -18,6 +18,7 @@ class Sphere(ShapeKind):
     name, code = "sphere", 0
     keys, scenario_keys = ("radius",), ("cube_edge",)
     needs, takes = "'radius' (m)", "radius or cube_edge"
+    unrotated = " means nothing for a sphere (it looks the same from every side); leave it out"
 
     def read(self, entry: Any) -> dict[str, Any]:
         if entry.has("cube_edge"):
