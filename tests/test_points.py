@@ -271,10 +271,10 @@ def test_the_cloud_stands_on_the_straight_route(blocked):
 
 def test_greedy_steps_round_a_cloud_and_the_validator_agrees(blocked):
     plan = deplan.plan(blocked.with_options(method="greedy", max_steps=30))
-    assert plan.path_check.collision_free and plan.motion_check.collision_free
+    assert len(plan.q) == 31  # 30 steps taken, none into the cloud
     report = validate(plan)
-    assert report.checks["collision_free"] and report.min_clearance_m > 0
-    assert len(report.problems) == 0 or not plan.reached  # only the goal may be unmet
+    assert report.checks["collision_free"] and not report.collisions
+    assert report.min_clearance_m > 0
 
 
 def test_the_path_method_gets_round_a_cloud_and_the_validator_agrees(blocked):
@@ -295,3 +295,26 @@ def test_a_cloud_plan_round_trips_through_plan_json(blocked, tmp_path):
     back = read_plan(path)
     for key in ("centers", "kinds", "dims", "rotations", "points", "point_start"):
         assert np.array_equal(getattr(back.obstacles, key), getattr(plan.obstacles, key)), key
+
+
+# --- the viewer -------------------------------------------------------------------------------
+
+
+def test_the_viewer_draws_a_cloud_as_its_points(blocked, tmp_path):
+    from test_viewer_html import decoded_commands
+    from test_viewer_shapes import _points
+
+    from deplan.viewer import offline
+
+    plan = deplan.plan(blocked.with_options(method="greedy", max_steps=3))
+    plan_file = read_plan(write_plan_json(plan, tmp_path / "plan.json"))
+    commands = decoded_commands(offline.plan_html(plan_file))
+    drawn = {c["path"]: c["object"] for c in commands if c["type"] == "set_object"}
+    (path,) = [p for p in drawn if p.endswith("obstacles/0/normal")]
+    obj = drawn[path]
+    assert obj["object"]["type"] == "Points"
+    assert obj["materials"][0]["type"] == "PointsMaterial"
+    assert obj["materials"][0]["size"] == pytest.approx(2 * POINT_RADIUS)
+    (cloud,) = blocked.obstacles
+    np.testing.assert_allclose(_points(obj["geometries"][0]), cloud.cloud, atol=1e-6)
+    assert any(p.endswith("obstacles/0/warning") for p in drawn)

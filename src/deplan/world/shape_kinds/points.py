@@ -106,9 +106,14 @@ def load_points(path: Path) -> np.ndarray:
             raise ValueError(f"has the suffix {suffix!r}; expected .npy or .ply")
     except (ValueError, OSError) as exc:
         raise ObstacleError(f"{where}: {' '.join(str(exc).split())}") from None
-    problem = cloud_problem("points_file", array if isinstance(array, np.ndarray) else None)
+    shape = getattr(array, "shape", ())
+    if floats(array) is None or len(shape) != 2 or shape[1] != 3 or not shape[0]:
+        raise ObstacleError(
+            f"{where}: holds an array of shape {shape}; expected (n, 3) points (m), at least one"
+        )
+    problem = cloud_problem("points_file", array)
     if problem is not None:
-        raise ObstacleError(f"{where}: {problem.partition(': ')[2]}")
+        raise ObstacleError(f"{where}: {problem}")
     return np.asarray(array, dtype=float)
 
 
