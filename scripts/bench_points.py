@@ -3,7 +3,7 @@
 Prints a markdown table: the time per batch of ``--batch`` configurations of the kernel
 backend's ``min_clearance`` (the planner's fused check: every capsule against every
 obstacle and the self pairs, the minimum) and ``clearances`` (every capsule-obstacle
-pair's exact clearance) among 1 sphere, 5 spheres, and point clouds of 100, 1,000 and
+pair's exact clearance) among 1, 5 and 25 spheres, and point clouds of 100, 1,000 and
 10,000 points; and, for the clouds, ``min_clearance`` with the tree's culling off (one
 leaf: every point visited), the brute-force cost the tree saves.  Medians of
 ``--repeats`` runs after a warm-up.  Usage::
@@ -50,10 +50,11 @@ def surface_points(count: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def worlds(rng: np.random.Generator) -> list[tuple[str, list[Obstacle]]]:
-    spots = PATCH_CENTER + surface_points(5, rng)
+    spots = PATCH_CENTER + surface_points(25, rng)
     out = [
         ("1 sphere", [Obstacle(spots[0], SPHERE_RADIUS)]),
-        ("5 spheres", [Obstacle(c, SPHERE_RADIUS) for c in spots]),
+        ("5 spheres", [Obstacle(c, SPHERE_RADIUS) for c in spots[:5]]),
+        ("25 spheres", [Obstacle(c, SPHERE_RADIUS) for c in spots]),
     ]
     for count in (100, 1_000, 10_000):
         cloud = Obstacle(
@@ -81,7 +82,7 @@ def main() -> None:
     args = parser.parse_args()
     rng = np.random.default_rng(7)
     robot = deplan.load_scenario(ROOT / "examples" / "ur5.toml").robot
-    lower, upper = robot.lower_limit, robot.upper_limit
+    lower, upper = robot.lower, robot.upper
     Q = rng.uniform(np.maximum(lower, -np.pi), np.minimum(upper, np.pi), (args.batch, robot.nq))
     rows = []
     for name, obstacles in worlds(rng):

@@ -16,6 +16,7 @@ import numpy as np
 from deplan.collision.sweep import next_sample
 from deplan.kernel.distance import shapes_min, sphere_min
 from deplan.kernel.fk import fk_one, segments_one
+from deplan.kernel.points_distance import STACK
 
 
 @numba.njit(cache=True)
@@ -45,6 +46,7 @@ def sweep_rows(
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
     half = np.empty(C)
+    stack = np.empty(STACK, np.int64)
     q = np.empty(nq)
     for n in range(dQ.shape[0]):
         best_n = floor
@@ -60,7 +62,7 @@ def sweep_rows(
                 best = sphere_min(A, B, cap_radius, x, radius, pairs, half)
             else:
                 best = shapes_min(
-                    A, B, cap_radius, x, kinds, rots, dims, mode, clouds, pairs, half
+                    A, B, cap_radius, x, kinds, rots, dims, mode, clouds, pairs, half, stack
                 )
             found = min(best, floor)
             if found < best_n:

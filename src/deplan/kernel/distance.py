@@ -39,7 +39,7 @@ import numpy as np
 
 from deplan.geometry import POINT_EPS2, segment_distance
 from deplan.kernel.fk import fk_one, segments_one
-from deplan.kernel.points_distance import cloud_clearance
+from deplan.kernel.points_distance import STACK, cloud_clearance
 from deplan.kernel.shape_distance import POINTS, SPHERE, shape_clearance
 
 #: Slack (m) of the self-pair culling bound in :func:`min_rows`, far above rounding.
@@ -82,14 +82,16 @@ def pair_clearance(
     rots: np.ndarray,
     dims: np.ndarray,
     clouds: tuple,
+    stack: np.ndarray,
     bound: float,
+    probe: bool = False,
 ) -> float:
     """Signed clearance (m) of capsule ``c`` (``A[c]``-``B[c]``, radius ``r``) and obstacle
     ``j`` centred at ``centers[j]``, pair ``mode`` 1 (the capsule), 2 or 3 (the ball of
     radius ``r`` at end A or B): ``d(x_j, A_c B_c) - r - R_j`` for a sphere of mode 1 (the
     expression planning among spheres has always used), a cloud's
-    :func:`~deplan.kernel.points_distance.cloud_clearance` (exact below ``bound``, m), else
-    :func:`shape_clearance`."""
+    :func:`~deplan.kernel.points_distance.cloud_clearance` (exact below ``bound``, m; or its
+    cheap upper bound, ``probe``), else :func:`shape_clearance`."""
     kind = kinds[j]
     if kind == SPHERE and mode == 1:
         return point_segment_distance(A[c], B[c], centers[j]) - r - dims[j, 0]
@@ -103,12 +105,12 @@ def pair_clearance(
     m = (rots[j, 0, 0], rots[j, 0, 1], rots[j, 0, 2], rots[j, 1, 0], rots[j, 1, 1])
     m = m + (rots[j, 1, 2], rots[j, 2, 0], rots[j, 2, 1], rots[j, 2, 2])
     if kind == POINTS:
-        return cloud_clearance(a, b, r, x, m, dims[j, 0], clouds, j, bound)
+        return cloud_clearance(a, b, r, x, m, dims[j, 0], clouds, j, stack, bound, probe)
     return shape_clearance(a, b, r, kind, x, m, (dims[j, 0], dims[j, 1], dims[j, 2]))
 
 
 @numba.njit(cache=True)
-def shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, clouds, out) -> None:
+def shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, clouds, stack, out) -> None:
     """``out[c, j]``: :func:`pair_clearance` of every pair of one configuration (m), ``+inf``
     where the pair is not checked (mode 0); the table's arrays as in :func:`shapes_min`."""
     for c in range(A.shape[0]):
@@ -116,7 +118,7 @@ def shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, clouds, out) -> N
             m = mode[c, j]
             if m:
                 out[c, j] = pair_clearance(
-                    A, B, c, cap_radius[c], j, m, x, kinds, rots, dims, clouds, np.inf
+                    A, B, c, cap_radius[c], j, m, x, kinds, rots, dims, clouds, stack, np.inf
                 )
             else:
                 out[c, j] = np.inf
@@ -143,13 +145,14 @@ def obstacle_rows(
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
+    stack = np.empty(STACK, np.int64)
     for n in range(lo, hi):
         s = n // per_sample
         fk_one(kin, Q[n], nj - 1, R, p, L, E)
         segments_one(R, p, caps, A, B)
         x = centers[s]
         if not plain:
-            shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, clouds, out[n])
+            shapes_table(A, B, cap_radius, x, kinds, rots, dims, mode, clouds, stack, out[n])
             continue
         for c in range(C):
             for j in range(radius.shape[0]):
@@ -253,25 +256,45 @@ def shapes_min(
     clouds: tuple,
     pairs: np.ndarray,
     half: np.ndarray,
+    stack: np.ndarray,
 ) -> float:
     """:func:`sphere_min` of any table (:func:`pair_clearance` of every checked pair, the
-    table's arrays of :attr:`~deplan.kernel.obstacles.ShapeTable.args`; a cloud searched
-    only below the smallest clearance so far, which keeps the minimum exact).  Not inlined:
+    table's arrays of :attr:`~deplan.kernel.obstacles.ShapeTable.args`).  Point clouds go
+    last: every other pair and the self pairs first, then each cloud pair's cheap upper
+    bound (a probe), then each cloud pair searched only below the smallest clearance so
+    far -- which keeps the minimum exact, and skips the capsules a cloud cannot be nearest
+    to.  Not inlined:
     callers branch on ``plain`` between the two, and an array argument used past a branch
     of an inlined function costs reference counts on every call."""
     best = np.inf
+    has_clouds = False
     for c in range(A.shape[0]):
         for j in range(kinds.shape[0]):
             m = mode[c, j]
-            if m:
+            if m and kinds[j] == POINTS:
+                has_clouds = True
+            elif m:
                 d = pair_clearance(
-                    A, B, c, cap_radius[c], j, m, centers, kinds, rots, dims, clouds, best
+                    A, B, c, cap_radius[c], j, m, centers, kinds, rots, dims, clouds, stack, best
                 )
                 if d < best:
                     best = d
     if pairs.shape[0]:
         _half_lengths(A, B, half)
         best = _self_min(A, B, cap_radius, pairs, half, best)
+    if not has_clouds:
+        return best
+    for probe in (True, False):
+        for c in range(A.shape[0]):
+            for j in range(kinds.shape[0]):
+                m = mode[c, j]
+                if m and kinds[j] == POINTS:
+                    d = pair_clearance(
+                        A, B, c, cap_radius[c], j, m, centers, kinds, rots, dims, clouds, stack,
+                        best, probe,
+                    )  # fmt: skip
+                    if d < best:
+                        best = d
     return best
 
 
@@ -302,6 +325,7 @@ def min_rows(
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
     half = np.empty(C)
+    stack = np.empty(STACK, np.int64)
     for n in range(lo, hi):
         s = n // per_sample
         fk_one(kin, Q[n], nj - 1, R, p, L, E)
@@ -311,5 +335,5 @@ def min_rows(
             out[n] = sphere_min(A, B, cap_radius, x, radius, pairs, half)
         else:
             out[n] = shapes_min(
-                A, B, cap_radius, x, kinds, rots, dims, mode, clouds, pairs, half
+                A, B, cap_radius, x, kinds, rots, dims, mode, clouds, pairs, half, stack
             )

@@ -144,12 +144,18 @@ def _gap(a: tuple, d: tuple, inv: float, x: float, y: float, z: float) -> float:
 @numba.njit(cache=True)
 def cloud_clearance(
     A: tuple, B: tuple, r: float, center: tuple, rot: tuple, R: float, cloud: tuple, j: int,
-    bound: float,
+    stack: np.ndarray, bound: float, probe: bool = False,
 ) -> float:  # fmt: skip
     """The smallest ``|p_k - ab| - r - R`` (m) over obstacle ``j``'s points, for the capsule
     ``A``-``B`` (world, radius ``r``) and the cloud placed at ``center`` in ``rot`` (9
     entries row by row): exact whenever it is below ``bound`` (``+inf``: always); at or
-    above ``bound`` it may be any value there (``+inf`` when every point was skipped)."""
+    above ``bound`` it may be any value there (``+inf`` when every point was skipped).
+
+    ``probe``: only the leaf reached by always taking the nearer child is searched, which
+    gives the clearance of some of its points -- an upper bound of the cloud's, cheap, to
+    start the exact searches from (:func:`deplan.kernel.distance.shapes_min`).  ``stack``
+    is scratch, ``(STACK,)`` int64 (allocated once by the caller: an allocation per call
+    would cost more than a small cloud's search)."""
     points, nc, rho, lo, hi, left, right, root = cloud
     a = to_local(A, center, rot)
     b = to_local(B, center, rot)
@@ -159,7 +165,6 @@ def cloud_clearance(
     reach = r + R
     best = bound
     found = np.inf
-    stack = np.empty(STACK, np.int64)
     stack[0] = root[j]
     top = 1
     while top:
@@ -180,6 +185,10 @@ def cloud_clearance(
         gf = _gap(a, d, inv, nc[f, 0], nc[f, 1], nc[f, 2]) - rho[f]
         if gm > gf:
             m, f = f, m
+        if probe:
+            stack[top] = m
+            top += 1
+            continue
         stack[top] = f  # the farther child waits, the nearer is searched next
         stack[top + 1] = m
         top += 2

@@ -47,7 +47,7 @@ import numpy as np
 from deplan.geometry import segment_distance
 from deplan.kernel.box_distance import capsule_box_clearance
 from deplan.kernel.cylinder_distance import capsule_cylinder_clearance
-from deplan.kernel.points_distance import PointClouds, cloud_clearance
+from deplan.kernel.points_distance import STACK, PointClouds, cloud_clearance
 from deplan.world.shape_kinds.registry import (
     BOX,
     CAPSULE,
@@ -162,6 +162,7 @@ def clearance_table(
     ``j`` (m), for ``A, B (C, 3)``, ``r (C,)``, ``kinds (J,)``, ``centers (J, 3)``,
     ``rots (J, 3, 3)``, ``dims (J, 3)``, ``out (C, J)``; a cloud's from ``cloud``
     (:attr:`~deplan.kernel.points_distance.PointClouds.args`)."""
+    stack = np.empty(STACK, np.int64)
     for c in range(A.shape[0]):
         for j in range(kinds.shape[0]):
             if kinds[j] == POINTS:
@@ -170,7 +171,7 @@ def clearance_table(
                 x = (centers[j, 0], centers[j, 1], centers[j, 2])
                 m = (rots[j, 0, 0], rots[j, 0, 1], rots[j, 0, 2], rots[j, 1, 0], rots[j, 1, 1])
                 m = m + (rots[j, 1, 2], rots[j, 2, 0], rots[j, 2, 1], rots[j, 2, 2])
-                out[c, j] = cloud_clearance(a, b, r[c], x, m, dims[j, 0], cloud, j, np.inf)
+                out[c, j] = cloud_clearance(a, b, r[c], x, m, dims[j, 0], cloud, j, stack, np.inf)
                 continue
             out[c, j] = capsule_obstacle_clearance(
                 A[c], B[c], r[c], kinds[j], centers[j], rots[j], dims[j]
