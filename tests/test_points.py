@@ -95,8 +95,16 @@ def test_capsule_cloud_clearances_match_coal_spheres(seed):
     table = clearances(A, B, r, world.kinds, world.centers, world.rotations, world.dims,
                        PointClouds.of(world))  # fmt: skip
     coal = [
-        coal_clearance(A[c], B[c], r[c], POINTS, world.centers[1], world.rotations[1],
-                       world.dims[1], points=world.cloud(1))  # fmt: skip
+        coal_clearance(
+            A[c],
+            B[c],
+            r[c],
+            POINTS,
+            world.centers[1],
+            world.rotations[1],
+            world.dims[1],
+            points=world.cloud(1),
+        )  # fmt: skip
         for c in range(len(A))
     ]
     np.testing.assert_allclose(table[:, 1], coal, rtol=0, atol=1e-9)
@@ -163,8 +171,9 @@ def test_inline_npy_and_ply_clouds_read_the_same_points(write_scenario, tmp_path
     write_ply(tmp_path / "binary.ply", points, binary=True)
     inline = f"points = {points.tolist()}"
     read = {}
-    for name, key in (("inline", inline), ("npy", 'points_file = "cloud.npy"'),
-                      ("ascii", 'points_file = "ascii.ply"'), ("binary", 'points_file = "binary.ply"')):  # fmt: skip
+    files = {"npy": "cloud.npy", "ascii": "ascii.ply", "binary": "binary.ply"}
+    keys = {"inline": inline, **{k: f'points_file = "{v}"' for k, v in files.items()}}
+    for name, key in keys.items():
         scenario = deplan.load_scenario(write_scenario(scenario_text(cloud_table(key))))
         (cloud,) = scenario.obstacles
         assert cloud.shape == "points" and cloud.radius == POINT_RADIUS
@@ -177,14 +186,22 @@ BAD = [
     ("missing file", 'points_file = "nowhere.npy"', "points_file = "),
     ("missing file words", 'points_file = "nowhere.npy"', "no such file"),
     ("wrong shape", 'points_file = "flat.npy"', "an array of shape (4, 2)"),
-    ("nan in a file", 'points_file = "nan.npy"', "points_file[2] = [nan, 0.0, 0.0]: expected finite"),
-    ("nan inline", "points = [[0, 0, 0], [nan, 1, 2]]", "points[1] = [nan, 1.0, 2.0]: expected finite"),
+    (
+        "nan in a file",
+        'points_file = "nan.npy"',
+        "points_file[2] = [nan, 0.0, 0.0]: expected finite",
+    ),
+    (
+        "nan inline",
+        "points = [[0, 0, 0], [nan, 1, 2]]",
+        "points[1] = [nan, 1.0, 2.0]: expected finite",
+    ),
     ("empty", "points = []", "expected a list of [x, y, z] points (m), at least one"),
     ("short point", "points = [[0, 0]]", "expected a list of [x, y, z] points"),
     ("not a ply", 'points_file = "fake.ply"', "is not a PLY file"),
     ("text suffix", 'points_file = "cloud.txt"', "expected .npy or .ply"),
     ("both", 'points = [[0, 0, 0]]\npoints_file = "cloud.npy"', "needs 'radius' (m) and 'points'"),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize("what, key, message", BAD, ids=[b[0] for b in BAD])
@@ -262,7 +279,9 @@ def blocked(tmp_path_factory):
 
 def test_the_cloud_stands_on_the_straight_route(blocked):
     (cloud,) = blocked.obstacles
-    a = make_backend("kernel", blocked.robot, blocked.obstacle_set).ee_position(np.array([START]))[0]
+    a = make_backend("kernel", blocked.robot, blocked.obstacle_set).ee_position(np.array([START]))[
+        0
+    ]
     b = np.asarray(GOAL)
     u = np.clip((cloud.cloud + cloud.center - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
     gaps = np.linalg.norm(cloud.cloud + cloud.center - (a + u[:, None] * (b - a)), axis=1)

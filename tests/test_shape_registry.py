@@ -28,16 +28,36 @@ ROTATION = rpy_matrix(0.3, -0.2, 1.1).tolist()
 #: one table per registered shape, rotated where it takes a rotation
 TABLES = {
     "sphere": {"center": [0.1, 0.2, 0.3], "radius": 0.05, "velocity": [0.0, 0.1, 0.0]},
-    "box": {"shape": "box", "center": [0.4, 0.0, 0.2], "size": [0.1, 0.2, 0.3], "rotation": ROTATION},
-    "capsule": {"shape": "capsule", "center": [0, 0.5, 0.5], "radius": 0.04, "length": 0.3,
-                "rotation": ROTATION, "velocity": [0.05, 0.0, 0.0]},
-    "cylinder": {"shape": "cylinder", "center": [0.2, -0.4, 0.3], "radius": 0.06, "length": 0.2,
-                 "keyframes": {"t": [0.0, 1.5], "center": [[0.2, -0.4, 0.3], [0.3, -0.4, 0.3]]}},
+    "box": {
+        "shape": "box",
+        "center": [0.4, 0.0, 0.2],
+        "size": [0.1, 0.2, 0.3],
+        "rotation": ROTATION,
+    },
+    "capsule": {
+        "shape": "capsule",
+        "center": [0, 0.5, 0.5],
+        "radius": 0.04,
+        "length": 0.3,
+        "rotation": ROTATION,
+        "velocity": [0.05, 0.0, 0.0],
+    },
+    "cylinder": {
+        "shape": "cylinder",
+        "center": [0.2, -0.4, 0.3],
+        "radius": 0.06,
+        "length": 0.2,
+        "keyframes": {"t": [0.0, 1.5], "center": [[0.2, -0.4, 0.3], [0.3, -0.4, 0.3]]},
+    },
     "plane": {"shape": "plane", "center": [0.0, 0.0, -0.2], "normal": [0.0, 0.6, 0.8]},
-    "points": {"shape": "points", "center": [0.3, 0.3, 0.4], "radius": 0.01,
-               "points": [[0.0, 0.0, 0.0], [0.05, -0.02, 0.1], [-0.1, 0.03, 0.02]],
-               "rotation": ROTATION},
-}  # fmt: skip
+    "points": {
+        "shape": "points",
+        "center": [0.3, 0.3, 0.4],
+        "radius": 0.01,
+        "points": [[0.0, 0.0, 0.0], [0.05, -0.02, 0.1], [-0.1, 0.03, 0.02]],
+        "rotation": ROTATION,
+    },
+}
 
 
 def test_the_registry_lists_every_shape_once_in_code_order():
@@ -88,9 +108,7 @@ def test_every_shape_has_coal_geometry_viewer_geometry_and_a_bounding_radius(kin
 
 
 #: a shape named in a comparison or a membership test, outside the descriptions
-SWITCH = re.compile(
-    r"""(==|!=|\bin)\s*\(?\s*["'](sphere|box|capsule|cylinder|plane|points)["']"""
-)
+SWITCH = re.compile(r"""(==|!=|\bin)\s*\(?\s*["'](sphere|box|capsule|cylinder|plane|points)["']""")
 
 
 def test_no_generic_code_switches_on_a_shape_name():

@@ -110,7 +110,8 @@ class PinocchioBackend(HeldObstacles):
                 request.gjk_tolerance = CYLINDER_GJK_TOLERANCE
                 request.gjk_max_iterations = CYLINDER_GJK_ITERATIONS
         # Cached references: mutating these arrays moves the obstacles (no new SE3 per call).
-        self._obstacle_translation = [geom.geometryObjects[g].placement.translation for g in part_ids]
+        objects = geom.geometryObjects
+        self._obstacle_translation = [objects[g].placement.translation for g in part_ids]
         self._part_owner = np.array(owners, dtype=np.int64)
         self._results = self.geometry_data.distanceResults
         self._ends = [(c.joint_id, c.a_joint, c.b_joint) for c in robot.capsules]

@@ -36,7 +36,9 @@ class ObstacleTable(TableReader):
         self.folder = folder
 
     def subtable(self, key: str, allowed: set[str]) -> ObstacleTable:
-        return ObstacleTable(self.source, f"{self.table}.{key}", self.data[key], allowed, self.folder)
+        return ObstacleTable(
+            self.source, f"{self.table}.{key}", self.data[key], allowed, self.folder
+        )
 
     def refuse(self, message: str) -> NoReturn:
         self.fail(f"[{self.table}] {message}")

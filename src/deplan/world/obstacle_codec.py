@@ -75,7 +75,9 @@ class PlainEntry:
     def subtable(self, key: str, allowed: set[str]) -> PlainEntry:
         value = self.data.get(key)
         if not isinstance(value, dict):
-            self.refuse(f"{key} = {shown(value)}: expected an object {{{', '.join(sorted(allowed))}}}")
+            self.refuse(
+                f"{key} = {shown(value)}: expected an object {{{', '.join(sorted(allowed))}}}"
+            )
         return PlainEntry(value, self.folder, f"{self.name}{key}.")
 
     def refuse(self, message: str) -> NoReturn:

@@ -67,7 +67,9 @@ def read_ply(path: Path) -> np.ndarray:
             count = int(words[2])
         elif words[:1] == ["property"] and count is not None:
             if words[1] == "list" or words[1] not in PLY_TYPES or len(words) != 3:
-                raise ValueError(f"has the vertex property {' '.join(words[1:])!r}; expected scalars")
+                raise ValueError(
+                    f"has the vertex property {' '.join(words[1:])!r}; expected scalars"
+                )
             props.append((words[2], PLY_TYPES[words[1]]))
     names = [n for n, _ in props]
     if count is None or not all(a in names for a in "xyz"):
