@@ -140,3 +140,21 @@ class ShapeKind:
         """The material it is drawn in (``color`` 0xRRGGBB), or None: the viewer's shaded one
         at :attr:`opacity`."""
         return None
+
+
+class AxisShape(ShapeKind):
+    """A shape of ``radius`` and ``length`` along its local z (the full axis length, m):
+    ``dims = (r, L/2, 0)``; the capsule and the cylinder."""
+
+    keys, rotated = ("radius", "length"), True
+    needs = "'radius' (m) and 'length' (m, of its axis)"
+    takes = "radius and length (and rotation_deg, quaternion or rotation)"
+
+    def problem(self, o: Obstacle) -> str | None:
+        return radius_problem(o) or radius_problem(o, "length")
+
+    def dims(self, o: Obstacle) -> np.ndarray:
+        return np.array([o.radius, o.length / 2.0, 0.0])
+
+    def unpack(self, dims: np.ndarray, rotation: np.ndarray, points: np.ndarray) -> dict[str, Any]:
+        return {"radius": float(dims[0]), "length": float(2.0 * dims[1])}

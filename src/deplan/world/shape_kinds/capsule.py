@@ -8,23 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from deplan.world.shape_kinds.base import ShapeKind, radius_problem
+from deplan.world.shape_kinds.base import AxisShape
 
 
-class Capsule(ShapeKind):
+class Capsule(AxisShape):
     name, code = "capsule", 2
-    keys, rotated = ("radius", "length"), True
-    needs = "'radius' (m) and 'length' (m, of its axis)"
-    takes = "radius and length (and rotation_deg, quaternion or rotation)"
-
-    def problem(self, o) -> str | None:
-        return radius_problem(o) or radius_problem(o, "length")
-
-    def dims(self, o) -> np.ndarray:
-        return np.array([o.radius, o.length / 2.0, 0.0])
-
-    def unpack(self, dims, rotation, points) -> dict[str, Any]:
-        return {"radius": float(dims[0]), "length": float(2.0 * dims[1])}
 
     def bounding_radius(self, dims, points) -> float:
         return float(dims[0] + dims[1])

@@ -4,11 +4,10 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from deplan.world.shape_kinds.base import ShapeKind, radius_problem
+from deplan.world.shape_kinds.base import AxisShape
 
 #: meshcat's ``Cylinder`` is along its local y: this turns it onto local z (about x, +90 deg).
 Y_TO_Z = np.array(
@@ -16,20 +15,8 @@ Y_TO_Z = np.array(
 )
 
 
-class Cylinder(ShapeKind):
+class Cylinder(AxisShape):
     name, code = "cylinder", 3
-    keys, rotated = ("radius", "length"), True
-    needs = "'radius' (m) and 'length' (m, of its axis)"
-    takes = "radius and length (and rotation_deg, quaternion or rotation)"
-
-    def problem(self, o) -> str | None:
-        return radius_problem(o) or radius_problem(o, "length")
-
-    def dims(self, o) -> np.ndarray:
-        return np.array([o.radius, o.length / 2.0, 0.0])
-
-    def unpack(self, dims, rotation, points) -> dict[str, Any]:
-        return {"radius": float(dims[0]), "length": float(2.0 * dims[1])}
 
     def bounding_radius(self, dims, points) -> float:
         return float(math.hypot(dims[0], dims[1]))
