@@ -337,3 +337,34 @@ def test_the_viewer_draws_a_cloud_as_its_points(blocked, tmp_path):
     (cloud,) = blocked.obstacles
     np.testing.assert_allclose(_points(obj["geometries"][0]), cloud.cloud, atol=1e-6)
     assert any(p.endswith("obstacles/0/warning") for p in drawn)
+
+
+def test_the_validator_finds_a_cloud_a_plan_runs_into(blocked):
+    """The obstacle-free plan with a cloud put round its goal: Coal's spheres, not the
+    kernel, find the collision at the end, named by the cloud's label."""
+    free = deplan.plan(dataclasses.replace(blocked, obstacles=()).with_options(method="greedy"))
+    assert free.reached
+    at_goal = Obstacle(GOAL, shape="points", radius=0.02, points=ball_cloud(200, 0.03, 8))
+    into = dataclasses.replace(
+        free,
+        obstacles=ObstacleSet.of([at_goal]),
+        scenario=dataclasses.replace(blocked, obstacles=(at_goal,)),
+    )
+    report = validate(into)
+    assert not report.checks["collision_free"] and report.min_clearance_m < 0
+    assert any("points obstacle 0" in pair for c in report.collisions for pair in c.pairs)
+
+
+def test_greedy_among_a_moving_cloud_is_collision_free_for_the_validator(tmp_path):
+    np.save(tmp_path / "ball.npy", ball_cloud(150, 0.06, 9))
+    table = (
+        f'shape = "points"\ncenter = {BLOCK_CENTER}\nradius = {POINT_RADIUS}\n'
+        'points_file = "ball.npy"\nvelocity = [-0.05, -0.1, 0.0]'
+    )
+    path = tmp_path / "moving.toml"
+    path.write_text(scenario_text(table))
+    scenario = deplan.load_scenario(path)
+    assert scenario.obstacles[0].moves
+    plan = deplan.plan(scenario.with_options(method="greedy", max_steps=20))
+    report = validate(plan)
+    assert report.checks["collision_free"] and report.min_clearance_m > 0
