@@ -31,9 +31,9 @@ import deplan
 from deplan.backends.kernel_backend import KernelBackend
 from deplan.kernel.obstacles import ShapeTable
 from deplan.kernel.points_distance import PointClouds
+from deplan.shape_kinds.registry import POINTS
 from deplan.world.obstacle_set import ObstacleSet
 from deplan.world.obstacles import Obstacle
-from deplan.world.shape_kinds.registry import POINTS
 
 ROOT = Path(__file__).resolve().parents[1]
 #: where the surface patch is (m) and the balls' radii (m)

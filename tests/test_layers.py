@@ -14,6 +14,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "deplan"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors", "geometry", "lazy"),
     ("schema", "registry"),
+    ("shape_kinds",),
     ("kernel",),
     ("robot", "world"),
     ("optimize",),

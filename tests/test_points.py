@@ -22,12 +22,12 @@ from deplan.kernel import Kernel
 from deplan.kernel.obstacles import ShapeTable
 from deplan.kernel.points_distance import LEAF, PointClouds
 from deplan.kernel.shape_distance import POINTS, clearances
+from deplan.shape_kinds.orientation import rpy_matrix
 from deplan.validate import validate
 from deplan.world.coal_shapes import coal_clearance
 from deplan.world.motion import Keyframes
 from deplan.world.obstacle_set import ObstacleSet
 from deplan.world.obstacles import Obstacle
-from deplan.world.orientation import rpy_matrix
 
 #: the paper arm's blocker of tests/test_methods.py: a ball on the straight route (m)
 BLOCK_CENTER = [0.3355604559680512, 0.40040679285728925, 1.2138130892537575]

@@ -15,13 +15,13 @@ import pytest
 from deplan.config.obstacle_reader import read_obstacle
 from deplan.io.plan_obstacles import obstacle_entries, read_obstacles
 from deplan.kernel import shape_distance
+from deplan.shape_kinds.orientation import rpy_matrix
+from deplan.shape_kinds.registry import KINDS, SHAPE_CODES, SHAPE_NAMES, kind_of
 from deplan.viewer.meshcat_compat import mg
 from deplan.viewer.shapes import obstacle_geometry, obstacle_material
 from deplan.world.coal_shapes import coal_parts
 from deplan.world.obstacle_codec import obstacle_table
 from deplan.world.obstacle_set import ObstacleSet
-from deplan.world.orientation import rpy_matrix
-from deplan.world.shape_kinds.registry import KINDS, SHAPE_CODES, SHAPE_NAMES, kind_of
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "deplan"
 ROTATION = rpy_matrix(0.3, -0.2, 1.1).tolist()

@@ -42,9 +42,9 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import PlanFileError
+from deplan.shape_kinds.registry import BOX, CYLINDER, SHAPE_NAMES
 from deplan.world.coal_shapes import coal_parts
 from deplan.world.obstacle_set import ObstacleSet
-from deplan.world.shape_kinds.registry import BOX, CYLINDER, SHAPE_NAMES
 
 #: GJK (boxes, cylinders) and EPA (boxes) tolerance of the distance queries.
 TIGHT_TOLERANCE = 1e-12

@@ -38,8 +38,8 @@ from deplan.backends.sweep import StepFilter, SweepStep
 from deplan.errors import BackendError
 from deplan.kernel.obstacles import END_A, END_B
 from deplan.robot import GRAVITY, Robot
+from deplan.shape_kinds.registry import PLANE, POINTS, SPHERE
 from deplan.world.obstacle_set import ObstacleSet
-from deplan.world.shape_kinds.registry import PLANE, POINTS, SPHERE
 
 #: the obstacle shapes the closed forms cover (a point cloud as its balls, spheres)
 ANALYTIC_SHAPES = (SPHERE, PLANE, POINTS)

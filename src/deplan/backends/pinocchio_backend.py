@@ -31,9 +31,9 @@ from deplan.backends.obstacles import HeldObstacles
 from deplan.backends.sweep import StepFilter, SweepStep, next_samples, sweep_start
 from deplan.kernel.obstacles import END_A, SEGMENT
 from deplan.robot import Capsule, Robot
+from deplan.shape_kinds.registry import CYLINDER
 from deplan.world.coal_shapes import coal_parts
 from deplan.world.obstacle_set import ObstacleSet
-from deplan.world.shape_kinds.registry import CYLINDER
 
 #: GJK tolerance and iteration cap of the capsule-cylinder pairs (Coal: 1e-6, 128)
 CYLINDER_GJK_TOLERANCE = 1e-12

@@ -1,6 +1,6 @@
 """Reading one ``[[obstacle]]`` table of a scenario, and writing one back: the scenario's
 side of the one obstacle codec (:mod:`deplan.world.obstacle_codec`, which lists the keys;
-each shape's own are its description's, :mod:`deplan.world.shape_kinds`).
+each shape's own are its description's, :mod:`deplan.shape_kinds`).
 
 What this side adds: the scenario's typed reader (messages naming the file,
 ``[obstacle N]``, the key, the value and what was expected), file names relative to the
@@ -15,6 +15,8 @@ from typing import Any, NoReturn
 
 from deplan.config.table_reader import TableReader
 from deplan.errors import ObstacleError
+from deplan.shape_kinds.base import ROTATION_KEYS
+from deplan.shape_kinds.registry import DEFAULT_SHAPE, kind_of, shape_problem
 from deplan.world.obstacle_codec import (
     KEYFRAME_KEYS,  # noqa: F401  (the scenario's keyframe keys, for callers)
     MOTION_KEYS,
@@ -24,8 +26,6 @@ from deplan.world.obstacle_codec import (
     read_entry,
 )
 from deplan.world.obstacles import Obstacle
-from deplan.world.shape_kinds.base import ROTATION_KEYS
-from deplan.world.shape_kinds.registry import DEFAULT_SHAPE, kind_of, shape_problem
 
 
 class ObstacleTable(TableReader):

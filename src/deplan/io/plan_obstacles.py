@@ -33,10 +33,10 @@ from deplan.errors import ObstacleError, PlanFileError, shown
 from deplan.kernel.obstacles import END_B
 from deplan.robot import Robot
 from deplan.robot.floor_contact import floor_ends, floor_exempt
+from deplan.shape_kinds.registry import KINDS, PLANE
 from deplan.world.obstacle_codec import PlainEntry, read_entry, write_entry
 from deplan.world.obstacle_set import ObstacleSet
 from deplan.world.obstacles import Obstacle
-from deplan.world.shape_kinds.registry import KINDS, PLANE
 
 FORMAT_1, FORMAT_2 = "deplan.plan/1", "deplan.plan/2"
 

@@ -11,8 +11,9 @@ evaluates numba kernels over batches of configurations ``Q (..., nq)`` (rad):
 * :mod:`.dynamics` -- kinetic and potential energy (J) and inverse dynamics (N m).
 
 Each module's docstring states its formulas.  Results equal Pinocchio's and Coal's to
-rounding (``tests/test_kernel.py``).  This package imports only numpy, numba, pinocchio
-and :mod:`deplan.errors`, so any layer of deplan may use it.
+rounding (``tests/test_kernel.py``).  This package imports only numpy, numba, pinocchio,
+:mod:`deplan.errors` and the shape codes of :mod:`deplan.shape_kinds.registry`, so any
+layer above those may use it.
 
 Threads: rows run serially unless the environment variable ``DEPLAN_KERNEL_THREADS`` is
 an integer above 1 when the :class:`Kernel` is built; then batches of at least

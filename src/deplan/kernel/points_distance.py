@@ -36,7 +36,7 @@ import numpy as np
 
 from deplan.geometry import POINT_EPS2
 from deplan.kernel.box_distance import to_local
-from deplan.world.shape_kinds.registry import POINTS
+from deplan.shape_kinds.registry import POINTS
 
 #: Points per leaf of the tree.
 LEAF = 8

@@ -1,5 +1,5 @@
 """Signed clearances between a link capsule and obstacles of every shape, compiled with numba:
-the kernels' dispatch on the shape codes of :mod:`deplan.world.shape_kinds.registry`.
+the kernels' dispatch on the shape codes of :mod:`deplan.shape_kinds.registry`.
 
 A link is a capsule: every point within ``r`` of the segment ``A``-``B`` (world, m).  An
 obstacle ``j`` is ``(kind, center, rot, dims)``: a shape code below, the world position of
@@ -48,7 +48,7 @@ from deplan.geometry import segment_distance
 from deplan.kernel.box_distance import capsule_box_clearance
 from deplan.kernel.cylinder_distance import capsule_cylinder_clearance
 from deplan.kernel.points_distance import STACK, PointClouds, cloud_clearance
-from deplan.world.shape_kinds.registry import (
+from deplan.shape_kinds.registry import (
     BOX,
     CAPSULE,
     CYLINDER,

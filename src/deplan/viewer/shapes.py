@@ -3,7 +3,7 @@ materials, transforms.
 
 Every obstacle is drawn in its own frame (the node's transform is ``T(c(t)) R``, centre and
 world-from-local rotation), as its description says
-(:meth:`~deplan.world.shape_kinds.base.ShapeKind.viewer_geometry`, handed
+(:meth:`~deplan.shape_kinds.base.ShapeKind.viewer_geometry`, handed
 ``meshcat.geometry``): a sphere ``Sphere(R)``; a box ``Box(2 h)``; a capsule one triangle
 mesh along local z; a cylinder ``Cylinder(L, r)`` turned from meshcat's local y onto
 local z; a plane a :data:`PLANE_SIZE` square slab :data:`PLANE_THICKNESS` thick, its top
@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from deplan.shape_kinds.capsule import capsule_triangles
+from deplan.shape_kinds.cylinder import Y_TO_Z
+from deplan.shape_kinds.plane import PLANE_OPACITY, PLANE_SIZE, PLANE_THICKNESS
+from deplan.shape_kinds.registry import kind_of
 from deplan.viewer.meshcat_compat import mg
 from deplan.viewer.palette import RGB, hex_color
-from deplan.world.shape_kinds.capsule import capsule_triangles
-from deplan.world.shape_kinds.cylinder import Y_TO_Z
-from deplan.world.shape_kinds.plane import PLANE_OPACITY, PLANE_SIZE, PLANE_THICKNESS
-from deplan.world.shape_kinds.registry import kind_of
 
 __all__ = ["PLANE_OPACITY", "PLANE_SIZE", "PLANE_THICKNESS", "Y_TO_Z"]
 

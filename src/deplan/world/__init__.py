@@ -1,7 +1,7 @@
 """The world the arm moves in: obstacles of several shapes, their motion, and the floor.
 
-:mod:`~deplan.world.shape_kinds` (one description per shape and the registry listing them),
-:mod:`~deplan.world.orientation` (rotations), :mod:`~deplan.world.motion` (static,
+:mod:`~deplan.shape_kinds` (one description per shape and the registry listing them),
+:mod:`~deplan.shape_kinds.orientation` (rotations), :mod:`~deplan.world.motion` (static,
 velocity, keyframes), :mod:`~deplan.world.obstacles` (:class:`Obstacle`),
 :mod:`~deplan.world.obstacle_codec` (scenario tables and plan entries, one codec),
 :mod:`~deplan.world.obstacle_set` (the arrays), :mod:`~deplan.world.floor` (:class:`World`).

@@ -1,5 +1,5 @@
 """Coal's view of the obstacles: each shape's Coal geometry is its description's
-(:meth:`~deplan.world.shape_kinds.base.ShapeKind.coal_geometry`, ``coal_parts``), placed
+(:meth:`~deplan.shape_kinds.base.ShapeKind.coal_geometry`, ``coal_parts``), placed
 by the obstacle's centre and rotation; and the capsule of a link.
 
 An obstacle is ``(kind, center, rot, dims)`` (and its points, for a cloud): its shape
@@ -22,7 +22,7 @@ from __future__ import annotations
 import coal
 import numpy as np
 
-from deplan.world.shape_kinds.registry import kind_of
+from deplan.shape_kinds.registry import kind_of
 
 
 def coal_geometry(kind: int, dims: np.ndarray) -> coal.CollisionGeometry:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deplan.errors import ObstacleError
-from deplan.world.values import floats, shown_value
+from deplan.shape_kinds.values import floats, shown_value
 
 #: Fastest obstacle accepted (m/s): beyond it a scenario is a typo, not a moving obstacle.
 MAX_SPEED = 100.0

@@ -3,9 +3,9 @@ entry of a plan JSON share their keys, and are read and written here.
 
 Keys (lengths in m, times in s, velocities in m/s, angles in degrees):
 
-* ``shape``: a name of :mod:`deplan.world.shape_kinds.registry` (default: a sphere);
+* ``shape``: a name of :mod:`deplan.shape_kinds.registry` (default: a sphere);
 * its dimension keys, read and written by its description
-  (:meth:`~deplan.world.shape_kinds.base.ShapeKind.read`, ``unpack``);
+  (:meth:`~deplan.shape_kinds.base.ShapeKind.read`, ``unpack``);
 * orientation (rotated shapes; at most one): ``rotation_deg`` (roll, pitch, yaw,
   ``R = Rz(yaw) Ry(pitch) Rx(roll)``), ``quaternion`` ``[x, y, z, w]`` (unit within
   1e-6), or ``rotation`` (3 rows of a rotation matrix, world from local);
@@ -31,12 +31,12 @@ from typing import Any, NoReturn
 import numpy as np
 
 from deplan.errors import ObstacleError, shown
+from deplan.shape_kinds.base import DIMENSION_FIELDS, ROTATION_KEYS, ShapeKind
+from deplan.shape_kinds.orientation import QUATERNION_TOLERANCE, quaternion_matrix, rpy_matrix
+from deplan.shape_kinds.registry import DEFAULT_SHAPE, KINDS, kind_of, shape_problem
+from deplan.shape_kinds.values import floats
 from deplan.world.motion import Keyframes
 from deplan.world.obstacles import Obstacle
-from deplan.world.orientation import QUATERNION_TOLERANCE, quaternion_matrix, rpy_matrix
-from deplan.world.shape_kinds.base import DIMENSION_FIELDS, ROTATION_KEYS, ShapeKind
-from deplan.world.shape_kinds.registry import DEFAULT_SHAPE, KINDS, kind_of, shape_problem
-from deplan.world.values import floats
 
 MOTION_KEYS = ("velocity", "keyframes")
 KEYFRAME_KEYS = {"t", "center"}

@@ -7,7 +7,7 @@ array         shape          meaning
 ============  =============  ===========================================================
 centers       (J, 3) float   centre at t = 0 (m)
 velocities    (J, 3) float   constant velocity (m/s); zeros for static and keyframed ones
-kinds         (J,) int64     shape code (:mod:`deplan.world.shape_kinds.registry`)
+kinds         (J,) int64     shape code (:mod:`deplan.shape_kinds.registry`)
 dims          (J, 3) float   the shape's dimensions (m), packed by its description
 points        (P, 3) float   the points of every point cloud, one after the other (m,
                              each in its obstacle's local frame)
@@ -31,13 +31,13 @@ import numpy as np
 
 from deplan import geometry
 from deplan.errors import ObstacleError, UnsupportedShapeError
+from deplan.shape_kinds.registry import KINDS, PLANE, SHAPE_NAMES, SPHERE
 from deplan.world.motion import (
     keyed_max_speed,
     keyframe_centers,
     padded_keyframes,
     segment_speeds,
 )
-from deplan.world.shape_kinds.registry import KINDS, PLANE, SHAPE_NAMES, SPHERE
 
 if TYPE_CHECKING:
     from deplan.world.obstacles import Obstacle

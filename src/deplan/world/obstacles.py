@@ -3,7 +3,7 @@ rotation, moving by a motion (static, constant velocity, keyframes; translation 
 
 The paper's obstacles (Sec. II-B-3) are spheres at constant velocity:
 ``Obstacle(center, radius, velocity)``.  Each shape's keys, checks and ``dims`` are its
-description's (:mod:`deplan.world.shape_kinds`), motions are in :mod:`deplan.world.motion`;
+description's (:mod:`deplan.shape_kinds`), motions are in :mod:`deplan.world.motion`;
 the arrays the kernels read are :class:`~deplan.world.obstacle_set.ObstacleSet`.
 """
 
@@ -15,11 +15,11 @@ from typing import Any
 import numpy as np
 
 from deplan.errors import ObstacleError, shown
+from deplan.shape_kinds.base import DIMENSION_FIELDS, ShapeKind
+from deplan.shape_kinds.registry import DEFAULT_SHAPE, kind_of, shape_problem
+from deplan.shape_kinds.sphere import CUBE_TO_SPHERE
+from deplan.shape_kinds.values import positive, shown_value, vector3
 from deplan.world.motion import MAX_SPEED, Keyframes, keyframe_centers, speed_problem
-from deplan.world.shape_kinds.base import DIMENSION_FIELDS, ShapeKind
-from deplan.world.shape_kinds.registry import DEFAULT_SHAPE, kind_of, shape_problem
-from deplan.world.shape_kinds.sphere import CUBE_TO_SPHERE
-from deplan.world.values import positive, shown_value, vector3
 
 __all__ = ["CUBE_TO_SPHERE", "MAX_SPEED", "Keyframes", "Obstacle", "shape_problem"]
 
@@ -98,7 +98,7 @@ class Obstacle:
       length of the axis segment along local z), ``"plane"`` (``normal``, pointing out
       of the solid half-space ``n · (x - center) <= 0``; its rotation is built from it),
       ``"points"`` (``radius`` and ``points (n, 3)``, local frame: balls about each point).
-      Lengths in m; each shape is described in :mod:`deplan.world.shape_kinds`.
+      Lengths in m; each shape is described in :mod:`deplan.shape_kinds`.
     * motion: static, constant ``velocity`` (m/s; ``c(t) = center + t velocity``), or
       ``keyframes`` (linear between keys, held after the last; ``center`` may be left out
       and is then the first key's).
@@ -146,7 +146,7 @@ class Obstacle:
 
     @property
     def description(self) -> ShapeKind:
-        """The shape's description (:mod:`deplan.world.shape_kinds`)."""
+        """The shape's description (:mod:`deplan.shape_kinds`)."""
         return kind_of(self.shape)
 
     @property

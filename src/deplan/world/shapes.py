@@ -1,5 +1,5 @@
-"""The obstacle shapes' codes and names (from :mod:`deplan.world.shape_kinds.registry`, the one
-list of shapes) and the orientation helpers (:mod:`deplan.world.orientation`), in one place
+"""The obstacle shapes' codes and names (from :mod:`deplan.shape_kinds.registry`, the one
+list of shapes) and the orientation helpers (:mod:`deplan.shape_kinds.orientation`), in one place
 for callers that want both.
 
 ========  ====  =========================================  ===============================
@@ -20,7 +20,7 @@ A plane's outward normal is ``n = R[:, 2]``; its solid is ``n · (x - c) <= 0``.
 
 from __future__ import annotations
 
-from deplan.world.orientation import (
+from deplan.shape_kinds.orientation import (
     QUATERNION_TOLERANCE,
     ROTATION_TOLERANCE,
     UNIT_TOLERANCE,
@@ -30,7 +30,7 @@ from deplan.world.orientation import (
     rpy_matrix,
     unit_normal,
 )
-from deplan.world.shape_kinds.registry import (
+from deplan.shape_kinds.registry import (
     BOX,
     CAPSULE,
     CYLINDER,

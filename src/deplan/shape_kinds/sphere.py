@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from deplan.world.shape_kinds.base import ShapeKind, radius_problem
+from deplan.shape_kinds.base import ShapeKind, radius_problem
 
 #: A cube of edge s is replaced by its circumsphere, R = sqrt(3)/2 s (the paper's Sec. V).
 CUBE_TO_SPHERE = math.sqrt(3.0) / 2.0

@@ -1,5 +1,5 @@
 """What every obstacle shape declares: :class:`ShapeKind`, the base of the descriptions in
-this package (one module per shape, listed in :mod:`~deplan.world.shape_kinds.registry`).
+this package (one module per shape, listed in :mod:`~deplan.shape_kinds.registry`).
 
 A description says, for its shape: its ``name`` and ``code`` (the integer the compiled
 kernels dispatch on, :mod:`deplan.kernel.shape_distance`), its dimension ``keys`` (the same
@@ -23,8 +23,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from deplan.errors import shown
-from deplan.world.orientation import rotation_problem
-from deplan.world.values import floats, positive, shown_value
+from deplan.shape_kinds.orientation import rotation_problem
+from deplan.shape_kinds.values import floats, positive, shown_value
 
 if TYPE_CHECKING:
     from deplan.world.obstacles import Obstacle

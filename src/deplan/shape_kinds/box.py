@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from deplan.world.shape_kinds.base import ShapeKind
-from deplan.world.values import shown_value, vector3
+from deplan.shape_kinds.base import ShapeKind
+from deplan.shape_kinds.values import shown_value, vector3
 
 
 class Box(ShapeKind):

@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from deplan.errors import ObstacleError, shown
-from deplan.world.shape_kinds.base import ShapeKind, radius_problem
-from deplan.world.values import floats
+from deplan.shape_kinds.base import ShapeKind, radius_problem
+from deplan.shape_kinds.values import floats
 
 #: PLY scalar types and their numpy codes (little-endian)
 PLY_TYPES = {

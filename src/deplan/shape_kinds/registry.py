@@ -1,5 +1,5 @@
 """The obstacle shapes: the one list of them.  Each is a description of
-:mod:`deplan.world.shape_kinds.base` in a module of its own; adding a shape is its module,
+:mod:`deplan.shape_kinds.base` in a module of its own; adding a shape is its module,
 its compiled distance (:mod:`deplan.kernel`) and a line here."""
 
 from __future__ import annotations
@@ -7,8 +7,8 @@ from __future__ import annotations
 import operator
 
 from deplan.errors import did_you_mean, shown
-from deplan.world.shape_kinds import box, capsule, cylinder, plane, points, sphere
-from deplan.world.shape_kinds.base import ShapeKind
+from deplan.shape_kinds import box, capsule, cylinder, plane, points, sphere
+from deplan.shape_kinds.base import ShapeKind
 
 #: every shape, in code order (``KINDS[code].code == code``)
 KINDS: tuple[ShapeKind, ...] = (

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from deplan.world.shape_kinds.base import AxisShape
+from deplan.shape_kinds.base import AxisShape
 
 
 class Capsule(AxisShape):

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from deplan.world.shape_kinds.base import AxisShape
+from deplan.shape_kinds.base import AxisShape
 
 #: meshcat's ``Cylinder`` is along its local y: this turns it onto local z (about x, +90 deg).
 Y_TO_Z = np.array(

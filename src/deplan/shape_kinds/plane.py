@@ -1,6 +1,6 @@
 """The plane: the half-space ``z <= 0`` of its local frame, i.e. ``n · (x - c) <= 0`` with the
 outward ``normal`` ``n = R[:, 2]``; its rotation is built from the normal
-(:func:`~deplan.world.orientation.normal_matrix`), ``dims = (0, 0, 0)``.  Drawn as a
+(:func:`~deplan.shape_kinds.orientation.normal_matrix`), ``dims = (0, 0, 0)``.  Drawn as a
 :data:`PLANE_SIZE` square slab :data:`PLANE_THICKNESS` thick on its solid side, see-through."""
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from deplan.world.orientation import normal_matrix, unit_normal
-from deplan.world.shape_kinds.base import ShapeKind
-from deplan.world.values import floats, shown_value, vector3
+from deplan.shape_kinds.base import ShapeKind
+from deplan.shape_kinds.orientation import normal_matrix, unit_normal
+from deplan.shape_kinds.values import floats, shown_value, vector3
 
 #: Side (m) of the square drawn for a plane obstacle.
 PLANE_SIZE = 4.0

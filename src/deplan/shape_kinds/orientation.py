@@ -3,7 +3,7 @@ to a rotation matrix, and the check of a given rotation matrix.
 
 Every shape is placed by a centre ``c`` (m) and a rotation ``R`` (world from local, 3×3):
 a point ``x`` of the world is ``c + R p`` for ``p`` in the shape's local frame.  The
-shapes themselves are described in :mod:`deplan.world.shape_kinds`.
+shapes themselves are described in :mod:`deplan.shape_kinds`.
 """
 
 from __future__ import annotations
