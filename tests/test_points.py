@@ -288,6 +288,7 @@ def test_the_cloud_stands_on_the_straight_route(blocked):
     assert gaps.min() < POINT_RADIUS
 
 
+@pytest.mark.slow
 def test_greedy_steps_round_a_cloud_and_the_validator_agrees(blocked):
     plan = deplan.plan(blocked.with_options(method="greedy", max_steps=30))
     assert len(plan.q) == 31  # 30 steps taken, none into the cloud
@@ -296,6 +297,7 @@ def test_greedy_steps_round_a_cloud_and_the_validator_agrees(blocked):
     assert report.min_clearance_m > 0
 
 
+@pytest.mark.slow
 def test_the_path_method_gets_round_a_cloud_and_the_validator_agrees(blocked):
     path = dataclasses.replace(blocked.options.path, population=16, generations=10, restarts=0)
     plan = deplan.plan(blocked.with_options(method="path", path=path))
