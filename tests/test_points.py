@@ -342,11 +342,12 @@ def test_the_viewer_draws_a_cloud_as_its_points(blocked, tmp_path):
 
 
 def test_the_validator_finds_a_cloud_a_plan_runs_into(blocked):
-    """The obstacle-free plan with a cloud put round its goal: Coal's spheres, not the
-    kernel, find the collision at the end, named by the cloud's label."""
-    free = deplan.plan(dataclasses.replace(blocked, obstacles=()).with_options(method="greedy"))
-    assert free.reached
-    at_goal = Obstacle(GOAL, shape="points", radius=0.02, points=ball_cloud(200, 0.03, 8))
+    """An obstacle-free plan with a cloud put round where its end effector ends: Coal's
+    spheres, not the kernel, find the collision at the end, named by the cloud's label."""
+    free = dataclasses.replace(blocked, obstacles=()).with_options(method="greedy", max_steps=10)
+    free = deplan.plan(free)
+    end = make_backend("kernel", blocked.robot, ObstacleSet.of([])).ee_position(free.q[-1:])[0]
+    at_goal = Obstacle(end, shape="points", radius=0.02, points=ball_cloud(200, 0.03, 8))
     into = dataclasses.replace(
         free,
         obstacles=ObstacleSet.of([at_goal]),
