@@ -8,9 +8,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES
 
 import deplan
+from conftest import EXAMPLES
 from deplan.backends import make_backend
 from deplan.config.method_options import CostOptions
 from deplan.motion.energy import mechanical_power, sampled_energy, trapezoid, trapezoids
