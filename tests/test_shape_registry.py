@@ -120,3 +120,35 @@ def test_no_generic_code_switches_on_a_shape_name():
             if SWITCH.search(line):
                 found.append(f"{path.relative_to(SRC)}:{number}: {line.strip()}")
     assert not found, found
+
+
+def test_a_new_shape_is_found_in_its_own_module(tmp_path, monkeypatch):
+    """The registry lists what the package holds: a new shape is its module (with its own
+    code), its compiled distance and its dispatch branch -- no list to edit."""
+    import importlib
+    import sys
+
+    from deplan.shape_kinds import registry
+
+    package = tmp_path / "more_shapes"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "ball.py").write_text(
+        "from deplan.shape_kinds.base import ShapeKind\n"
+        "class Ball(ShapeKind):\n    name, code = 'ball', 0\n"
+        "KIND = Ball()\n"
+    )
+    (package / "helper.py").write_text("X = 1\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    found = registry.discover(importlib.import_module("more_shapes"))
+    assert [k.name for k in found] == ["ball"]
+    (package / "twin.py").write_text(
+        "from deplan.shape_kinds.base import ShapeKind\n"
+        "class Twin(ShapeKind):\n    name, code = 'twin', 0\n"
+        "KIND = Twin()\n"
+    )
+    sys.modules.pop("more_shapes", None)
+    importlib.invalidate_caches()
+    with pytest.raises(ValueError, match="each once"):
+        registry.discover(importlib.import_module("more_shapes"))
+    assert [k.name for k in KINDS] == list(SHAPE_NAMES)

@@ -60,6 +60,8 @@ class ShapeKind:
     #: what it takes besides centre and motion, in words
     takes: str = ""
     #: the drawn opacity (a plane is see-through)
+    #: whether the shape's points table holds it (a point cloud), not its ``dims`` row alone
+    variable_size: bool = False
     opacity: float = 1.0
     #: why a scenario's rotation key means nothing for it (a shape that is not rotated),
     #: after the key's name

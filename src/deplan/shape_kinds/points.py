@@ -121,6 +121,7 @@ def load_points(path: Path) -> np.ndarray:
 
 class Points(ShapeKind):
     name, code = "points", 5
+    variable_size = True
     keys, scenario_keys, rotated = ("radius", "points"), ("points_file",), True
     needs = "'radius' (m) and 'points' ([[x, y, z], ...], m) or 'points_file' (.npy or .ply)"
     takes = "radius and points or points_file (and rotation_deg, quaternion or rotation)"
