@@ -183,15 +183,20 @@ def test_follow_respects_the_velocity_limits():
     assert len(follow(np.zeros(2), [np.array([1.0, 0.0])], step, 3)) == 3
 
 
-@pytest.mark.parametrize("name", ["straight", "random"])
-def test_contenders_plan_the_paper_example(name):
+@pytest.mark.parametrize(
+    "name, status, waypoints, energy",
+    [("straight", "reached", 17, 60.344), ("random", "not_reached", 41, 89.950)],
+)
+def test_contenders_plan_the_paper_example(name, status, waypoints, energy):
+    """The straight line reaches the goal in 16 steps; the seeded random walk uses its 40
+    steps without reaching it (recorded numbers, J)."""
     plan = CONTENDERS[name].run(
         deplan.load_scenario(__import__("conftest").EXAMPLES / "paper.toml").with_options(
             max_steps=40
         )
     )
-    assert plan.status in ("reached", "not_reached", "collision")
-    assert plan.metrics is not None and len(plan.q) >= 2
+    assert (plan.status, len(plan.q)) == (status, waypoints)
+    assert plan.metrics.energy == pytest.approx(energy, rel=1e-3)
 
 
 @pytest.mark.parametrize("name", ["de-paper", "de-paper-basic", "random"])

@@ -288,7 +288,7 @@ def test_importing_the_cli_loads_no_heavy_module():
     assert _loaded_modules_after("import deplan.cli") == []
 
 
-def test_help_loads_no_heavy_module_and_is_quick():
+def test_help_loads_no_heavy_module_and_the_script_prints_usage():
     code = (
         "import contextlib, io\nfrom deplan.cli import main\n"
         "for argv in (['--help'], ['plan', '--help'], ['bench', 'run', '--help']):\n"

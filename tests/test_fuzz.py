@@ -10,6 +10,7 @@ The suite runs a fixed, derandomized subset; set ``DEPLAN_FUZZ_EXAMPLES=5000`` f
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import os
 from typing import Any
@@ -239,3 +240,147 @@ def test_the_finds_of_the_fuzzer_stay_fixed(path, value, words):
     data = copy.deepcopy(BASE)
     _at(data, path[:-1])[path[-1]] = value
     assert words in check_from_dict(data)
+
+
+# --- options as well as tables, planned end to end --------------------------------------
+
+#: the planner table the end-to-end cases start from: the greedy loop of two steps, with
+#: DE budgets small enough that a case plans in milliseconds
+QUICK_PLANNER = {
+    "method": "greedy", "max_steps": 2, "de": {"population": 8, "generations": 3},
+    "path": {"population": 6, "generations": 2, "via_points": 2, "restarts": 0},
+}  # fmt: skip
+#: options whose every valid value must be tried, but whose large valid values make a
+#: case slow (a DE budget, a sample count): a drawn value within bounds above CHEAP is
+#: folded back into the small ones
+COSTLY = {"population", "generations", "via_points", "samples_per_step", "energy_samples",
+          "restarts"}  # fmt: skip
+CHEAP = 12
+
+
+def _option_specs(cls: type, prefix: tuple = ()) -> list[tuple[tuple, schema.Spec]]:
+    """``(path, spec)`` of every value option of ``cls`` and its sub-tables."""
+    out = []
+    for name, spec in schema.specs(cls).items():
+        if spec.kind == "table":
+            out += _option_specs(schema._table_class(cls, name), (*prefix, name))
+        else:
+            out.append(((*prefix, name), spec))
+    return out
+
+
+PLANNER_SPECS = [
+    (path, spec)
+    for path, spec in _option_specs(PlannerOptions)
+    if path not in (("method",), ("max_steps",))  # fixed: method greedy or path, 2 steps
+]
+
+
+def _edges(spec: schema.Spec) -> list:
+    """The bounds of ``spec`` and the numbers either side of each."""
+    out = []
+    for bound in (spec.minimum, spec.maximum, spec.above):
+        if bound is None:
+            continue
+        if spec.kind == "integer":
+            out += [int(bound) - 1, int(bound), int(bound) + 1]
+        else:
+            out += [bound, math.nextafter(bound, -math.inf), math.nextafter(bound, math.inf)]
+    return out
+
+
+def option_values(spec: schema.Spec) -> st.SearchStrategy:
+    """Values for one option: anything (``values``), its kind's special numbers, its
+    bounds' edges and values within them."""
+    if spec.kind == "choice":
+        return st.one_of(st.sampled_from(spec.choices), scalars)
+    if spec.kind in ("boolean", "string"):
+        return st.one_of(st.booleans(), scalars)
+    low = spec.minimum if spec.minimum is not None else spec.above
+    inside: st.SearchStrategy
+    if spec.kind == "integer":
+        low = 0 if low is None else int(low)
+        high = low + 1000 if spec.maximum is None else int(spec.maximum)
+        inside = st.integers(low, high)
+    else:
+        low = -1e6 if low is None else low
+        high = 1e6 if spec.maximum is None else spec.maximum
+        inside = st.floats(low, high, exclude_min=spec.above is not None)
+    edges = _edges(spec)
+    return st.one_of(inside, st.sampled_from(edges) if edges else inside, numbers, scalars)
+
+
+def _cheap(path: tuple, spec: schema.Spec, value: Any) -> Any:
+    if path[-1] not in COSTLY or spec.problem(value) is not None or value <= CHEAP:
+        return value
+    return int(spec.minimum or 0) + value % CHEAP
+
+
+def _set_option(planner: dict, path: tuple, value: Any) -> None:
+    table = planner
+    for key in path[:-1]:
+        table = table.setdefault(key, {})
+    table[path[-1]] = value
+
+
+def _with_options(scenario: Any, changes: dict) -> Any:
+    """``scenario.with_options``: nested tables through ``replace`` of their objects."""
+    top = {k: v for k, v in changes.items() if not isinstance(v, dict)}
+    for name, sub in changes.items():
+        if isinstance(sub, dict):
+            top[name] = dataclasses.replace(getattr(scenario.options, name), **sub)
+    return scenario.with_options(**top)
+
+
+def check_plan(data: dict, api_changes: dict | None = None) -> str:
+    """Read ``data`` (then apply ``api_changes`` through ``with_options``) and plan it:
+    "ok" (or the plan's status), or the one-line message of its DeplanError."""
+    try:
+        scenario = deplan.Scenario.from_dict(data, base_dir=EXAMPLES)
+        if api_changes:
+            scenario = _with_options(scenario, api_changes)
+        return deplan.plan(scenario).status
+    except deplan.DeplanError as exc:
+        message = str(exc)
+        assert message and "\n" not in message and "\r" not in message, repr(message)
+        return message
+
+
+def quick_base(method: str = "greedy") -> dict:
+    data = copy.deepcopy(BASE)
+    planner = data.setdefault("planner", {})
+    for key, value in QUICK_PLANNER.items():
+        planner[key] = {**planner.get(key, {}), **value} if isinstance(value, dict) else value
+    planner["method"] = method
+    return data
+
+
+@settings(
+    max_examples=EXAMPLES_TO_RUN,
+    derandomize=True,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+@given(st.data())
+def test_fuzzed_options_and_tables_plan_or_give_one_line_errors(data):
+    """1 to 4 planner options set to anything (bounds' edges, values within them, wrong
+    kinds), through the scenario dict or ``with_options``, and up to 2 mutations of the
+    other tables: the scenario plans (greedy or path, two steps) or says in one line what
+    is wrong."""
+    method = data.draw(st.sampled_from(["greedy", "greedy", "greedy", "path"]), label="method")
+    scenario = quick_base(method)
+    changes: dict = {}
+    for _ in range(data.draw(st.integers(1, 4))):
+        path, spec = data.draw(st.sampled_from(PLANNER_SPECS), label="option")
+        _set_option(changes, path, _cheap(path, spec, data.draw(option_values(spec))))
+    through_api = data.draw(st.booleans(), label="with_options")
+    if not through_api:
+        for key, value in changes.items():
+            _set_option(scenario["planner"], (key,), value) if not isinstance(value, dict) \
+                else scenario["planner"].setdefault(key, {}).update(value)
+    tables = {k: v for k, v in scenario.items() if k != "planner"}
+    for _ in range(data.draw(st.integers(0, 2), label="table mutations")):
+        _mutate(tables, data.draw)
+    scenario = {**tables, "planner": scenario["planner"]}
+    check_plan(scenario, changes if through_api else None)

@@ -626,5 +626,5 @@ def test_rotation_z_to_takes_z_to_v(v):
 
 
 def test_shape_codes_match_the_world_model():
-    shapes = pytest.importorskip("deplan.world.shapes")
+    from deplan.world import shapes
     assert (shapes.SPHERE, shapes.BOX, shapes.CAPSULE, shapes.CYLINDER, shapes.PLANE) == SHAPES

@@ -13,8 +13,15 @@ from deplan.robot import GRAVITY, Robot
 from deplan.schema import option
 
 OBSTACLE_MODELS = ("clearance", "paper", "paper-basic")
+#: the largest cost weight: the terms are normalised to about 1, and a weight beyond 1e6
+#: leaves the others below the rounding of the sum
+MAX_WEIGHT = 1e6
+WEIGHT_WHY = " (at most 1e6: the terms are about 1, beyond that the others vanish)"
 #: the derived ``[planner.path] max_stretch`` of each energy model
 MECHANICAL_STRETCH, ELECTRICAL_STRETCH = 2.0, 4.0
+#: the bounds of ``max_stretch`` (a motion a thousand times slower than the fastest is no
+#: motion) and of ``restarts`` (a thousand searches); a retry widening them stays within
+MAX_STRETCH, MAX_RESTARTS = 1000.0, 1000
 
 
 @dataclass(frozen=True)
@@ -25,16 +32,26 @@ class CostOptions:
         "clearance", "choice", choices=OBSTACLE_MODELS,
         doc="obstacle term: sound signed clearance, or the paper's two models",
     )
-    w_potential: float = option(1.0, "number", minimum=0.0, doc="weight of |dP|")
-    w_kinetic: float = option(1.0, "number", minimum=0.0, doc="weight of K")
-    w_distance: float = option(1.0, "number", minimum=0.0, doc="weight of the goal distance")
+    w_potential: float = option(
+        1.0, "number", minimum=0.0, maximum=MAX_WEIGHT, doc="weight of |dP|" + WEIGHT_WHY
+    )
+    w_kinetic: float = option(
+        1.0, "number", minimum=0.0, maximum=MAX_WEIGHT, doc="weight of K" + WEIGHT_WHY
+    )
+    w_distance: float = option(
+        1.0, "number", minimum=0.0, maximum=MAX_WEIGHT, doc="weight of the goal distance" + WEIGHT_WHY
+    )
     normalize: bool = option(True, "boolean", doc="divide energies by E = m g L, lengths by L")
     penalty: float = option(
-        1.0e4, "number", minimum=0.0, doc="the paper's n_f, added for a (threatened) collision"
+        1.0e4, "number", minimum=0.0, maximum=1e12,
+        doc="the paper's n_f, added for a (threatened) collision (at most 1e12: beyond, the "
+        "cost's other terms vanish in its rounding)",
     )
     safety_margin: float = option(
-        0.05, "number", above=0.0, unit="m",
-        doc="margin m of the clearance model and of the paper's thresholds",
+        0.05, "number", minimum=1e-4, maximum=10.0, unit="m",
+        doc="margin m of the clearance model and of the paper's thresholds (0.1 mm, finer "
+        "than any arm's geometry, which keeps the sweep's time grid countable, to 10 m, "
+        "beyond any arm's reach)",
     )
     energy: str = option(
         "auto", "choice", choices=ENERGY_MODELS,
@@ -44,12 +61,14 @@ class CostOptions:
         "the arm has drive parameters, else mechanical)",
     )
     energy_scale: float | None = option(
-        None, "number", above=0.0, unit="J", optional=True,
-        doc="E; derived: m g L when normalising, 1 J otherwise",
+        None, "number", minimum=1e-6, maximum=1e9, unit="J", optional=True,
+        doc="E; derived: m g L when normalising, 1 J otherwise (1 uJ to 1 GJ, far around "
+        "any arm's m g L)",
     )
     length_scale: float | None = option(
-        None, "number", above=0.0, unit="m", optional=True,
-        doc="L; derived: the arm length when normalising, 1 m otherwise",
+        None, "number", minimum=1e-4, maximum=1e3, unit="m", optional=True,
+        doc="L; derived: the arm length when normalising, 1 m otherwise (0.1 mm to 1 km, far "
+        "around any arm's length)",
     )
 
     def __post_init__(self) -> None:
@@ -71,27 +90,34 @@ class PathOptions:
     """Settings of the whole-path search (:mod:`deplan.planning.whole_path`)."""
 
     via_points: int = option(
-        3, "integer", minimum=1, maximum=50, doc="via configurations K of a motion"
+        3, "integer", minimum=1, maximum=50,
+        doc="via configurations K of a motion (at most 50: a DE member's genes stay few)",
     )
-    population: int = option(60, "integer", minimum=4, maximum=100_000, doc="DE members")
-    generations: int = option(120, "integer", minimum=1, maximum=100_000, doc="DE generations")
+    population: int = option(
+        60, "integer", minimum=4, maximum=100_000, doc="DE members (as `[planner.de]`)"
+    )
+    generations: int = option(
+        120, "integer", minimum=1, maximum=100_000, doc="DE generations (as `[planner.de]`)"
+    )
     cr: float = option(0.9, "number", minimum=0.0, maximum=1.0, doc="DE crossover probability")
     f: float = option(0.6, "number", above=0.0, maximum=2.0, doc="DE scale factor")
     max_stretch: float | None = option(
-        None, "number", minimum=1.0, optional=True,
+        None, "number", minimum=1.0, maximum=MAX_STRETCH, optional=True,
         doc="duration cap, in multiples of the fastest straight motion to the end; derived: "
         "2 for the mechanical energy (slower is always cheaper, the cap sets the duration), "
-        "4 for the electrical (its own minimum sets the duration)",
+        "4 for the electrical (its own minimum sets the duration); at most 1000",
     )
     samples_per_step: int = option(
-        3, "integer", minimum=1, maximum=1000, doc="clearance samples per step"
+        3, "integer", minimum=1, maximum=1000,
+        doc="clearance samples per step (at most 1000: finer than any obstacle's motion)",
     )
     energy_samples: int = option(
-        8, "integer", minimum=2, maximum=1000, doc="RNEA samples per step"
+        8, "integer", minimum=2, maximum=1000,
+        doc="RNEA samples per step (2, the trapezoid's ends, to 1000)",
     )
     restarts: int = option(
-        1, "integer", minimum=0, maximum=1000,
-        doc="searches after the first when it finds no valid motion",
+        1, "integer", minimum=0, maximum=MAX_RESTARTS,
+        doc="searches after the first when it finds no valid motion (at most 1000)",
     )
 
     def __post_init__(self) -> None:

@@ -19,6 +19,10 @@ from deplan.optimize.options import DEOptions
 from deplan.schema import option, table
 
 METHODS = METHOD_NAMES
+#: the shortest time step (s): 0.1 ms, far below any arm controller's period
+DT_MIN = 1e-4
+#: the longest motion (s) a duration may ask for: an hour
+MAX_MOTION = 3600.0
 
 
 @dataclass(frozen=True)
@@ -36,16 +40,28 @@ class PlannerOptions:
         "`pinocchio`: Pinocchio + Coal per call (the reference); `analytic`: the paper's "
         "closed forms (3-DOF arm, the oracle)",
     )
-    dt: float = option(0.1, "number", above=0.0, unit="s", doc="time between waypoints")
+    dt: float = option(
+        0.1, "number", minimum=DT_MIN, maximum=10.0, unit="s",
+        doc="time between waypoints (0.1 ms, far below any controller's period, to 10 s, "
+        "beyond which a step is no longer a motion sample)",
+    )
     max_steps: int = option(
-        200, "integer", minimum=1, maximum=100_000, doc="most waypoints after the start"
+        200, "integer", minimum=1, maximum=100_000,
+        doc="most waypoints after the start (100 000: the arrays of a plan stay in memory)",
     )
     goal_tolerance: float = option(
-        0.01, "number", above=0.0, unit="m", doc="the goal is reached within this distance"
+        0.01, "number", minimum=1e-6, maximum=10.0, unit="m",
+        doc="the goal is reached within this distance (1 um, below any arm's repeatability, "
+        "to 10 m, beyond any arm's reach)",
     )
-    seed: int = option(0, "integer", minimum=0, doc="seed of the one random generator")
+    seed: int = option(
+        0, "integer", minimum=0, maximum=2**63 - 1,
+        doc="seed of the one random generator (a 64-bit integer, as plan files store it)",
+    )
     check_resolution: float = option(
-        0.002, "number", above=0.0, unit="m", doc="sample spacing of the final path check"
+        0.002, "number", minimum=1e-5, maximum=1.0, unit="m",
+        doc="sample spacing of the final path check (10 um, where the samples of a metre "
+        "of path stay countable, to 1 m, about an arm's length)",
     )
     de: DEOptions = table(DEOptions, doc="the per-waypoint DE")
     cost: CostOptions = table(CostOptions, doc="the per-waypoint cost")
@@ -57,21 +73,25 @@ class PlannerOptions:
     )
     path: PathOptions = table(PathOptions, doc="the whole-path search")
     time_limit: float = option(
-        120.0, "number", above=0.0, unit="s",
-        doc="planning stops here with its best motion so far, and says so",
+        120.0, "number", above=0.0, maximum=1e6, unit="s",
+        doc="planning stops here with its best motion so far, and says so (at most 1e6 s, "
+        "about 12 days: in effect no limit)",
     )
     duration: float | None = option(
-        None, "number", above=0.0, unit="s", optional=True,
+        None, "number", minimum=DT_MIN, maximum=MAX_MOTION, unit="s", optional=True,
         doc="the executed motion lasts exactly this long, whatever the method (a fixed cycle "
-        "time); waypoints are then `duration / ceil(duration / dt)` apart",
+        "time); waypoints are then `duration / ceil(duration / dt)` apart (at most an hour: "
+        "no arm motion is planned longer)",
     )
     max_duration: float | None = option(
-        None, "number", above=0.0, unit="s", optional=True,
-        doc="the executed motion lasts at most this long (not with `duration`)",
+        None, "number", minimum=DT_MIN, maximum=MAX_MOTION, unit="s", optional=True,
+        doc="the executed motion lasts at most this long (not with `duration`; at most an "
+        "hour)",
     )
     stall_steps: int = option(
         10, "integer", minimum=1, maximum=100_000,
-        doc="greedy steps without 1 mm of progress that are a stall",
+        doc="greedy steps without 1 mm of progress that are a stall (at most max_steps' "
+        "own bound)",
     )
 
     def __post_init__(self) -> None:
@@ -101,6 +121,12 @@ class PlannerOptions:
         with ``max_duration``, at most ``floor(max_duration / dt)`` steps."""
         steps = self.duration_steps()
         if steps is not None:
+            if self.duration / steps < DT_MIN:
+                raise OptionError(
+                    "duration", self.duration,
+                    f"a multiple of about dt = {self.dt:g} s that leaves steps of at least "
+                    f"{DT_MIN:g} s (raise dt)",
+                )
             return replace(self, dt=self.duration / steps, max_steps=steps)
         if self.max_duration is not None:
             most = math.floor(self.max_duration / self.dt + 1e-9)

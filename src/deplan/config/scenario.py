@@ -76,6 +76,10 @@ LIMIT_KEYS = {
 CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
 
+#: the largest joint velocity (rad/s) and acceleration (rad/s^2) ``[robot.limits]`` takes:
+#: ten times the fastest arm drives' (about 100 rad/s and 1e5 rad/s^2)
+JOINT_RATE_BOUNDS = {"velocity": 1e3, "acceleration": 1e6}
+
 
 def start_problem(robot: Robot, start: Any, key: str = "q") -> str | None:
     """What is wrong with ``start`` (rad) as the start of ``robot``, in the words of the
@@ -215,9 +219,10 @@ def _limits(source: str, data: Any) -> LimitOverrides | None:
             values[key] = np.radians(_numbers(table, f"{key}_deg", "degrees"))
         else:
             values[key] = None
-    for key in ("velocity", "acceleration"):
-        if values[key] is not None and np.any(values[key] <= 0):
-            table.fail(f"[robot.limits] {key} = {values[key].tolist()}: expected > 0")
+    for key, most in JOINT_RATE_BOUNDS.items():
+        if values[key] is not None and np.any((values[key] <= 0) | (values[key] > most)):
+            shown = values[key].tolist()
+            table.fail(f"[robot.limits] {key} = {shown}: expected > 0, <= {most:g}")
     return LimitOverrides(**values)
 
 

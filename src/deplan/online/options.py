@@ -15,6 +15,9 @@ from deplan import schema
 from deplan.online.sensor import PREDICTORS
 from deplan.schema import option
 
+#: the longest simulated time (s) an option may ask for: an hour
+MAX_MOTION = 3600.0
+
 #: The planners of the loop: name -> ``"module:Class"``, the class built with the
 #: :class:`~deplan.online.loop.Simulation` and asked ``propose(k)`` at every tick (the
 #: :class:`~deplan.online.loop.Planner` interface); a new planner is one module and one entry.
@@ -39,16 +42,21 @@ class OnlineOptions:
     """
 
     replan_period: float = option(
-        0.1, "number", above=0.0, maximum=10.0, unit="s", doc="time between replans (a tick)"
+        0.1, "number", minimum=1e-3, maximum=10.0, unit="s",
+        doc="time between replans (a tick; 1 ms, a fast controller's period, to 10 s)",
     )
     noise_m: float = option(
-        0.0, "number", minimum=0.0, unit="m", doc="std of the observed centres' noise, per axis"
+        0.0, "number", minimum=0.0, maximum=10.0, unit="m",
+        doc="std of the observed centres' noise, per axis (at most 10 m, beyond a workcell)",
     )
     noise_mps: float = option(
-        0.0, "number", minimum=0.0, unit="m/s", doc="std of the observed velocities' noise"
+        0.0, "number", minimum=0.0, maximum=100.0, unit="m/s",
+        doc="std of the observed velocities' noise (at most 100 m/s, the obstacles' speed bound)",
     )
     latency: float = option(
-        0.0, "number", minimum=0.0, unit="s", doc="age of a reading when the planner gets it"
+        0.0, "number", minimum=0.0, maximum=10.0, unit="s",
+        doc="age of a reading when the planner gets it (at most 10 s, a replan period's "
+        "bound)",
     )
     predictor: str = option(
         "constant-velocity",
@@ -70,31 +78,41 @@ class OnlineOptions:
     horizon: float = option(
         1.5,
         "number",
-        above=0.0,
+        minimum=1e-3,
+        maximum=MAX_MOTION,
         unit="s",
-        doc="receding horizon of `path` and `rescue`: the motion planned ahead, to rest",
+        doc="receding horizon of `path` and `rescue`: the motion planned ahead, to rest "
+        "(1 ms to an hour)",
     )
     budget: float | None = option(
         None,
         "number",
         above=0.0,
+        maximum=60.0,
         optional=True,
         unit="s",
-        doc="compute allowed per tick (derived: the replan period)",
+        doc="compute allowed per tick (derived: the replan period; at most a minute)",
     )
     deadline: float = option(
-        30.0, "number", above=0.0, unit="s", doc="the goal must be reached at rest by then"
+        30.0, "number", above=0.0, maximum=MAX_MOTION, unit="s",
+        doc="the goal must be reached at rest by then (at most an hour of simulated time)",
     )
     clock: str = option("wall", "choice", choices=CLOCKS, doc="how compute time is measured")
     evaluation_cost: float = option(
         2e-6,
         "number",
-        above=0.0,
+        minimum=1e-9,
+        maximum=10.0,
         unit="s",
-        doc="compute charged per candidate evaluation by the `evaluations` clock",
+        doc="compute charged per candidate evaluation by the `evaluations` clock (1 ns, "
+        "faster than any evaluation, to 10 s)",
     )
-    population: int = option(24, "integer", minimum=4, maximum=10_000, doc="DE members")
-    generations: int = option(12, "integer", minimum=1, maximum=10_000, doc="DE generations")
+    population: int = option(
+        24, "integer", minimum=4, maximum=10_000, doc="DE members (at most 10 000 a tick)"
+    )
+    generations: int = option(
+        12, "integer", minimum=1, maximum=10_000, doc="DE generations (at most 10 000 a tick)"
+    )
     samples_per_tick: int = option(
         3, "integer", minimum=1, maximum=100, doc="collision samples per tick of a candidate"
     )
@@ -119,8 +137,9 @@ class OnlineOptions:
         3.0,
         "number",
         minimum=1.0,
+        maximum=10_000.0,
         unit="ticks",
-        doc="without an acceleration limit, ticks to reach full speed",
+        doc="without an acceleration limit, ticks to reach full speed (at most 10 000)",
     )
 
     def __post_init__(self) -> None:

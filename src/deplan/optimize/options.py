@@ -16,10 +16,12 @@ class DEOptions:
     population: int = option(
         150, "integer", minimum=4, maximum=100_000,
         hint="(DE/rand/1 needs three other members)",
-        doc="members per generation (the paper's N)",
+        doc="members per generation (the paper's N; at most 100 000, a generation's "
+        "candidates held in memory at once)",
     )
     generations: int = option(
-        100, "integer", minimum=1, maximum=100_000, doc="generations per solve (Maxit)"
+        100, "integer", minimum=1, maximum=100_000,
+        doc="generations per solve (Maxit; at most 100 000, beyond any useful search)",
     )
     cr: float = option(0.96, "number", minimum=0.0, maximum=1.0, doc="crossover probability CR")
     f: float = option(0.5, "number", above=0.0, maximum=2.0, doc="mutation scale factor F")

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from deplan.config.method_options import MAX_RESTARTS, MAX_STRETCH
 from deplan.planning.greedy import run_greedy
 from deplan.planning.rescue import plan_rescue
 from deplan.planning.result import Plan
@@ -54,8 +55,8 @@ def plan_whole_path(request: Request) -> Plan:
         # restart (an obstacle may have to pass first, or the way round is long)
         problem.options = dataclasses.replace(
             problem.options,
-            max_stretch=WIDER * problem.options.max_stretch,
-            restarts=problem.options.restarts + 1,
+            max_stretch=min(WIDER * problem.options.max_stretch, MAX_STRETCH),
+            restarts=min(problem.options.restarts + 1, MAX_RESTARTS),
         )
         found, more = plan_path(
             problem, np.random.default_rng([opts.seed, 1]), greedy.q, budget, progress
