@@ -76,6 +76,39 @@ seed = 3
 """
 
 
+#: the paper arm by file, its start and goal: the tables :func:`scenario_text` defaults to
+PAPER_ARM = {"urdf": str(ARM_URDF), "ee_frame": "ee"}
+PAPER_START = {"q_deg": [-60.0, 30.0, 60.0]}
+PAPER_GOAL = {"position": [0.70, 0.40, 0.88]}
+
+
+def scenario_text(
+    robot: dict | None = None,
+    start: dict | None = None,
+    goal: dict | None = None,
+    obstacles: list[dict] = (),
+    planner: dict | None = None,
+    **tables,
+) -> str:
+    """A scenario's TOML text from plain tables (as :meth:`deplan.Scenario.from_dict` reads
+    them; sub-tables as nested dicts, ``[[obstacle]]`` tables as the list ``obstacles``).
+    ``robot``, ``start`` and ``goal`` default to the paper arm's; there is no planner table
+    unless given; ``tables`` adds others (``name``, ``world``, ``online``)."""
+    from deplan.config.scenario_writer import doc_to_toml
+
+    doc = {
+        **{k: v for k, v in tables.items() if k in ("name", "description")},
+        "robot": PAPER_ARM if robot is None else robot,
+        "start": PAPER_START if start is None else start,
+        "goal": PAPER_GOAL if goal is None else goal,
+        **{k: v for k, v in tables.items() if k not in ("name", "description")},
+        "obstacle": list(obstacles),
+    }
+    if planner is not None:
+        doc["planner"] = planner
+    return doc_to_toml(doc)
+
+
 @pytest.fixture
 def write_scenario(tmp_path):
     """Write a scenario file; ``text`` may use ``{urdf}`` for the paper arm's path."""

@@ -8,7 +8,7 @@ import pytest
 from scipy.spatial import ConvexHull
 
 import deplan
-from conftest import EXAMPLES
+from conftest import EXAMPLES, scenario_text
 from deplan.backends import make_backend
 from deplan.backends.pinocchio_backend import PinocchioBackend
 from deplan.errors import BackendError, RobotModelError
@@ -152,28 +152,16 @@ def test_example_arms_reach_around_a_moving_obstacle(example):
 
 def test_so100_reaches_a_goal(write_scenario):
     """A small arm: 1 cm margin (its fitted capsules sit ~1.5 cm apart near the joints)."""
-    text = """
-[robot]
-name = "so100"
-
-[start]
-q_deg = [52.3, 107.2, -117.6, 17.8, -63.8]
-
-[goal]
-position = [0.018, 0.060, 0.354]
-
-[[obstacle]]
-center = [0.074, -0.052, 0.345]
-velocity = [0.012, 0.009, -0.024]
-radius = 0.034
-
-[planner]
-max_steps = 100
-seed = 0
-
-[planner.cost]
-safety_margin = 0.01
-"""
+    text = scenario_text(
+        robot={"name": "so100"},
+        start={"q_deg": [52.3, 107.2, -117.6, 17.8, -63.8]},
+        goal={"position": [0.018, 0.060, 0.354]},
+        obstacles=[
+            {"center": [0.074, -0.052, 0.345], "velocity": [0.012, 0.009, -0.024],
+             "radius": 0.034},
+        ],
+        planner={"max_steps": 100, "seed": 0, "cost": {"safety_margin": 0.01}},
+    )  # fmt: skip
     plan = deplan.plan(deplan.load_scenario(write_scenario(text)))
     assert plan.status == "reached", plan.message
     assert plan.path_check.collision_free
@@ -183,7 +171,7 @@ safety_margin = 0.01
 
 
 def test_unknown_robot_name_lists_the_known_ones(write_scenario):
-    path = write_scenario('[robot]\nname = "kinova"\n[start]\nq = []\n[goal]\nposition = [0,0,0]\n')
+    path = write_scenario(ur5_scenario(name="kinova"))
     with pytest.raises(RobotModelError) as info:
         deplan.load_scenario(path)
     for name in robots.KNOWN_ARMS:
@@ -191,36 +179,31 @@ def test_unknown_robot_name_lists_the_known_ones(write_scenario):
 
 
 def test_name_and_urdf_together_are_refused(write_scenario):
-    text = '[robot]\nname = "ur5"\nurdf = "x.urdf"\n[start]\nq = []\n[goal]\nposition = [0,0,0]\n'
+    text = ur5_scenario(urdf="x.urdf")
     with pytest.raises(deplan.ScenarioError, match="exactly one of 'name'"):
         deplan.load_scenario(write_scenario(text))
 
 
-def ur5_scenario(**robot_keys) -> str:
-    lines = "\n".join(f"{k} = {v}" for k, v in robot_keys.items())
-    return f"""
-[robot]
-name = "ur5"
-{lines}
+UR5_START = [0.0, -90.0, 90.0, -90.0, -90.0, 0.0]
 
-[start]
-q_deg = [0.0, -90.0, 90.0, -90.0, -90.0, 0.0]
 
-[goal]
-position = [0.3, 0.3, 0.4]
-"""
+def ur5_scenario(start: list[float] = UR5_START, **robot_keys) -> str:
+    """The UR5 (by name, or as ``robot_keys`` say) from ``start`` (degrees) to a goal."""
+    return scenario_text(
+        robot={"name": "ur5", **robot_keys},
+        start={"q_deg": start},
+        goal={"position": [0.3, 0.3, 0.4]},
+    )
 
 
 def test_start_length_must_match_the_arm(write_scenario):
-    text = ur5_scenario().replace("[0.0, -90.0, 90.0, -90.0, -90.0, 0.0]", "[0.0, -90.0, 90.0]")
+    text = ur5_scenario(start=[0.0, -90.0, 90.0])
     with pytest.raises(deplan.ScenarioError, match="has 3 values; expected 6"):
         deplan.load_scenario(write_scenario(text))
 
 
 def test_limits_can_be_overridden(write_scenario):
-    limits = (
-        "{ velocity_deg = [90, 90, 90, 120, 120, 120], upper_deg = [180, 180, 180, 180, 180, 180] }"
-    )
+    limits = {"velocity_deg": [90, 90, 90, 120, 120, 120], "upper_deg": [180] * 6}
     robot = deplan.load_scenario(write_scenario(ur5_scenario(limits=limits))).robot
     np.testing.assert_allclose(np.degrees(robot.velocity_limit), [90, 90, 90, 120, 120, 120])
     np.testing.assert_allclose(np.degrees(robot.upper), 180.0)
@@ -228,38 +211,22 @@ def test_limits_can_be_overridden(write_scenario):
 
 
 def test_limits_of_the_wrong_length_are_refused(write_scenario):
-    text = ur5_scenario(limits="{ velocity = [1.0, 1.0] }")
+    text = ur5_scenario(limits={"velocity": [1.0, 1.0]})
     with pytest.raises(RobotModelError, match=r"\[robot.limits\] velocity has 2 values"):
         deplan.load_scenario(write_scenario(text))
 
 
 def test_capsules_can_be_overridden(write_scenario):
-    text = ur5_scenario().replace(
-        "[start]",
-        """[[robot.capsule]]
-link = "forearm_link"
-a = [0.0, 0.0, 0.0]
-b = [0.0, 0.0, 0.39]
-radius = 0.05
-
-[start]""",
-    )
+    capsule = {"link": "forearm_link", "a": [0.0, 0.0, 0.0], "b": [0.0, 0.0, 0.39], "radius": 0.05}
+    text = ur5_scenario(capsule=[capsule])
     robot = deplan.load_scenario(write_scenario(text)).robot
     forearm = [c for c in robot.capsules if c.link == "forearm_link"]
     assert len(forearm) == 1 and forearm[0].source == "scenario" and forearm[0].radius == 0.05
 
 
 def test_capsule_for_an_unknown_link_is_refused(write_scenario):
-    text = ur5_scenario().replace(
-        "[start]",
-        """[[robot.capsule]]
-link = "tentacle"
-a = [0.0, 0.0, 0.0]
-b = [0.0, 0.0, 0.1]
-radius = 0.05
-
-[start]""",
-    )
+    capsule = {"link": "tentacle", "a": [0.0, 0.0, 0.0], "b": [0.0, 0.0, 0.1], "radius": 0.05}
+    text = ur5_scenario(capsule=[capsule])
     with pytest.raises(RobotModelError, match="capsule for unknown link 'tentacle'"):
         deplan.load_scenario(write_scenario(text))
 
@@ -313,12 +280,10 @@ def test_self_collision_counts(known_arms, write_scenario):
     folded = np.radians([0.0, -90.0, 160.0, 0.0, 0.0, 0.0])  # wrist folded onto the upper arm
     clearance = backend.min_clearance(folded[None, None], np.zeros((1, 0, 3)))[0, 0]
     assert clearance < 0
-    text = ur5_scenario().replace(
-        "[0.0, -90.0, 90.0, -90.0, -90.0, 0.0]", "[0.0, -90.0, 160.0, 0.0, 0.0, 0.0]"
-    )
+    text = ur5_scenario(start=[0.0, -90.0, 160.0, 0.0, 0.0, 0.0])
     plan = deplan.plan(deplan.load_scenario(write_scenario(text)))
     assert plan.status == "start_in_collision"
-    off = deplan.load_scenario(write_scenario(ur5_scenario(self_collision="false"))).robot
+    off = deplan.load_scenario(write_scenario(ur5_scenario(self_collision=False))).robot
     assert off.self_pairs == ()
 
 

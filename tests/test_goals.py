@@ -4,55 +4,31 @@ from __future__ import annotations
 
 import json
 import math
-import textwrap
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import deplan
-from conftest import ARM_URDF, EXAMPLES
+from conftest import EXAMPLES, scenario_text
 from deplan.config.goal import GoalSpec
 from deplan.errors import ScenarioError
 from deplan.io.plan_file import read_plan
 from deplan.planning.goal import goal_errors
 from deplan.validate import validate_plan
 
-UR5 = """
-[robot]
-name = "ur5"
-
-[start]
-q = [0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0.0]
-
-[goal]
-{goal}
-
-[planner]
-seed = 1
-max_steps = 60
-"""
-
-PAPER = f"""
-[robot]
-urdf = "{ARM_URDF}"
-ee_frame = "ee"
-
-[start]
-q_deg = [-60.0, 30.0, 60.0]
-
-[goal]
-{{goal}}
-
-[planner]
-backend = "analytic"
-seed = 3
-"""
+UR5 = {
+    "robot": {"name": "ur5"},
+    "start": {"q": [0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0]},
+    "planner": {"seed": 1, "max_steps": 60},
+}
+PAPER = {"planner": {"backend": "analytic", "seed": 3}}  # the paper arm from its start
 
 
-def _scenario(tmp_path, template: str, goal: str):
+def _scenario(tmp_path, base: dict, goal: dict):
+    """``base``'s scenario (UR5 or PAPER) with the ``[goal]`` table ``goal``, loaded."""
     path = tmp_path / "goal.toml"
-    path.write_text(textwrap.dedent(template).replace("{goal}", goal))
+    path.write_text(scenario_text(goal=goal, **base))
     return deplan.load_scenario(path)
 
 
@@ -70,7 +46,7 @@ GOAL_Q = [0.6, -1.2, 1.3, -1.7, -1.4, 0.3]
 
 def test_an_orientation_goal_is_planned_and_validated(tmp_path):
     position, quaternion = _ur5_pose(GOAL_Q)
-    goal = f"position = {position}\norientation = {quaternion}\norientation_tolerance_deg = 3.0"
+    goal = {"position": position, "orientation": quaternion, "orientation_tolerance_deg": 3.0}
     scenario = _scenario(tmp_path, UR5, goal)
     assert scenario.goal_spec.rotation is not None
     plan = deplan.plan(scenario)
@@ -94,7 +70,7 @@ def test_an_orientation_goal_is_planned_and_validated(tmp_path):
 
 def test_a_joint_goal_ends_in_that_configuration(tmp_path):
     goal_deg = [-20.0, 50.0, 40.0]
-    scenario = _scenario(tmp_path, PAPER, f"q_deg = {goal_deg}\njoint_tolerance_deg = 1.0")
+    scenario = _scenario(tmp_path, PAPER, {"q_deg": goal_deg, "joint_tolerance_deg": 1.0})
     spec = scenario.goal_spec
     np.testing.assert_allclose(spec.q, np.radians(goal_deg))
     errors = goal_errors(scenario.robot, scenario.goal, spec, spec.q)
@@ -110,17 +86,20 @@ def test_a_joint_goal_ends_in_that_configuration(tmp_path):
     np.testing.assert_allclose(again.goal_spec.q, spec.q)
 
 
+AT = {"position": [0.7, 0.4, 0.88]}
+
+
 @pytest.mark.parametrize(
     "goal, message",
     [
-        ("position = [0.7, 0.4, 0.88]\norientation = [0.0, 0.0, 0.0, 1.0]", "none left to orient"),
-        ("position = [0.7, 0.4, 0.88]\nrpy_deg = [0.0, 0.0, 0.0]", "at least 6"),
-        ("q_deg = [170.0, 30.0, 60.0]", "[goal] joint 'joint1' = 170.000 deg is outside"),
-        ("position = [0.7, 0.4, 0.88]\nq_deg = [0.0, 0.0, 0.0]", "exactly one of"),
-        ("q_deg = [0.0, 0.0]", "has 2 values; expected 3"),
-        ("position = [0.7, 0.4, 0.88]\njoint_tolerance_deg = 1.0", "goes with a joint goal"),
-        ("q_deg = [0.0, 30.0, 60.0]\nrpy_deg = [0.0, 0.0, 0.0]", "goes with 'position'"),
-        ("position = [0.7, 0.4, 0.88]\norientation_tolerance_deg = 2.0", "needs 'orientation'"),
+        ({**AT, "orientation": [0.0, 0.0, 0.0, 1.0]}, "none left to orient"),
+        ({**AT, "rpy_deg": [0.0, 0.0, 0.0]}, "at least 6"),
+        ({"q_deg": [170.0, 30.0, 60.0]}, "[goal] joint 'joint1' = 170.000 deg is outside"),
+        ({**AT, "q_deg": [0.0, 0.0, 0.0]}, "exactly one of"),
+        ({"q_deg": [0.0, 0.0]}, "has 2 values; expected 3"),
+        ({**AT, "joint_tolerance_deg": 1.0}, "goes with a joint goal"),
+        ({"q_deg": [0.0, 30.0, 60.0], "rpy_deg": [0.0, 0.0, 0.0]}, "goes with 'position'"),
+        ({**AT, "orientation_tolerance_deg": 2.0}, "needs 'orientation'"),
     ],
 )
 def test_bad_goals_are_refused_clearly(tmp_path, goal, message):
@@ -133,11 +112,11 @@ def test_bad_goals_are_refused_clearly(tmp_path, goal, message):
 def test_quaternions_are_normalised_and_rpy_agrees(tmp_path, caplog):
     position, quaternion = _ur5_pose(GOAL_Q)
     doubled = [2.0 * v for v in quaternion]
-    scenario = _scenario(tmp_path, UR5, f"position = {position}\norientation = {doubled}")
+    scenario = _scenario(tmp_path, UR5, {"position": position, "orientation": doubled})
     assert "normalised" in caplog.text
     rotation = scenario.goal_spec.rotation
     roll, pitch, yaw = (float(a) for a in np.degrees(pin.rpy.matrixToRpy(rotation)))
-    other = _scenario(tmp_path, UR5, f"position = {position}\nrpy_deg = {[roll, pitch, yaw]}")
+    other = _scenario(tmp_path, UR5, {"position": position, "rpy_deg": [roll, pitch, yaw]})
     np.testing.assert_allclose(other.goal_spec.rotation, rotation, atol=1e-12)
     assert GoalSpec().is_position_only
 
@@ -146,6 +125,6 @@ def test_an_unreachable_orientation_is_refused_before_planning(tmp_path):
     position, _ = _ur5_pose(GOAL_Q)
     # pointing the tool straight up from a point low beside the base cannot be reached
     low = [position[0], position[1], -0.6]
-    goal = f"position = {low}\nrpy_deg = [0.0, 0.0, 0.0]"
+    goal = {"position": low, "rpy_deg": [0.0, 0.0, 0.0]}
     plan = deplan.plan(_scenario(tmp_path, UR5, goal))
     assert plan.status == "goal_unreachable"

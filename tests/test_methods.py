@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import deplan
+from conftest import PAPER_ARM, scenario_text
 from deplan.backends import make_backend
 from deplan.io.plan_file import parse_plan, plan_to_dict
 from deplan.motion.energy import motion_energy
@@ -15,79 +16,43 @@ from deplan.motion.metrics import end_effector_path
 from deplan.planning.whole_path import PathOptions, PathProblem
 from deplan.validate import validate_plan
 
-BLOCKER = """
-[robot]
-urdf = "{urdf}"
-ee_frame = "ee"
+BLOCKER = scenario_text(
+    start={"q": [-1.8871938847563716, -0.7314763926534977, 0.3652608434224307]},
+    goal={"position": [0.21459986230515438, 0.7697479709188952, 0.9718516966490304]},
+    # a static sphere on the straight end-effector route
+    obstacles=[
+        {"center": [0.3355604559680512, 0.40040679285728925, 1.2138130892537575],
+         "radius": 0.087},
+    ],
+    planner={"backend": "analytic", "max_steps": 100, "seed": 0},
+)  # fmt: skip
 
-[start]
-q = [-1.8871938847563716, -0.7314763926534977, 0.3652608434224307]
-
-[goal]
-position = [0.21459986230515438, 0.7697479709188952, 0.9718516966490304]
-
-# a static sphere on the straight end-effector route
-[[obstacle]]
-center = [0.3355604559680512, 0.40040679285728925, 1.2138130892537575]
-radius = 0.087
-
-[planner]
-backend = "analytic"
-max_steps = 100
-seed = 0
-"""
-
-LONG_WAY = """
-[robot]
-urdf = "{urdf}"
-ee_frame = "ee"
-# no leaning back: the mirror pose (yaw + 180, pitches negated) is ruled out
-limits = { lower_deg = [-160.0, 0.0, 0.0] }
-
-[start]
-q_deg = [150.0, 30.0, 60.0]
-
-[goal]   # the end effector of q = (-150, 30, 60) degrees: reached only the long way round
-position = [-0.3245, -0.56205049, 1.03394977]
-
-[planner]
-backend = "analytic"
-max_steps = 120
-seed = 0
-"""
+LONG_WAY = scenario_text(
+    # no leaning back: the mirror pose (yaw + 180, pitches negated) is ruled out
+    robot={**PAPER_ARM, "limits": {"lower_deg": [-160.0, 0.0, 0.0]}},
+    start={"q_deg": [150.0, 30.0, 60.0]},
+    # the end effector of q = (-150, 30, 60) degrees: reached only the long way round
+    goal={"position": [-0.3245, -0.56205049, 1.03394977]},
+    planner={"backend": "analytic", "max_steps": 120, "seed": 0},
+)
 
 # three moving spheres (a paper-family scenario): the greedy loop is overtaken and collides
-OVERTAKEN = """
-[robot]
-urdf = "{urdf}"
-ee_frame = "ee"
-
-[start]
-q = [-0.21874131827309373, -0.03492414060675797, -1.5190449154799948]
-
-[goal]
-position = [0.43702729257195305, 0.6144014822465893, 0.9147723188227318]
-
-[[obstacle]]
-center = [0.4159884906400593, 0.37971647645447065, 1.0423668098586651]
-velocity = [-0.11029946261893715, -0.2049801481934223, -0.03377235852319711]
-radius = 0.06987875856963013
-
-[[obstacle]]
-center = [-0.3445349603988407, -0.516359646407906, 0.8661428736833955]
-velocity = [0.14723946176549438, -0.003059447830379719, -0.09086916288376796]
-radius = 0.09103478311011215
-
-[[obstacle]]
-center = [-0.17741055724146063, 0.5028922902972097, 0.8853355624305599]
-velocity = [0.0023935527588442, -0.2417995143345882, -0.0069792486093419055]
-radius = 0.054127925178565184
-
-[planner]
-backend = "analytic"
-max_steps = 100
-seed = 1
-"""
+OVERTAKEN = scenario_text(
+    start={"q": [-0.21874131827309373, -0.03492414060675797, -1.5190449154799948]},
+    goal={"position": [0.43702729257195305, 0.6144014822465893, 0.9147723188227318]},
+    obstacles=[
+        {"center": [0.4159884906400593, 0.37971647645447065, 1.0423668098586651],
+         "velocity": [-0.11029946261893715, -0.2049801481934223, -0.03377235852319711],
+         "radius": 0.06987875856963013},
+        {"center": [-0.3445349603988407, -0.516359646407906, 0.8661428736833955],
+         "velocity": [0.14723946176549438, -0.003059447830379719, -0.09086916288376796],
+         "radius": 0.09103478311011215},
+        {"center": [-0.17741055724146063, 0.5028922902972097, 0.8853355624305599],
+         "velocity": [0.0023935527588442, -0.2417995143345882, -0.0069792486093419055],
+         "radius": 0.054127925178565184},
+    ],
+    planner={"backend": "analytic", "max_steps": 100, "seed": 1},
+)  # fmt: skip
 
 
 def valid(plan) -> bool:
@@ -95,11 +60,9 @@ def valid(plan) -> bool:
 
 
 def _scenario(tmp_path_factory, name: str, text: str):
-    """Write ``text`` (with ``{urdf}`` the paper arm's path) as NAME.toml and load it."""
-    from conftest import ARM_URDF
-
+    """Write ``text`` as NAME.toml and load it."""
     path = tmp_path_factory.mktemp(name) / f"{name}.toml"
-    path.write_text(text.replace("{urdf}", str(ARM_URDF)))
+    path.write_text(text)
     return deplan.load_scenario(path)
 
 

@@ -158,20 +158,25 @@ def _table_lines(name: str, table: dict[str, Any]) -> list[str]:
 def scenario_to_toml(scenario: Scenario, path: str | Path, description: str = "") -> str:
     """The TOML text of ``scenario`` as a file at ``path`` (relative paths are from its folder)."""
     doc = scenario_to_dict(scenario, Path(path).resolve().parent)
-    lines = []
-    if "name" in doc:
-        lines.append(f"name = {_value(doc.pop('name'))}")
     if description:
-        lines.append(f"description = {_value(description)}")
-    obstacles = doc.pop("obstacle")
+        doc["description"] = description
+    return doc_to_toml(doc)
+
+
+def doc_to_toml(doc: dict[str, Any]) -> str:
+    """The TOML text of a scenario's plain tables (what :meth:`Scenario.from_dict` reads):
+    ``name`` and ``description`` first, then the robot, start, goal, world, obstacles,
+    online and planner tables that ``doc`` has."""
+    lines = [f"{key} = {_value(doc[key])}" for key in ("name", "description") if key in doc]
     for table in ("robot", "start", "goal", "world"):
-        lines += _table_lines(table, doc[table])
-    for obstacle in obstacles:
+        if table in doc:
+            lines += _table_lines(table, doc[table])
+    for obstacle in doc.get("obstacle", ()):
         lines.append("\n[[obstacle]]")
         lines += [f"{k} = {_value(v)}" for k, v in obstacle.items()]
-    if "online" in doc:
-        lines += _table_lines("online", doc["online"])
-    lines += _table_lines("planner", doc["planner"])
+    for table in ("online", "planner"):
+        if table in doc:
+            lines += _table_lines(table, doc[table])
     return "\n".join(lines) + "\n"
 
 
