@@ -4,6 +4,9 @@ DeplanError whose message is one line -- never any other exception.
 The dicts start from the paper's scenario (``scenario_to_dict`` of ``examples/paper.toml``)
 and are mutated: values replaced with wrong types, NaN, inf, huge and negative numbers,
 empty and wrong-length lists, unicode strings; keys deleted or added; lists cut or grown.
+The planner's and the loop's options are fuzzed too, and planned (or simulated) end to end:
+every numeric option has physical bounds (:mod:`deplan.schema`), so that no value reaches
+the arithmetic as an overflow or an allocation beyond memory.
 The suite runs a fixed, derandomized subset; set ``DEPLAN_FUZZ_EXAMPLES=5000`` for more.
 """
 
@@ -25,9 +28,11 @@ from deplan import schema
 from deplan.config import scenario as reader
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import scenario_to_dict
+from deplan.online.options import OnlineOptions
 
 EXAMPLES_TO_RUN = int(os.environ.get("DEPLAN_FUZZ_EXAMPLES", "200"))
-BASE = scenario_to_dict(deplan.load_scenario(EXAMPLES / "paper.toml"), EXAMPLES)
+PAPER_SCENARIO = deplan.load_scenario(EXAMPLES / "paper.toml")
+BASE = scenario_to_dict(PAPER_SCENARIO, EXAMPLES)
 
 
 def _option_names(cls: type) -> set[str]:
@@ -384,3 +389,81 @@ def test_fuzzed_options_and_tables_plan_or_give_one_line_errors(data):
         _mutate(tables, data.draw)
     scenario = {**tables, "planner": scenario["planner"]}
     check_plan(scenario, changes if through_api else None)
+
+
+ONLINE_SPECS = _option_specs(OnlineOptions)
+#: simulated time a case may take, in ticks and seconds of horizon: longer valid values are
+#: folded back (a case stays well under a second)
+ONLINE_TICKS, ONLINE_HORIZON = 4, 0.3
+
+
+def _quick_online(table: dict) -> dict:
+    """``table`` with the evaluations clock and, where valid, a short run: a deadline of at
+    most ONLINE_TICKS ticks, a horizon of at most ONLINE_HORIZON s, small DE budgets."""
+    out = {"clock": "evaluations", "population": 6, "generations": 2, "path_population": 4,
+           "path_generations": 1, **table}  # fmt: skip
+    period = out.get("replan_period", OnlineOptions.replan_period)
+    if schema.specs(OnlineOptions)["replan_period"].problem(period) is None:
+        for key, most in (("deadline", ONLINE_TICKS * period), ("horizon", ONLINE_HORIZON)):
+            value = out.get(key, getattr(OnlineOptions, key))
+            if schema.specs(OnlineOptions)[key].problem(value) is None and value > most:
+                out[key] = most
+    return out
+
+
+@settings(
+    max_examples=max(10, EXAMPLES_TO_RUN // 10),
+    derandomize=True,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+@given(st.data())
+def test_fuzzed_online_options_simulate_or_give_one_line_errors(data):
+    """1 to 3 ``[online]`` options set to anything: ``deplan.simulate`` runs the paper's
+    scenario a few ticks, or says in one line what is wrong."""
+    table: dict = {}
+    for _ in range(data.draw(st.integers(1, 3))):
+        path, spec = data.draw(st.sampled_from(ONLINE_SPECS), label="option")
+        table[path[-1]] = _cheap(path, spec, data.draw(option_values(spec)))
+    try:
+        options = OnlineOptions.from_table(_quick_online(table))
+        deplan.simulate(PAPER_SCENARIO, options)
+    except deplan.DeplanError as exc:
+        assert str(exc) and "\n" not in str(exc), repr(str(exc))
+
+
+@pytest.mark.parametrize(
+    "changes, words",
+    [
+        ({("cost", "safety_margin"): 5e-324}, "safety_margin = 5e-324: expected a number >="),
+        ({("dt",): 1e308}, "dt = 1e+308: expected a number >= 0.0001, <= 10 (s)"),
+        ({("dt",): 10**30}, "dt = 1000000000000000000000000000000: expected a number >= 0.0001"),
+        ({("check_resolution",): 5e-324}, "check_resolution = 5e-324"),
+        ({("path", "max_stretch"): 1000.0}, "ok"),  # the retry's doubled stretch stays bounded
+        ({("path", "restarts"): 1000}, "ok"),
+    ],
+    ids=lambda v: ".".join(".".join(p) for p in v) if isinstance(v, dict) else "-",
+)
+def test_the_finds_of_the_options_fuzzer_stay_fixed(changes, words):
+    for through_api in (False, True):
+        data = quick_base("path")
+        planner = {}
+        for path, value in changes.items():
+            _set_option(planner, path, value)
+        if not through_api:
+            for key, value in planner.items():
+                data["planner"][key] = {**data["planner"].get(key, {}), **value} \
+                    if isinstance(value, dict) else value
+        result = check_plan(data, planner if through_api else None)
+        assert (result in ("reached", "not_reached")) if words == "ok" else (words in result)
+
+
+def test_robot_joint_rates_are_bounded():
+    data = quick_base()
+    data["robot"]["limits"] = {"velocity": [1e300] * 3}
+    assert "[robot.limits] velocity = [1e+300, 1e+300, 1e+300]: expected > 0, <= 1000" in (
+        check_plan(data)
+    )
+    with pytest.raises(deplan.DeplanError, match="horizon = 30.0: expected at most 1000 ticks"):
+        OnlineOptions(replan_period=0.001, horizon=30.0)

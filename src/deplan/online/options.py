@@ -17,6 +17,9 @@ from deplan.schema import option
 
 #: the longest simulated time (s) an option may ask for: an hour
 MAX_MOTION = 3600.0
+#: the most ticks a horizon holds (each candidate is sampled at every tick of it) and a
+#: run lasts (the record keeps every tick)
+MAX_HORIZON_TICKS, MAX_RUN_TICKS = 1000, 100_000
 
 #: The planners of the loop: name -> ``"module:Class"``, the class built with the
 #: :class:`~deplan.online.loop.Simulation` and asked ``propose(k)`` at every tick (the
@@ -144,6 +147,14 @@ class OnlineOptions:
 
     def __post_init__(self) -> None:
         schema.check(self)
+        for name, most in (("horizon", MAX_HORIZON_TICKS), ("deadline", MAX_RUN_TICKS)):
+            value = getattr(self, name)
+            if value / self.replan_period > most:
+                raise schema.OptionError(
+                    name, value,
+                    f"at most {most} ticks of replan_period = {self.replan_period:g} s, "
+                    f"{most * self.replan_period:g} s (raise replan_period)",
+                )
 
     @property
     def tick_budget(self) -> float:
