@@ -238,6 +238,8 @@ def test_the_unmutated_dict_is_a_scenario():
         (("robot", "srdf"), "a\x00", "[robot] srdf = 'a\\x00': a path may not hold a NUL"),
         (("robot", "package_dirs"), ["\x00"], "[robot] package_dirs = ['\\x00']: expected"),
         (("robot", "locked_joints"), {"joint1": 10**400}, "[robot] locked_joints = {'joint1'"),
+        (("robot", "drive", "torque_constant"), [-(10**400)], "torque_constant = [-1000"),
+        (("robot", "drive", "resistance"), 10**5000, "expected finite numbers"),
     ],
     ids=lambda v: ".".join(map(str, v)) if isinstance(v, tuple) else "-",
 )

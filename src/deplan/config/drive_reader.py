@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 
 from deplan.config.table_reader import TableReader
+from deplan.errors import shown
+from deplan.schema import is_finite
 from deplan.robot.drive import PARAMETERS, REGENERATION, DriveOverrides
 
 DRIVE_KEYS = {"preset", "regeneration", "idle_power", *PARAMETERS}
@@ -51,7 +53,12 @@ def _per_joint(table: TableReader, key: str, unit: str) -> np.ndarray:
         isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
     ):
         table.fail(
-            f"[robot.drive] {key} = {value!r}: expected a number or a list of numbers "
+            f"[robot.drive] {key} = {shown(value)}: expected a number or a list of numbers "
+            f"(one per joint{', ' + unit if unit else ''})"
+        )
+    if not all(is_finite(v) for v in value):  # an int beyond a float too
+        table.fail(
+            f"[robot.drive] {key} = {shown(value)}: expected finite numbers "
             f"(one per joint{', ' + unit if unit else ''})"
         )
     return np.asarray(value, dtype=float)
