@@ -26,9 +26,9 @@ import deplan
 from conftest import EXAMPLES
 from deplan import schema
 from deplan.config import scenario as reader
+from deplan.config.online_options import OnlineOptions
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import scenario_to_dict
-from deplan.online.options import OnlineOptions
 
 EXAMPLES_TO_RUN = int(os.environ.get("DEPLAN_FUZZ_EXAMPLES", "200"))
 PAPER_SCENARIO = deplan.load_scenario(EXAMPLES / "paper.toml")
