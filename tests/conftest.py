@@ -139,6 +139,17 @@ def arm_variant(tmp_path):
     return make
 
 
+def assert_drawn_png(path: Path, smallest: int = 200) -> None:
+    """``path`` is a PNG at least ``smallest`` pixels on each side with something drawn on
+    it (more than a handful of colours: a figure, not a blank canvas)."""
+    from PIL import Image
+
+    with Image.open(path) as image:
+        assert image.format == "PNG" and min(image.size) >= smallest, (image.format, image.size)
+        colours = image.convert("RGB").getcolors(maxcolors=1 << 24)
+    assert len(colours) > 8, f"{path.name}: {len(colours)} colours, nothing drawn"
+
+
 def random_configurations(robot, n: int, seed: int) -> np.ndarray:
     return np.random.default_rng(seed).uniform(robot.lower, robot.upper, (n, robot.nq))
 

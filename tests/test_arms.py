@@ -142,6 +142,7 @@ def test_analytic_backend_refuses_a_ur5(known_arms):
 
 
 @pytest.mark.parametrize("example", ["ur5.toml", "panda.toml"])
+@pytest.mark.slow
 def test_example_arms_reach_around_a_moving_obstacle(example):
     scenario = deplan.load_scenario(EXAMPLES / example)
     plan = deplan.plan(scenario)
@@ -150,6 +151,7 @@ def test_example_arms_reach_around_a_moving_obstacle(example):
     assert plan.path_check.min_clearance < 0.1, "an obstacle came close: the arm had to avoid it"
 
 
+@pytest.mark.slow
 def test_so100_reaches_a_goal(write_scenario):
     """A small arm: 1 cm margin (its fitted capsules sit ~1.5 cm apart near the joints)."""
     text = scenario_text(

@@ -81,6 +81,7 @@ def test_unknown_family_robot_and_planner(tmp_path):
         runner.run_suite([tmp_path], ["magic"], [0])
 
 
+@pytest.mark.slow
 def test_tiny_suite_end_to_end(tmp_path):
     """2 scenarios x 2 planners x 2 seeds: generate, run (validated), report."""
     assert (
@@ -196,7 +197,7 @@ def test_contenders_plan_the_paper_example(name, status, waypoints, energy):
         )
     )
     assert (plan.status, len(plan.q)) == (status, waypoints)
-    assert plan.metrics.energy == pytest.approx(energy, rel=1e-3)
+    assert plan.metrics.energy.energy == pytest.approx(energy, rel=1e-3)
 
 
 @pytest.mark.parametrize("name", ["de-paper", "de-paper-basic", "random"])
@@ -208,6 +209,7 @@ def test_per_waypoint_contenders_run_the_greedy_loop(name):
     assert plan.method == "greedy" and len(plan.history) == plan.steps == 3
 
 
+@pytest.mark.slow
 def test_optional_contenders_run_when_installed():
     pytest.importorskip("pymoo")
     pytest.importorskip("cma")

@@ -90,6 +90,7 @@ def test_the_rows_are_in_job_order_and_carry_their_job(local_rows, suite):
         assert set(runner.TIMING_FIELDS) <= set(row)
 
 
+@pytest.mark.slow
 def test_a_local_dask_cluster_streams_the_rows_and_returns_them_in_job_order(suite, local_rows):
     pytest.importorskip("distributed")
     streamed: list[dict] = []

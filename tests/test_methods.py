@@ -107,6 +107,7 @@ def test_rescue_gets_round_the_blocker(blocker):
     assert doc["method"] == "rescue" and doc["rescued_at_step"] == plan.rescued_at_step
 
 
+@pytest.mark.slow
 def test_rescue_when_an_obstacle_overtakes_the_greedy_loop(overtaken):
     greedy = deplan.plan(overtaken.with_options(method="greedy"))
     assert greedy.status == "collision"  # no greedy step keeps clear of the overtaking ball
@@ -118,6 +119,7 @@ def test_rescue_when_an_obstacle_overtakes_the_greedy_loop(overtaken):
     assert len(plan.potential_change) == len(plan.q) - 1 == len(plan.obstacle_term)
 
 
+@pytest.mark.slow
 def test_the_long_way_round_at_a_joint_limit(long_way):
     goal = end_effector_path(
         long_way.robot.model, long_way.robot.ee_frame_id, np.radians([[-150.0, 30.0, 60.0]])

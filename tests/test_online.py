@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 import pytest
+from viewer_helpers import animation_of, decoded_commands
 
 import deplan
 from conftest import EXAMPLES
@@ -192,7 +193,7 @@ def test_options_read_the_online_table_with_one_line_errors(turns):
     assert OnlineOptions(budget=0.05).tick_budget == 0.05
 
 
-def test_the_simulate_command_writes_a_run_that_validates(tmp_path, capsys):
+def test_the_simulate_command_writes_a_run_that_validates(turns, tmp_path, capsys):
     out, html = tmp_path / "run.json", tmp_path / "run.html"
     code = main(
         [
@@ -207,7 +208,10 @@ def test_the_simulate_command_writes_a_run_that_validates(tmp_path, capsys):
             "-q",
         ]
     )
-    assert code == 0 and html.stat().st_size > 10_000
+    assert code == 0
+    animated = {a["path"] for a in animation_of(decoded_commands(html.read_text()))["animations"]}
+    obstacles = {f"/meshcat/deplan/obstacles/{j}" for j in range(len(turns.obstacles))}
+    assert obstacles and obstacles <= animated  # the run's scene, animated
     assert "deplan: reached" in capsys.readouterr().out
     assert main(["validate", str(out), "-q"]) == 0
     assert main(["simulate", str(TURNS), "--planner", "nope"]) == 2

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from rich.console import Console
 
+from conftest import assert_drawn_png
 from deplan.bench import online_contenders as oc
 from deplan.bench import online_report, runner, suites
 from deplan.cli import bench as bench_command
@@ -107,6 +108,7 @@ def test_rows_name_their_job_and_hold_the_online_measures(rows):
             assert r["progress"] > 0.9 and r["goal_error_m"] <= 0.01
 
 
+@pytest.mark.slow
 def test_the_local_process_pool_gives_the_same_rows_and_the_report(suite, rows, tmp_path):
     out = tmp_path / "rows.jsonl"
     planners = ",".join(CONTENDERS)
@@ -119,7 +121,7 @@ def test_the_local_process_pool_gives_the_same_rows_and_the_report(suite, rows, 
     text = (report / "online.md").read_text()
     assert "| robot | contender | N = 1 | N = 2 |" in text
     assert "| arm3dof | offline-path |" in text and "turn-free pairs with offline-path" in text
-    assert (report / "online_success_vs_n.png").stat().st_size > 1000
+    assert_drawn_png(report / "online_success_vs_n.png")
     assert not (report / "summary.md").exists()  # no offline rows
 
 

@@ -30,6 +30,7 @@ def curve():
     return pareto(deplan.Scenario.from_dict(SCENARIO), points=8, stretch=4.0)
 
 
+@pytest.mark.slow
 def test_the_grid_runs_from_the_fastest_duration_to_four_times_it(curve):
     grid = sorted({p.duration_s for p in curve.points})
     assert len(grid) == 8
@@ -58,6 +59,7 @@ def test_the_table_marks_each_optimum(curve):
     assert "| duration (s) | deplan | straight | paper loop |" in table
 
 
+@pytest.mark.slow
 def test_the_command_writes_the_figure_and_tables(tmp_path):
     path = write_scenario(deplan.Scenario.from_dict(SCENARIO), tmp_path / "s.toml")
     out = tmp_path / "pareto"

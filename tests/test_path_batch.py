@@ -134,6 +134,7 @@ def test_compass_search_refines_a_quadratic():
     assert np.all(np.diff(result.history) <= 0)
 
 
+@pytest.mark.slow
 def test_the_paper_search_improves_on_its_best_seed(paper_scenario):
     """The search's history is no longer flat on the paper example: the compass polish
     of DE's best finds a cheaper valid motion than every seed."""

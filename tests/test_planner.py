@@ -56,6 +56,7 @@ def test_paper_example_has_an_obstacle_crossing_the_direct_route(paper_scenario,
     assert paper_plan.path_check.min_clearance < 0.15
 
 
+@pytest.mark.slow
 def test_same_seed_same_plan_bit_for_bit(paper_scenario, paper_plan):
     again = deplan.plan(paper_scenario)
     assert again.q.tobytes() == paper_plan.q.tobytes()
@@ -63,6 +64,7 @@ def test_same_seed_same_plan_bit_for_bit(paper_scenario, paper_plan):
     assert other.q.tobytes() != paper_plan.q.tobytes()
 
 
+@pytest.mark.slow
 def test_pinocchio_backend_plans_the_paper_example(paper_scenario, paper_greedy_plan):
     p = deplan.plan(paper_scenario.with_options(backend="pinocchio", method="greedy"))
     assert p.status == "reached" and p.backend == "pinocchio"
@@ -74,6 +76,7 @@ def test_pinocchio_backend_plans_the_paper_example(paper_scenario, paper_greedy_
     np.testing.assert_allclose(p.q, paper_greedy_plan.q, atol=5e-3)
 
 
+@pytest.mark.slow
 def test_static_example_is_reached():
     p = deplan.plan(deplan.load_scenario(EXAMPLES / "static.toml"))
     assert p.status == "reached" and p.path_check.collision_free

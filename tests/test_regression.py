@@ -23,6 +23,7 @@ def test_every_case_is_recorded():
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.slow
 def test_same_waypoints_bit_for_bit(name):
     plan = plan_case(name)
     recorded = RECORDS[name]

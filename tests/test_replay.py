@@ -30,6 +30,7 @@ def _plan_to(tmp_path, scenario, name="plan.json"):
         ("ur5.toml", {"method": "greedy", "max_steps": 3}),  # a robot known by name
     ],
 )
+@pytest.mark.slow
 def test_replay_from_a_copy_in_another_folder_is_bit_for_bit(tmp_path, example, changes):
     scenario = deplan.load_scenario(EXAMPLES / example)
     if changes:

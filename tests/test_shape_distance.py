@@ -338,6 +338,7 @@ def local_segment(case: tuple) -> tuple:
 
 
 @pytest.mark.parametrize("kind", [BOX, CYLINDER], ids=NAMES.get)
+@pytest.mark.slow
 def test_matches_brute_force_references(kind):
     """Separated: a dense 1-D search; penetrating: a dense search over directions (an
     independent check of the separating-axis and rim candidates, where Coal is loose)."""
@@ -367,6 +368,7 @@ def rim_cases(n: int, seed: int) -> list:
     return out
 
 
+@pytest.mark.slow
 def test_cylinder_rim_depth_matches_brute_force():
     from deplan.kernel.cylinder_distance import segment_cylinder_depth
 

@@ -64,6 +64,7 @@ def wall_plan(wall_scenario):
     return deplan.plan(wall_scenario)
 
 
+@pytest.mark.slow
 def test_the_wall_stands_on_the_obstacle_free_route(ur5, wall_scenario):
     free = deplan.plan(dataclasses.replace(ur5, obstacles=()))
     assert free.reached
@@ -73,6 +74,7 @@ def test_the_wall_stands_on_the_obstacle_free_route(ur5, wall_scenario):
     assert not check.collision_free  # the box is really in the way
 
 
+@pytest.mark.slow
 def test_the_ur5_plans_round_a_wall(wall_scenario, wall_plan):
     assert wall_plan.status == "reached", wall_plan.message
     assert wall_plan.method == "path" and wall_plan.path_check.collision_free
@@ -107,6 +109,7 @@ def test_whole_path_detours_go_round_a_box(wall_scenario):
     assert np.all(np.linalg.norm(ends - WALL.center, axis=1) > reach)
 
 
+@pytest.mark.slow
 def test_a_keyframed_sphere_is_avoided_where_and_when_it_is():
     """The sphere waits 0.8 m above the obstacle-free route, drops onto it for the second
     around the moment the arm passes, and leaves.  Planned with its keyframes the arm

@@ -58,6 +58,7 @@ def test_the_path_method_out_of_time_keeps_its_best_seed(paper_scenario):
     assert plan.search_history is not None and len(plan.search_history) == 2
 
 
+@pytest.mark.slow
 def test_a_generous_limit_changes_nothing(paper_scenario):
     quick = paper_scenario.with_options(method="greedy")
     plan = deplan.plan(quick)
@@ -76,6 +77,7 @@ def test_cli_time_limit_is_recorded(tmp_path):
     assert doc["planner"]["time_limit"] == 1e-9
 
 
+@pytest.mark.slow
 def test_progress_covers_the_search_and_the_final_check(paper_scenario):
     """``on_progress`` hears of the whole-path search's generations, its polish and the
     final check (the greedy steps go to ``on_waypoint``)."""
@@ -87,6 +89,7 @@ def test_progress_covers_the_search_and_the_final_check(paper_scenario):
     assert any(" J" in m for m in heard if m.startswith("whole-path search"))
 
 
+@pytest.mark.slow
 def test_piped_plan_progress_mentions_the_search(tmp_path, capsys, monkeypatch):
     from deplan.cli import common
 

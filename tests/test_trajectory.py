@@ -65,6 +65,7 @@ def test_spline_overshooting_the_velocity_limit_is_refused(static_plan, tmp_path
     )
 
 
+@pytest.mark.slow
 def test_example_arms_keep_within_every_limit(arm_plan, tmp_path):
     robot, motion = arm_plan.robot, arm_plan.trajectory
     fractions = motion.peak_fractions(*_limits(robot))

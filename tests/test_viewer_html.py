@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import base64
 import json
 import re
 from html.parser import HTMLParser
@@ -10,7 +9,13 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 import umsgpack
-from viewer_helpers import plan_file_fixture, plan_path_fixture, robot_plan_document  # noqa: F401 (fixtures)
+from viewer_helpers import (  # noqa: F401 (fixtures)
+    animation_of,
+    decoded_commands,
+    plan_file_fixture,
+    plan_path_fixture,
+    robot_plan_document,
+)
 
 import deplan
 from deplan import cli
@@ -18,19 +23,6 @@ from deplan.collision.clearance import interpolate_path
 from deplan.robot.loading import load_known
 from deplan.viewer import offline
 from deplan.viewer.windows import RecordingWindow
-
-
-def decoded_commands(html: str) -> list[dict]:
-    """The meshcat messages embedded in a page written by deplan."""
-    block = re.search(r"var commands = (\[.*?\]);", html, re.S)
-    assert block, "no embedded commands"
-    return [umsgpack.unpackb(base64.b64decode(b)) for b in json.loads(block.group(1))]
-
-
-def animation_of(commands: list[dict]) -> dict:
-    animations = [c for c in commands if c["type"] == "set_animation"]
-    assert len(animations) == 1
-    return animations[0]
 
 
 def track_keys(animation: dict, path_end: str, name: str) -> list[dict]:
@@ -114,6 +106,7 @@ def test_animation_follows_the_executed_motion(plan_file):
     np.testing.assert_allclose(positions[times[-1]], last, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_obstacle_turns_warning_colour_within_the_margin(plan_file):
     """The obstacle the arm passes closest to warns at that time, and only then."""
     _, scene, source = offline.record_plan(plan_file)
@@ -208,10 +201,13 @@ def test_recording_window_keeps_the_final_state():
     ]
 
 
-def test_view_html_command(plan_path, tmp_path, capsys):
+def test_view_html_command(plan_path, plan_file, tmp_path, capsys):
     out = tmp_path / "view.html"
     assert cli.main(["view", str(plan_path), "--html", str(out)]) == 0
-    assert out.stat().st_size > 100_000 and "MeshCat.Viewer" in out.read_text()
+    text = out.read_text()
+    paths = {a["path"] for a in animation_of(decoded_commands(text))["animations"]}
+    obstacles = {f"/meshcat/deplan/obstacles/{j}" for j in range(len(plan_file.obstacles))}
+    assert "MeshCat.Viewer" in text and obstacles <= paths  # the plan's scene, animated
 
 
 def test_view_bad_plan_is_one_line_exit_2(tmp_path, capsys):

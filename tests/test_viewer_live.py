@@ -16,8 +16,15 @@ from pathlib import Path
 
 import pytest
 import umsgpack
-from viewer_helpers import EXAMPLES, ROOT, plan_path_fixture  # noqa: F401 (fixture)
+from viewer_helpers import (  # noqa: F401 (fixture)
+    EXAMPLES,
+    ROOT,
+    animation_of,
+    decoded_commands,
+    plan_path_fixture,
+)
 
+from conftest import assert_drawn_png
 from deplan import cli
 from deplan.viewer.server import url_host
 
@@ -177,6 +184,7 @@ needs_proc = pytest.mark.skipif(
 
 
 @needs_proc
+@pytest.mark.slow
 def test_live_view_serves_on_loopback_only(plan_path, deplan_process):
     port = _free_port()
     view = deplan_process("view", str(plan_path), "--port", str(port), "--no-browser")
@@ -202,6 +210,7 @@ def test_live_view_serves_on_loopback_only(plan_path, deplan_process):
 
 
 @needs_proc
+@pytest.mark.slow
 def test_plan_view_shows_waypoints_live_then_the_plan(deplan_process, tmp_path):
     port = _free_port()
     html, plots = tmp_path / "view.html", tmp_path / "plots"
@@ -223,5 +232,9 @@ def test_plan_view_shows_waypoints_live_then_the_plan(deplan_process, tmp_path):
     messages = asyncio.run(_scene_messages(f"ws://127.0.0.1:{port}/", "ee_path/waypoints"))
     waypoints = next(m for m in messages if m.get("path", "").endswith("ee_path/waypoints"))
     assert waypoints["type"] == "set_object"  # the end-effector path is shown
-    assert html.stat().st_size > 100_000 and len(list(plots.glob("*.png"))) == 5
+    animated = {a["path"] for a in animation_of(decoded_commands(html.read_text()))["animations"]}
+    assert {f"/meshcat/deplan/obstacles/{j}" for j in range(3)} <= animated  # the paper's 3
+    assert len(list(plots.glob("*.png"))) == 5
+    for png in plots.glob("*.png"):
+        assert_drawn_png(png)
     assert run.stop() == 0  # the plan's exit status (reached) after the viewer stops

@@ -30,6 +30,7 @@ def furnished(request, tmp_path_factory):
     return scenario, plan, path
 
 
+@pytest.mark.slow
 def test_furnished_examples_reach_and_validate(furnished):
     scenario, plan, path = furnished
     assert scenario.world.floor
@@ -94,6 +95,7 @@ def test_furnished_example_renders_its_furniture(furnished, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["table", "shelf"])
+@pytest.mark.slow
 def test_furnished_families_generate_valid_scenarios(name, tmp_path):
     """``deplan bench generate --families table,shelf``: floor, boxes and moving shapes;
     the scenario file reads back to the same obstacles."""
@@ -114,6 +116,7 @@ def test_furnished_families_generate_valid_scenarios(name, tmp_path):
         assert goal_z > scenario.world.floor_height + 0.05
 
 
+@pytest.mark.slow
 def test_a_furnished_family_scenario_plans_and_validates(tmp_path):
     robot, backend = suites.suite_robot("arm3dof")
     fam = suites.family("table")

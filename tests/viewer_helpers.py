@@ -7,14 +7,18 @@ The fixtures are imported by the ``test_viewer_*`` modules (pytest finds them by
 
 from __future__ import annotations
 
+import base64
 import colorsys
 import io
+import json
 import math
+import re
 from collections import Counter
 from pathlib import Path
 
 import numpy as np
 import pytest
+import umsgpack
 
 import deplan
 from deplan.io.plan_file import write_plan_json
@@ -36,6 +40,19 @@ def plan_path_fixture(paper_greedy_plan, tmp_path_factory) -> Path:
 def plan_file_fixture(plan_path):
     """The plan of ``plan_path``, read back."""
     return deplan.read_plan(plan_path)
+
+
+def decoded_commands(html: str) -> list[dict]:
+    """The meshcat messages embedded in a page written by deplan."""
+    block = re.search(r"var commands = (\[.*?\]);", html, re.S)
+    assert block, "no embedded commands"
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in json.loads(block.group(1))]
+
+
+def animation_of(commands: list[dict]) -> dict:
+    animations = [c for c in commands if c["type"] == "set_animation"]
+    assert len(animations) == 1
+    return animations[0]
 
 
 def chromium_or_skip() -> str:
