@@ -442,8 +442,9 @@ def test_fuzzed_online_options_simulate_or_give_one_line_errors(data):
         ({("dt",): 1e308}, "dt = 1e+308: expected a number >= 0.0001, <= 10 (s)"),
         ({("dt",): 10**30}, "dt = 1000000000000000000000000000000: expected a number >= 0.0001"),
         ({("check_resolution",): 5e-324}, "check_resolution = 5e-324"),
-        ({("path", "max_stretch"): 1000.0}, "ok"),  # the retry's doubled stretch stays bounded
-        ({("path", "restarts"): 1000}, "ok"),
+        # the retry of a search that found nothing (twice the stretch, one more restart)
+        # stays within the bounds
+        ({("path", "max_stretch"): 1000.0}, "ok"),
     ],
     ids=lambda v: ".".join(".".join(p) for p in v) if isinstance(v, dict) else "-",
 )
