@@ -31,6 +31,13 @@ from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import scenario_to_dict
 
 EXAMPLES_TO_RUN = int(os.environ.get("DEPLAN_FUZZ_EXAMPLES", "200"))
+#: every fuzz test: the same cases on every run, no time limit per case
+FUZZ = settings(
+    derandomize=True,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 PAPER_SCENARIO = deplan.load_scenario(EXAMPLES / "paper.toml")
 BASE = scenario_to_dict(PAPER_SCENARIO, EXAMPLES)
 
@@ -147,13 +154,7 @@ def check_from_dict(data: dict) -> str:
     return "ok"
 
 
-@settings(
-    max_examples=EXAMPLES_TO_RUN,
-    derandomize=True,
-    deadline=None,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(FUZZ, max_examples=EXAMPLES_TO_RUN)
 @given(st.data())
 def test_malformed_scenario_dicts_give_a_scenario_or_one_line_errors(data):
     scenario = copy.deepcopy(BASE)
@@ -199,13 +200,7 @@ ROBOT_KEYS = st.fixed_dictionaries(
 )
 
 
-@settings(
-    max_examples=max(20, EXAMPLES_TO_RUN // 2),
-    derandomize=True,
-    deadline=None,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(FUZZ, max_examples=max(20, EXAMPLES_TO_RUN // 2))
 @given(ROBOT_KEYS, st.sampled_from(["urdf", "name", "both", "none"]))
 def test_robot_tables_give_a_scenario_or_one_line_errors(extras, how):
     """The robot table's optional keys, with values of about the right shape, reach the
@@ -362,13 +357,7 @@ def quick_base(method: str = "greedy") -> dict:
     return data
 
 
-@settings(
-    max_examples=EXAMPLES_TO_RUN,
-    derandomize=True,
-    deadline=None,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(FUZZ, max_examples=EXAMPLES_TO_RUN)
 @given(st.data())
 def test_fuzzed_options_and_tables_plan_or_give_one_line_errors(data):
     """1 to 4 planner options set to anything (bounds' edges, values within them, wrong
@@ -413,13 +402,7 @@ def _quick_online(table: dict) -> dict:
     return out
 
 
-@settings(
-    max_examples=max(10, EXAMPLES_TO_RUN // 10),
-    derandomize=True,
-    deadline=None,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(FUZZ, max_examples=max(10, EXAMPLES_TO_RUN // 10))
 @given(st.data())
 def test_fuzzed_online_options_simulate_or_give_one_line_errors(data):
     """1 to 3 ``[online]`` options set to anything: ``deplan.simulate`` runs the paper's
