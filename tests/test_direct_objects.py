@@ -157,7 +157,7 @@ def test_huge_option_values_are_refused_clearly(table, key, value, bound):
 def test_huge_integers_for_numbers_are_refused_not_overflowing():
     data = _paper_dict()
     data["planner"]["dt"] = 10**400
-    with pytest.raises(ScenarioError, match=r"\[planner\] dt = .*: expected a number > 0"):
+    with pytest.raises(ScenarioError, match=r"\[planner\] dt = .*: expected a number >= 0.0001"):
         deplan.Scenario.from_dict(data, base_dir=EXAMPLES)
     data = _paper_dict()
     data["obstacle"][0]["radius"] = 10**400

@@ -142,7 +142,7 @@ BAD_SCENARIOS = [
         "exactly one of 'radius'",
     ),
     ("no radius", "radius = 0.10", "", "exactly one of 'radius'"),
-    ("zero dt", "seed = 3", "seed = 3\ndt = 0.0", "dt = 0.0: expected a number > 0 (s)"),
+    ("zero dt", "seed = 3", "seed = 3\ndt = 0.0", "dt = 0.0: expected a number >= 0.0001"),
     ("negative dt", "seed = 3", "seed = 3\ndt = -0.1", "dt = -0.1"),
     ("zero tolerance", "seed = 3", "seed = 3\ngoal_tolerance = 0", "goal_tolerance = 0"),
     ("negative tolerance", "seed = 3", "seed = 3\ngoal_tolerance = -1.0", "goal_tolerance = -1.0"),

@@ -16,8 +16,8 @@ import numpy as np
 
 from deplan.config.table_reader import TableReader
 from deplan.errors import shown
-from deplan.schema import is_finite
 from deplan.robot.drive import PARAMETERS, REGENERATION, DriveOverrides
+from deplan.schema import is_finite
 
 DRIVE_KEYS = {"preset", "regeneration", "idle_power", *PARAMETERS}
 

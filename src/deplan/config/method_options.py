@@ -39,7 +39,8 @@ class CostOptions:
         1.0, "number", minimum=0.0, maximum=MAX_WEIGHT, doc="weight of K" + WEIGHT_WHY
     )
     w_distance: float = option(
-        1.0, "number", minimum=0.0, maximum=MAX_WEIGHT, doc="weight of the goal distance" + WEIGHT_WHY
+        1.0, "number", minimum=0.0, maximum=MAX_WEIGHT,
+        doc="weight of the goal distance" + WEIGHT_WHY,
     )
     normalize: bool = option(True, "boolean", doc="divide energies by E = m g L, lengths by L")
     penalty: float = option(
