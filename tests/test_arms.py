@@ -145,7 +145,9 @@ def test_analytic_backend_refuses_a_ur5(known_arms):
 @pytest.mark.slow
 def test_example_arms_reach_around_a_moving_obstacle(example):
     scenario = deplan.load_scenario(EXAMPLES / example)
-    plan = deplan.plan(scenario)
+    # no wall-clock stop: under load (or with the other test files beside it) a first run
+    # compiling its kernels once ran out of the default 120 s
+    plan = deplan.plan(scenario.with_options(time_limit=3600.0))
     assert plan.status == "reached", plan.message
     assert plan.path_check.collision_free
     assert plan.path_check.min_clearance < 0.1, "an obstacle came close: the arm had to avoid it"
