@@ -81,6 +81,7 @@ def test_unknown_family_robot_and_planner(tmp_path):
         runner.run_suite([tmp_path], ["magic"], [0])
 
 
+@pytest.mark.slow
 def test_tiny_suite_end_to_end(tmp_path):
     """2 scenarios x 2 planners x 2 seeds: generate, run (validated), report."""
     assert (
@@ -183,15 +184,20 @@ def test_follow_respects_the_velocity_limits():
     assert len(follow(np.zeros(2), [np.array([1.0, 0.0])], step, 3)) == 3
 
 
-@pytest.mark.parametrize("name", ["straight", "random"])
-def test_contenders_plan_the_paper_example(name):
+@pytest.mark.parametrize(
+    "name, status, waypoints, energy",
+    [("straight", "reached", 17, 60.344), ("random", "not_reached", 41, 89.950)],
+)
+def test_contenders_plan_the_paper_example(name, status, waypoints, energy):
+    """The straight line reaches the goal in 16 steps; the seeded random walk uses its 40
+    steps without reaching it (recorded numbers, J)."""
     plan = CONTENDERS[name].run(
         deplan.load_scenario(__import__("conftest").EXAMPLES / "paper.toml").with_options(
             max_steps=40
         )
     )
-    assert plan.status in ("reached", "not_reached", "collision")
-    assert plan.metrics is not None and len(plan.q) >= 2
+    assert (plan.status, len(plan.q)) == (status, waypoints)
+    assert plan.metrics.energy.energy == pytest.approx(energy, rel=1e-3)
 
 
 @pytest.mark.parametrize("name", ["de-paper", "de-paper-basic", "random"])
@@ -203,6 +209,7 @@ def test_per_waypoint_contenders_run_the_greedy_loop(name):
     assert plan.method == "greedy" and len(plan.history) == plan.steps == 3
 
 
+@pytest.mark.slow
 def test_optional_contenders_run_when_installed():
     pytest.importorskip("pymoo")
     pytest.importorskip("cma")
