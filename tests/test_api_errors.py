@@ -15,9 +15,9 @@ from hypothesis import strategies as st
 import deplan
 from conftest import EXAMPLES
 from deplan.config.method_options import CostOptions, PathOptions
+from deplan.config.online_options import OnlineOptions
 from deplan.config.planner_options import PlannerOptions
 from deplan.errors import DeplanError, OptionError
-from deplan.config.online_options import OnlineOptions
 from deplan.optimize.options import DEOptions
 from deplan.world import Keyframes, Obstacle, World
 

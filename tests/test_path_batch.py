@@ -135,6 +135,7 @@ def test_compass_search_refines_a_quadratic():
     assert np.all(np.diff(result.history) <= 0)
 
 
+@pytest.mark.slow
 def test_the_paper_search_improves_on_its_best_seed():
     """The search's history is no longer flat on the paper's scenario (without acceleration
     limits, as the paper has it; with them the seed is already within 0.2 %): the compass

@@ -13,7 +13,8 @@ from deplan.backends import make_backend
 from deplan.backends.sweep import grid_size
 from deplan.collision.path_check import check_path
 from deplan.planning.cost import CostOptions, StepCost
-from deplan.world.obstacles import Obstacle, ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.obstacles import Obstacle
 
 
 def with_cost(scenario, **changes):
@@ -56,6 +57,7 @@ def test_paper_example_has_an_obstacle_crossing_the_direct_route(paper_scenario,
     assert paper_plan.path_check.min_clearance < 0.15
 
 
+@pytest.mark.slow
 def test_same_seed_same_plan_bit_for_bit(paper_scenario, paper_plan):
     again = deplan.plan(paper_scenario)
     assert again.q.tobytes() == paper_plan.q.tobytes()
@@ -63,6 +65,7 @@ def test_same_seed_same_plan_bit_for_bit(paper_scenario, paper_plan):
     assert other.q.tobytes() != paper_plan.q.tobytes()
 
 
+@pytest.mark.slow
 def test_pinocchio_backend_plans_the_paper_example(paper_greedy_plan):
     from conftest import PAPER_URDF  # the greedy plan's scenario (no acceleration limits)
 
@@ -81,6 +84,7 @@ def test_pinocchio_backend_plans_the_paper_example(paper_greedy_plan):
     np.testing.assert_allclose(p.q[-1], paper_greedy_plan.q[-1], atol=0.05)
 
 
+@pytest.mark.slow
 def test_static_example_is_reached():
     p = deplan.plan(deplan.load_scenario(EXAMPLES / "static.toml"))
     assert p.status == "reached" and p.path_check.collision_free

@@ -16,6 +16,7 @@ import numpy as np
 from deplan.backends.sweep import next_sample
 from deplan.kernel.distance import shapes_min, sphere_min
 from deplan.kernel.fk import fk_one, segments_one
+from deplan.kernel.points_distance import STACK
 
 
 @numba.njit(cache=True)
@@ -40,11 +41,12 @@ def sweep_rows(
     nj, C = kin[0].shape[0], caps[0].shape[0]
     nq = q_prev.shape[0]
     cap_radius = caps[3]
-    kinds, rots, dims, mode, radius, plain = shapes
+    kinds, rots, dims, mode, radius, plain, clouds = shapes
     R, p = np.empty((nj, 3, 3)), np.empty((nj, 3))
     L, E = np.empty((3, 3)), np.empty((3, 3))
     A, B = np.empty((C, 3)), np.empty((C, 3))
     half = np.empty(C)
+    stack = np.empty(STACK, np.int64)
     q = np.empty(nq)
     for n in range(dQ.shape[0]):
         best_n = floor
@@ -59,7 +61,9 @@ def sweep_rows(
             if plain:
                 best = sphere_min(A, B, cap_radius, x, radius, pairs, half)
             else:
-                best = shapes_min(A, B, cap_radius, x, kinds, rots, dims, mode, pairs, half)
+                best = shapes_min(
+                    A, B, cap_radius, x, kinds, rots, dims, mode, clouds, pairs, half, stack
+                )
             found = min(best, floor)
             if found < best_n:
                 best_n = found

@@ -22,7 +22,7 @@ import numpy as np
 
 from deplan.backends.base import Backend
 from deplan.world.clearance_kinds import describe_clearances
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 
 @dataclass(frozen=True, eq=False)

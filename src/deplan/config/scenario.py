@@ -41,7 +41,8 @@ from deplan.errors import (
 from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
 from deplan.robot import known as robots
 from deplan.world.floor import World, floor_problem
-from deplan.world.obstacles import Obstacle, ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
+from deplan.world.obstacles import Obstacle
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -83,6 +84,10 @@ LIMIT_KEYS = {
 }
 CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
+
+#: the largest joint velocity (rad/s) and acceleration (rad/s^2) ``[robot.limits]`` takes:
+#: ten times the fastest arm drives' (about 100 rad/s and 1e5 rad/s^2)
+JOINT_RATE_BOUNDS = {"velocity": 1e3, "acceleration": 1e6}
 
 
 @checked_arguments
@@ -215,9 +220,10 @@ def _limits(source: str, data: Any) -> LimitOverrides | None:
             values[key] = np.radians(_numbers(table, f"{key}_deg", "degrees"))
         else:
             values[key] = None
-    for key in ("velocity", "acceleration"):
-        if values[key] is not None and np.any(values[key] <= 0):
-            table.fail(f"[robot.limits] {key} = {values[key].tolist()}: expected > 0")
+    for key, most in JOINT_RATE_BOUNDS.items():
+        if values[key] is not None and np.any((values[key] <= 0) | (values[key] > most)):
+            shown = values[key].tolist()
+            table.fail(f"[robot.limits] {key} = {shown}: expected > 0, <= {most:g}")
     return LimitOverrides(**values)
 
 
@@ -333,7 +339,7 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenari
     raw_obstacles = data.get("obstacle", [])
     if not isinstance(raw_obstacles, list):
         top.fail("obstacles are written as [[obstacle]] tables")
-    obstacles = tuple(read_obstacle(source, i, o) for i, o in enumerate(raw_obstacles))
+    obstacles = tuple(read_obstacle(source, i, o, base_dir) for i, o in enumerate(raw_obstacles))
     world = read_world(source, data.get("world"), robot)
     options = _planner_options(source, data.get("planner", {}))
     online = read_online(source, data.get("online"))

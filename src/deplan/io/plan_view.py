@@ -20,7 +20,7 @@ import pinocchio as pin
 from deplan.errors import DeplanError, PlanFileError
 from deplan.io.plan_file import PlanFile, plan_to_dict
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 if TYPE_CHECKING:  # a type only: planning sits above io
     from deplan.planning.result import Plan
