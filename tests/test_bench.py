@@ -193,9 +193,8 @@ def test_contenders_plan_the_paper_example(name, status, waypoints, energy):
     """The straight line reaches the goal in 16 steps; the seeded random walk uses its 40
     steps without reaching it (recorded numbers, J)."""
     plan = CONTENDERS[name].run(
-        deplan.load_scenario(__import__("conftest").EXAMPLES / "paper.toml").with_options(
-            max_steps=40
-        )
+        # the paper's scenario by URDF file (no acceleration limits): the recorded numbers'
+        deplan.load_scenario(__import__("conftest").PAPER_URDF).with_options(max_steps=40)
     )
     assert (plan.status, len(plan.q)) == (status, waypoints)
     assert plan.metrics.energy.energy == pytest.approx(energy, rel=1e-3)
