@@ -20,7 +20,7 @@ from deplan.config.scenario_writer import write_scenario
 from deplan.errors import DeplanError
 from deplan.motion.trajectory import Trajectory
 from deplan.online.options import PLANNERS
-from deplan.validate_world import CollisionInterval
+from deplan.validate.world import CollisionInterval
 from deplan.world.motion import Keyframes
 from deplan.world.obstacles import Obstacle
 

@@ -20,7 +20,7 @@ from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario import Scenario, tomllib
 from deplan.config.scenario_writer import scenario_to_dict, scenario_to_toml
 from deplan.errors import DeplanError, ScenarioError
-from deplan.validate_world import WorldScene
+from deplan.validate.world import WorldScene
 from deplan.world.motion import segment_speeds
 
 SPACE = ro.Workspace(center=[0.0, 0.0, 0.5], radius=1.0, keepout=0.15, floor=0.02)

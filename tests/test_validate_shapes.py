@@ -23,7 +23,7 @@ from deplan.io.plan_file import read_plan
 from deplan.io.plan_robot import robot_block
 from deplan.motion.trajectory import executed_motion
 from deplan.validate import validate_plan
-from deplan.validate_world import WorldScene, vertical_motion
+from deplan.validate.world import WorldScene, vertical_motion
 from deplan.world.coal_shapes import coal_geometry
 
 SWEEP = [[-0.5, np.pi / 2, 0.0], [0.5, np.pi / 2, 0.0]]  # 1 rad/s, the velocity limit

@@ -14,30 +14,27 @@ planner's cost, backends or collision sweep:
   ``ObstacleSet.max_speed``: the largest velocity or fastest keyframe segment);
   every capsule-obstacle pair (spheres, boxes, capsules, cylinders, half-spaces and
   the floor) and self-collision pair is measured with Coal at every sample
-  (:mod:`deplan.validate_world`).  Reported: the smallest signed clearance, where
+  (:mod:`deplan.validate.world`).  Reported: the smallest signed clearance, where
   and when, and every interval of samples in collision.  Between two samples the
   clearance can dip at most ``spacing`` below the smaller of them;
 * the floor: capsules its entry exempts (``exempt_capsules``) are left out of the
   floor check only when no joint can change their height, and the goal must not be
-  below it (:func:`deplan.validate_world.check_floor`);
+  below it (:func:`deplan.validate.world.check_floor`);
 * the final goal error against the tolerance;
 * when the plan has a ``trajectory`` (the executed motion), that motion instead of the
   linear one for collisions, and its limits, consistency and rest
-  (:mod:`deplan.validate_motion`); a plan without one is checked the old way, with a
+  (:mod:`deplan.validate.motion`); a plan without one is checked the old way, with a
   warning.
 
-The module is callable: ``deplan.validate(plan_or_path)`` (:func:`validate`) checks a
-:class:`~deplan.planning.result.Plan` just planned, a plan file read with
-``deplan.read_plan`` or the path of one, and returns a :class:`ValidationReport` whose
-``valid`` is the verdict and ``problems`` says what is wrong, one sentence each.
+:func:`validate` takes a :class:`~deplan.planning.result.Plan`, a plan file or its path;
+:func:`validate_plan` a parsed plan file.  The package :mod:`deplan.validate` is callable
+with :func:`validate`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import sys
-import types
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -51,8 +48,8 @@ from deplan.io.plan_robot import plan_drive
 from deplan.motion.energy import mechanical_power, sampled_energy
 from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
-from deplan.validate_motion import check_motion, motion_samples
-from deplan.validate_world import CollisionInterval, WorldScene, check_floor, continuous_check
+from deplan.validate.motion import check_motion, motion_samples
+from deplan.validate.world import CollisionInterval, WorldScene, check_floor, continuous_check
 
 if TYPE_CHECKING:
     from deplan.planning.result import Plan
@@ -331,18 +328,3 @@ def validate(
             f"path of a plan JSON"
         )
     return validate_plan(plan_file, spacing=spacing)
-
-
-class _CallableModule(types.ModuleType):
-    """This module, callable: ``deplan.validate(plan_or_path)`` is :func:`validate`.
-
-    ``deplan.validate`` names this module (``from deplan.validate import validate_plan``
-    keeps working), so the public function of the same name is the module's call."""
-
-    def __call__(
-        self, plan_or_path: Plan | PlanFile | str | Path, spacing: float = DEFAULT_SPACING
-    ) -> ValidationReport:
-        return validate(plan_or_path, spacing)
-
-
-sys.modules[__name__].__class__ = _CallableModule
