@@ -262,7 +262,7 @@ def _scenario(args: argparse.Namespace) -> Scenario:
     """The scenario file given, or the scenario a plan file records (``--replay``)."""
     from deplan.config.scenario import load_scenario, scenario_of_plan
     from deplan.errors import ScenarioError
-    from deplan.io.plan_file import read_plan
+    from deplan.io.plan_reader import read_plan
 
     if (args.scenario is None) == (args.replay is None):
         raise ScenarioError("give a scenario file or --replay PLAN (one of them)")
@@ -316,7 +316,7 @@ def _write_trajectory(plan: Plan, args: argparse.Namespace) -> None:
     """``--trajectory`` and ``--trajectory-csv``: the executed motion at ``--rate``."""
     if args.trajectory is None and args.trajectory_csv is None:
         return
-    from deplan.io.plan_file import write_trajectory_csv
+    from deplan.io.plan_writer import write_trajectory_csv
     from deplan.io.trajectory_export import write_joint_trajectory
     from deplan.motion.trajectory import executed_motion
 
@@ -342,7 +342,7 @@ def _report(
     viewer: LiveViewer | None,
 ) -> int:
     """Write the plan's files, print the summary, show it in ``viewer``; the exit status."""
-    from deplan.io.plan_file import write_plan_csv, write_plan_json
+    from deplan.io.plan_writer import write_plan_csv, write_plan_json
 
     margin = scenario.options.cost.safety_margin
     if args.out:

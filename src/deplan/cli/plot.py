@@ -30,7 +30,7 @@ def print_written(written: dict[str, Path], console: Console) -> None:
 
 def run(args: argparse.Namespace, console: Console) -> int:
     check_output_dir("DIR", args.directory)
-    from deplan.io.plan_file import read_plan
+    from deplan.io.plan_reader import read_plan
     from deplan.plots import write_plots
 
     written = write_plots(read_plan(args.plan), args.directory)

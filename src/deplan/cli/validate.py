@@ -88,7 +88,7 @@ def report_table(report: ValidationReport) -> Table:
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
-    from deplan.io.plan_file import read_plan
+    from deplan.io.plan_reader import read_plan
     from deplan.validate import DEFAULT_SPACING, validate_plan
 
     spacing = DEFAULT_SPACING if args.spacing is None else args.spacing

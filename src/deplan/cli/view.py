@@ -43,7 +43,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, console: Console) -> int:
     from deplan.errors import DeplanError
-    from deplan.io.plan_file import read_plan
+    from deplan.io.plan_reader import read_plan
 
     if args.at is not None and (args.html is None or not math.isfinite(args.at) or args.at < 0):
         raise DeplanError(f"--at {args.at}: expected a time >= 0 s, with --html")

@@ -21,7 +21,7 @@ from deplan.robot import known as robots
 from deplan.robot.drive import DriveModel
 
 if TYPE_CHECKING:
-    from deplan.io.plan_file import PlanFile
+    from deplan.io.plan_record import PlanFile
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """One view of a plan, in memory (:class:`~deplan.planning.result.Plan`) or a file
-(:class:`~deplan.io.plan_file.PlanFile`): the ``deplan.plan/2`` (or ``/1``) document, its
+(:class:`~deplan.io.plan_record.PlanFile`): the ``deplan.plan/2`` (or ``/1``) document, its
 arrays, and the robot.
 
 The viewer (:mod:`deplan.viewer`) and the figures (:mod:`deplan.plots`) read plans only
@@ -18,7 +18,8 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import DeplanError, PlanFileError
-from deplan.io.plan_file import PlanFile, plan_to_dict
+from deplan.io.plan_record import PlanFile
+from deplan.io.plan_writer import plan_to_dict
 from deplan.planning.result import Plan
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet

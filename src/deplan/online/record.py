@@ -1,6 +1,6 @@
 """The record of a closed-loop run: :class:`OnlineRun`, written as a ``deplan.plan/2`` file.
 
-The plan file is the one every plan reader reads (:mod:`deplan.io.plan_file`): ``t``/``q``
+The plan file is the one every plan reader reads (:mod:`deplan.io.plan_reader`): ``t``/``q``
 are the arm's positions at the ticks (``dt`` the replan period), ``trajectory`` the motion
 the arm executed (the B-spline of the committed control points, sampled at 125 Hz and at
 rest at both ends), ``obstacles`` the obstacles' *true* motion.  An ``online`` block adds
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from deplan.io.plan_file import _floats, plan_to_dict
+from deplan.io.plan_writer import _floats, plan_to_dict
 from deplan.motion.energy import EnergyReport, energy_model, mechanical_power, sampled_energy
 from deplan.motion.metrics import MotionMetrics, end_effector_path
 from deplan.motion.trajectory import DEFAULT_RATE_HZ, Trajectory, rnea

@@ -1,5 +1,5 @@
 """The result of planning: :class:`Plan`, a path and how it was found (its files are
-:mod:`deplan.io.plan_file`)."""
+:mod:`deplan.io.plan_writer`)."""
 
 from __future__ import annotations
 
@@ -129,13 +129,13 @@ class Plan:
     def to_json(self, path: str | Path) -> Path:
         """Write this plan as a ``deplan.plan/2`` JSON file (:func:`deplan.write_plan_json`);
         returns the path."""
-        from deplan.io.plan_file import write_plan_json
+        from deplan.io.plan_writer import write_plan_json
 
         return write_plan_json(self, path)
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the joint trajectory as CSV, ``t_s`` (s) and one column per joint (rad)
         (:func:`deplan.write_plan_csv`); returns the path."""
-        from deplan.io.plan_file import write_plan_csv
+        from deplan.io.plan_writer import write_plan_csv
 
         return write_plan_csv(self, path)

@@ -1,7 +1,7 @@
 """Figures of a plan as PNG files: the paper's Fig. 5 and Fig. 6, joints, clearance, energy.
 
 Each ``*_figure`` function takes a plan (a :class:`~deplan.planning.result.Plan`, a
-:class:`~deplan.io.plan_file.PlanFile` or its :class:`~deplan.io.plan_view.PlanSource`)
+:class:`~deplan.io.plan_record.PlanFile` or its :class:`~deplan.io.plan_view.PlanSource`)
 and returns a matplotlib ``Figure`` drawn from the plan's data only;
 :func:`write_plots` saves them all.  No pyplot: figures are plain
 ``matplotlib.figure.Figure`` objects rendered with Agg, so nothing global changes and

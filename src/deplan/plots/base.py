@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
-from deplan.io.plan_file import PlanFile
+from deplan.io.plan_record import PlanFile
 from deplan.io.plan_view import PlanSource
 from deplan.planning.result import Plan
 

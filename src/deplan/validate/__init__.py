@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 from deplan.validate.report import DEFAULT_SPACING, ValidationReport, validate, validate_plan
 
 if TYPE_CHECKING:
-    from deplan.io.plan_file import PlanFile
+    from deplan.io.plan_record import PlanFile
     from deplan.planning.result import Plan
 
 __all__ = ["DEFAULT_SPACING", "ValidationReport", "validate", "validate_plan"]

@@ -43,8 +43,10 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import PlanFileError
-from deplan.io.plan_file import PlanFile, parse_plan, plan_to_dict, read_plan
+from deplan.io.plan_reader import parse_plan, read_plan
+from deplan.io.plan_record import PlanFile
 from deplan.io.plan_robot import plan_drive
+from deplan.io.plan_writer import plan_to_dict
 from deplan.motion.energy import mechanical_power, sampled_energy
 from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
@@ -307,7 +309,7 @@ def validate(
     """Check a plan independently of the planner (see the module docstring).
 
     ``plan_or_path`` is a :class:`~deplan.planning.result.Plan` (checked in memory, as
-    the file ``Plan.to_json`` would write), a :class:`~deplan.io.plan_file.PlanFile` or
+    the file ``Plan.to_json`` would write), a :class:`~deplan.io.plan_record.PlanFile` or
     the path of a plan JSON; ``spacing`` (m) is the largest motion of any point between
     two collision samples.  Returns a :class:`ValidationReport`; raises
     :class:`~deplan.errors.PlanFileError` when the file is missing or malformed, or its

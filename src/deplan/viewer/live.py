@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from deplan.io.plan_file import PlanFile
+from deplan.io.plan_record import PlanFile
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.offline import make_scene

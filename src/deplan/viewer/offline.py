@@ -7,8 +7,8 @@ import math
 from pathlib import Path
 
 from deplan.errors import DeplanError
-from deplan.io.plan_file import PlanFile
 from deplan.io.plan_obstacles import read_obstacles
+from deplan.io.plan_record import PlanFile
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
