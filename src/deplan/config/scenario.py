@@ -2,7 +2,8 @@
 
 The key names are a contract that outside tools write; every key is checked
 and an unknown key is an error, so a typo is never silently ignored.  See the
-README's "Scenario format" for a commented example.
+README's "Scenario format" for a commented example.  The `[robot]` table is read by
+:mod:`deplan.config.robot_reader`.
 """
 
 from __future__ import annotations
@@ -16,22 +17,25 @@ from typing import Any
 import numpy as np
 
 from deplan import schema
-from deplan.config.drive_reader import read_drive
 from deplan.config.goal import GOAL_KEYS, GoalSpec, read_goal
 from deplan.config.obstacle_reader import OBSTACLE_KEYS, read_obstacle  # noqa: F401
 from deplan.config.online_reader import online_problem, read_online
 from deplan.config.planner_options import PlannerOptions
+from deplan.config.robot_reader import (  # noqa: F401  (the keys are re-exported)
+    CAPSULE_KEYS,
+    LIMIT_KEYS,
+    ROBOT_KEYS,
+    read_robot,
+)
 from deplan.config.table_reader import TableReader as _Reader
-from deplan.config.table_reader import numbers as _numbers
 from deplan.config.world_reader import (  # noqa: F401  (the keys are re-exported)
     WORLD_KEYS,
     base_height,
     default_world,
     read_world,
 )
-from deplan.errors import DeplanError, OptionError, ScenarioError, path_of, shown
-from deplan.robot import CapsuleSpec, LimitOverrides, Robot, load_robot
-from deplan.robot import known as robots
+from deplan.errors import OptionError, ScenarioError, path_of, shown
+from deplan.robot import Robot
 from deplan.world.floor import World, floor_problem
 from deplan.world.obstacles import Obstacle, ObstacleSet
 
@@ -51,29 +55,6 @@ TOP_KEYS = {
     "planner",
     "online",
 }
-ROBOT_KEYS = {
-    "name",
-    "urdf",
-    "ee_frame",
-    "package_dirs",
-    "srdf",
-    "locked_joints",
-    "self_collision",
-    "limits",
-    "capsule",
-    "drive",
-}
-LIMIT_KEYS = {
-    "lower",
-    "upper",
-    "velocity",
-    "acceleration",
-    "lower_deg",
-    "upper_deg",
-    "velocity_deg",
-    "acceleration_deg",
-}
-CAPSULE_KEYS = {"link", "a", "b", "radius"}
 START_KEYS = {"q", "q_deg"}
 
 
@@ -200,98 +181,6 @@ class Scenario:
         return replace(self, options=replace(self.options, **changes))
 
 
-def _limits(source: str, data: Any) -> LimitOverrides | None:
-    if data is None:
-        return None
-    table = _Reader(source, "robot.limits", data, LIMIT_KEYS)
-    values: dict[str, np.ndarray | None] = {}
-    units = (("lower", "rad"), ("upper", "rad"), ("velocity", "rad/s"), ("acceleration", "rad/s^2"))
-    for key, unit in units:
-        if table.has(key) and table.has(f"{key}_deg"):
-            table.fail(f"[robot.limits] give '{key}' ({unit}) or '{key}_deg', not both")
-        if table.has(key):
-            values[key] = _numbers(table, key, unit)
-        elif table.has(f"{key}_deg"):
-            values[key] = np.radians(_numbers(table, f"{key}_deg", "degrees"))
-        else:
-            values[key] = None
-    for key in ("velocity", "acceleration"):
-        if values[key] is not None and np.any(values[key] <= 0):
-            table.fail(f"[robot.limits] {key} = {values[key].tolist()}: expected > 0")
-    return LimitOverrides(**values)
-
-
-def _capsules(source: str, data: Any) -> list[CapsuleSpec]:
-    if not isinstance(data, list):
-        raise ScenarioError(f"{source}: capsules are written as [[robot.capsule]] tables")
-    specs = []
-    for k, entry in enumerate(data):
-        table = _Reader(source, f"robot.capsule {k + 1}", entry, CAPSULE_KEYS)
-        specs.append(
-            CapsuleSpec(
-                link=table.string("link"),
-                a=table.vector("a", 3, "m, in the link's frame"),
-                b=table.vector("b", 3, "m, in the link's frame"),
-                radius=table.number("radius", positive=True, unit="m"),
-            )
-        )
-    return specs
-
-
-def _robot(source: str, data: Any, base_dir: Path) -> Robot:
-    table = _Reader(source, "robot", data, ROBOT_KEYS)
-    if table.has("name") == table.has("urdf"):
-        table.fail(
-            "[robot] needs exactly one of 'name' (a known arm, see `deplan robots`) or "
-            "'urdf' (a file)"
-        )
-    dirs = table.data.get("package_dirs", [])
-    if not isinstance(dirs, list) or not all(isinstance(d, str) and "\x00" not in d for d in dirs):
-        table.fail(f"[robot] package_dirs = {shown(dirs)}: expected a list of folder paths")
-    package_dirs = [base_dir / d for d in dirs]
-    locked = table.data.get("locked_joints", None)
-    if locked is not None and (
-        not isinstance(locked, dict)
-        or any(
-            isinstance(v, bool) or not isinstance(v, (int, float)) or not schema.is_finite(v)
-            for v in locked.values()
-        )
-    ):
-        table.fail(
-            f"[robot] locked_joints = {shown(locked)}: expected a table of joint = finite "
-            f"value (rad)"
-        )
-    srdf = base_dir / table.path("srdf") if table.has("srdf") else None
-    try:
-        if table.has("name"):
-            arm, urdf, default_srdf = robots.resolve(table.string("name"))
-            ee_frame = table.string("ee_frame", arm.ee_frame)
-            package_dirs += robots.package_dirs(arm)
-            srdf = srdf or default_srdf
-            locked = {**arm.locked_joints, **(locked or {})}
-            name = arm.name
-        else:
-            urdf = base_dir / table.path("urdf")
-            ee_frame = table.string("ee_frame")
-            name = None
-        return load_robot(
-            urdf,
-            ee_frame,
-            package_dirs,
-            srdf=srdf,
-            locked_joints={k: float(v) for k, v in (locked or {}).items()},
-            capsules=_capsules(source, table.data.get("capsule", [])),
-            limits=_limits(source, table.data.get("limits")),
-            self_collision=table.boolean("self_collision", True),
-            name=name,
-            drive=read_drive(source, table.data.get("drive")),
-        )
-    except DeplanError as exc:
-        if str(exc).startswith(source):
-            raise
-        raise type(exc)(f"{source}: [robot] {exc}") from None
-
-
 def _read_toml(path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise ScenarioError(f"scenario file not found: {path}")
@@ -315,7 +204,7 @@ def _planner_options(src: str, data: Any) -> PlannerOptions:
 def parse_scenario(data: dict[str, Any], source: str, base_dir: Path) -> Scenario:
     """Build a :class:`Scenario` from parsed TOML ``data``; relative paths are from ``base_dir``."""
     top = _Reader(source, "scenario", data, TOP_KEYS)
-    robot = _robot(source, top.require("robot"), base_dir)
+    robot = read_robot(source, top.require("robot"), base_dir)
 
     start_table = _Reader(source, "start", top.require("start"), START_KEYS)
     if start_table.has("q") == start_table.has("q_deg"):
