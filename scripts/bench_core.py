@@ -31,7 +31,7 @@ from deplan.collision.sweep import grid_size
 from deplan.optimize import adapters, de
 from deplan.planning.cost import StepCost
 from deplan.planning.greedy import step_bounds
-from deplan.planning.run import scenario_backend
+from deplan.planning.scenario_backend import scenario_backend
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import deplan
-from deplan.planning.run import scenario_backend
+from deplan.planning.scenario_backend import scenario_backend
 from deplan.planning.whole_path import PathProblem, plan_path
 
 

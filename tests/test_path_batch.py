@@ -19,7 +19,7 @@ from deplan.motion.energy import ClampedSpline, mechanical_energy, motion_energy
 from deplan.optimize.compass import refine
 from deplan.planning.ik import solve_ik, solve_ik_batch
 from deplan.planning.path_decode import PEAK_MARGIN, PEAK_TO_MEAN, decode_batch
-from deplan.planning.run import scenario_backend
+from deplan.planning.scenario_backend import scenario_backend
 from deplan.planning.whole_path import PathProblem
 
 

@@ -17,7 +17,7 @@ from deplan import cli
 from deplan.collision.path_check import check_path
 from deplan.io.plan_file import read_plan, write_plan_json
 from deplan.planning.detours import detour_configurations
-from deplan.planning.run import scenario_backend
+from deplan.planning.scenario_backend import scenario_backend
 from deplan.planning.whole_path import PathProblem
 from deplan.world import shapes
 from deplan.world.motion import Keyframes

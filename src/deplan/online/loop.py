@@ -45,7 +45,7 @@ from deplan.optimize.options import DEOptions
 from deplan.planning.goal import goal_errors, goal_term, pose_kinematics
 from deplan.planning.greedy import goal_configuration
 from deplan.planning.ik import ik_solutions
-from deplan.planning.run import scenario_backend
+from deplan.planning.scenario_backend import scenario_backend
 
 log = logging.getLogger(__name__)
 

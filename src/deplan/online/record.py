@@ -24,7 +24,7 @@ from deplan.motion.trajectory import DEFAULT_RATE_HZ, Trajectory, rnea
 from deplan.online import bspline
 from deplan.online.options import OnlineOptions
 from deplan.planning.result import Plan
-from deplan.planning.run import floor_contact_of, step_energies
+from deplan.planning.scenario_backend import floor_contact_of, step_energies
 
 ONLINE_FORMAT = "deplan.online/1"
 TIME_LAW = (

@@ -6,7 +6,10 @@
 * :mod:`~deplan.planning.whole_path` -- the whole-path search they share;
 * :mod:`~deplan.planning.cost` -- the paper's per-waypoint cost;
 * :mod:`~deplan.planning.ik` -- inverse kinematics and the reachability check;
-* :mod:`~deplan.planning.run` -- pre-checks, final check and the plan of a run.
+* :mod:`~deplan.planning.run` -- pre-checks, final check and the plan of a run;
+* :mod:`~deplan.planning.step_records` -- the greedy cost's terms of each step;
+* :mod:`~deplan.planning.scenario_backend` -- a scenario's backend, built and checked,
+  and what a plan reads from it (also used by the online loop).
 """
 
 from __future__ import annotations
@@ -32,7 +35,8 @@ def plan(
     on_progress: Callable[[str], None] | None = None,
 ) -> Plan:
     """Plan ``scenario`` with its options; ``backend`` overrides the one the options name
-    (built for ``scenario.world_obstacles``: :func:`deplan.planning.run.scenario_backend`).
+    (built for ``scenario.world_obstacles``:
+    :func:`deplan.planning.scenario_backend.scenario_backend`).
 
     Planning stops at ``[planner] time_limit`` (s) with the best motion found so far; the
     plan then says so (``time_limit_hit``).  ``[planner] method`` picks the method
@@ -46,7 +50,8 @@ def plan(
     """
     from deplan.optimize import de
     from deplan.planning.budget import Budget
-    from deplan.planning.run import Request, check_backend, scenario_backend
+    from deplan.planning.run import Request
+    from deplan.planning.scenario_backend import check_backend, scenario_backend
 
     if backend is None:
         backend = scenario_backend(scenario)

@@ -212,11 +212,13 @@ def run_greedy(
                 break
         q.append(result.x)
         error = float(terms.distance[0])
-        records["dP"].append(float(terms.potential_change[0]))
-        records["K"].append(float(terms.kinetic[0]))
-        records["A"].append(float(terms.obstacle[0]))
-        records["F"].append(float(terms.cost[0]))
-        records["history"].append(result.history)
+        records.add(
+            terms.potential_change[0],
+            terms.kinetic[0],
+            terms.obstacle[0],
+            terms.cost[0],
+            result.history,
+        )
         if on_waypoint is not None:
             on_waypoint(Waypoint(i, result.x, error, result.fun))
         if error < best_error - STALL_PROGRESS:

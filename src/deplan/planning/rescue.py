@@ -44,7 +44,7 @@ class WholePathRescue:
         -- the loop's last steps may be what trapped it.  On success the run's path is
         cut there and the motion found appended; returns the step it starts from, or None."""
         scenario, backend = self.scenario, self.backend
-        q, records = run.q, run.records
+        q = run.q
         last = len(q) - 1
         step = round(last * (1.0 - (number - 1) / max(self.attempts - 1, 1)))
         log.info("greedy loop %s at step %d: whole-path search from step %d", why, last, step)
@@ -59,8 +59,7 @@ class WholePathRescue:
         if found is None:
             return None
         del q[step + 1 :]
-        for key in records:
-            del records[key][step:]
+        run.records.cut(step)
         q.extend(found.q[1:])
         run.search_history = found.history
         return step

@@ -27,11 +27,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from deplan.backends import Backend, make_backend
+from deplan.backends import Backend
 from deplan.collision.path_check import PathCheck, check_path, check_timed
 from deplan.config.scenario import Scenario
-from deplan.errors import BackendError
-from deplan.kernel.obstacles import END_B
 from deplan.motion.energy import ClampedSpline, energy_model
 from deplan.motion.metrics import motion_metrics
 from deplan.motion.trajectory import LimitError, Trajectory, executed_motion
@@ -39,6 +37,8 @@ from deplan.planning import ik
 from deplan.planning.budget import Budget
 from deplan.planning.goal import goal_errors, orientation_reach
 from deplan.planning.result import Plan
+from deplan.planning.scenario_backend import check_backend, floor_contact_of, scenario_backend
+from deplan.planning.step_records import StepRecords
 
 log = logging.getLogger(__name__)
 
@@ -75,9 +75,8 @@ class Run:
     search_history: np.ndarray | None = None
     #: told what the run is doing (see Request.on_progress)
     on_progress: Callable[[str], None] | None = None
-    records: dict[str, list] = field(
-        default_factory=lambda: {k: [] for k in ("dP", "K", "A", "F", "history")}
-    )
+    #: the greedy cost's terms of each step (what the plan's terms report)
+    records: StepRecords = field(default_factory=StepRecords)
     #: the executed motion of the final waypoints and its collision check (conclude)
     trajectory: Trajectory | None = None
     motion_check: PathCheck | None = None
@@ -234,11 +233,7 @@ class Run:
         ee = backend.ee_position(Q)
         distances = np.linalg.norm(ee - goal, axis=1)
         records = self.records
-        missing = len(Q) - 1 - len(records["dP"])
-        if missing > 0:  # steps a planner took without the greedy cost's terms
-            records["dP"], records["K"] = (list(x) for x in step_energies(backend, Q, opts.dt))
-            records["A"] = records["A"] + [float("nan")] * missing
-            records["F"] = records["F"] + [float("nan")] * missing
+        records.complete(backend, Q, opts.dt)  # steps a planner took without the greedy cost
         return Plan(
             status=status,
             message=message,
@@ -255,12 +250,12 @@ class Run:
             backend=backend.name,
             obstacle_model=opts.cost.obstacle_model,
             seed=opts.seed,
-            potential_change=np.array(records["dP"]),
-            kinetic=np.array(records["K"]),
+            potential_change=np.array(records.potential_change),
+            kinetic=np.array(records.kinetic),
             goal_distance=distances,
-            obstacle_term=np.array(records["A"]),
-            cost=np.array(records["F"]),
-            history=tuple(records["history"]),
+            obstacle_term=np.array(records.obstacle),
+            cost=np.array(records.cost),
+            history=tuple(records.history),
             path_check=path_check,
             start=scenario.start.copy(),
             safety_margin=opts.cost.safety_margin,
@@ -307,54 +302,3 @@ def timed_motion(scenario: Scenario, Q: np.ndarray) -> Trajectory:
             f"= {opts.max_duration:g} s"
         )
     return trajectory
-
-
-def step_energies(backend: Backend, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per step i >= 1: ``|P(q_i) - P(q_{i-1})|`` and ``K(q_i, (q_i - q_{i-1}) / dt)`` (J)."""
-    Q = np.atleast_2d(Q)
-    if len(Q) < 2:
-        return np.zeros(0), np.zeros(0)
-    potential = backend.potential_energy(Q)
-    kinetic = backend.kinetic_energy(Q[1:], np.diff(Q, axis=0) / dt)
-    return np.abs(np.diff(potential)), kinetic
-
-
-def scenario_backend(scenario: Scenario, name: str | None = None) -> Backend:
-    """The backend ``name`` (default ``[planner] backend``) for ``scenario``'s robot among
-    its world obstacles (the floor included when it is on), the floor exemption at its
-    safety margin."""
-    opts = scenario.options
-    return make_backend(
-        name or opts.backend, scenario.robot, scenario.world_obstacles, opts.cost.safety_margin
-    )
-
-
-def check_backend(scenario: Scenario, backend: Backend) -> None:
-    """BackendError unless ``backend`` was built for as many obstacles as ``scenario``'s
-    world has (the floor counts when it is on: :func:`scenario_backend` builds one)."""
-    kinds = getattr(backend, "kinds", None)
-    expected = len(scenario.world_obstacles)
-    if kinds is not None and len(kinds) != expected:
-        floor = " and the floor" if scenario.world.floor else ""
-        raise BackendError(
-            f"backend '{backend.name}' was built for {len(kinds)} obstacles; the scenario has "
-            f"{expected} (its obstacles{floor}); build it with "
-            f"make_backend(name, robot, scenario.world_obstacles)"
-        )
-
-
-def floor_contact_of(backend: Backend) -> dict[str, tuple | None]:
-    """``floor_exempt`` and ``floor_resting_ends`` of a plan checked by ``backend``: the
-    capsules whose floor pair it does not check, and the capsule ends ``(c, "a" or "b")``
-    its floor pairs leave out (:mod:`deplan.robot.floor_contact`); None without a floor."""
-    obstacles, checked = getattr(backend, "obstacles", None), getattr(backend, "checked", None)
-    if obstacles is None or checked is None or not obstacles.is_floor.any():
-        return {"floor_exempt": None, "floor_resting_ends": None}
-    floor = int(np.flatnonzero(obstacles.is_floor)[0])
-    ends = getattr(backend, "ends", np.zeros_like(checked, dtype=np.int8))[:, floor]
-    # a capsule checked by its end B rests on its end A, and the other way round
-    resting = [(int(c), "a" if ends[c] == END_B else "b") for c in np.flatnonzero(ends)]
-    return {
-        "floor_exempt": tuple(int(c) for c in np.flatnonzero(~checked[:, floor])),
-        "floor_resting_ends": tuple(resting),
-    }

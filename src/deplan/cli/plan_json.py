@@ -1,0 +1,49 @@
+"""What ``deplan plan --json`` prints: one JSON object with the plan's result in SI units
+and the files written (the keys are listed in ``docs/plan-format.md``)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import TYPE_CHECKING, Any
+
+from deplan.cli.motion_rows import duration
+
+if TYPE_CHECKING:
+    from deplan.planning.result import Plan
+
+
+def _finite(value: float | None) -> float | None:
+    return None if value is None or not math.isfinite(value) else float(value)
+
+
+def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
+    """What ``--json`` prints: the plan's result in SI units, and the files written
+    (None when not asked for).  Numbers that are not finite are null."""
+    check = plan.path_check
+    mechanical = None if plan.metrics is None else _finite(plan.metrics.energy.energy)
+    return {
+        "status": plan.status,
+        "reached": plan.reached,
+        "message": plan.message,
+        "steps": plan.steps,
+        "duration_s": duration(plan),
+        "goal_error_m": _finite(plan.goal_error),
+        "energy_J": mechanical,
+        "energy_mechanical_J": mechanical,
+        "energy_electrical_J": (
+            None
+            if plan.metrics is None or plan.metrics.electrical is None
+            else _finite(plan.metrics.electrical.energy)
+        ),
+        "min_clearance_m": None if check is None else _finite(check.min_clearance),
+        "planning_time_s": plan.planning_time_s,
+        "time_limit_hit": plan.time_limit_hit,
+        "method": plan.method,
+        "backend": plan.backend,
+        "seed": plan.seed,
+        "plan_file": None if args.out is None else str(args.out),
+        "csv_file": None if args.csv is None else str(args.csv),
+        "html_file": None if args.html is None else str(args.html),
+        "plots_dir": None if args.plots is None else str(args.plots),
+    }
