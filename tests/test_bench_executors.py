@@ -126,7 +126,7 @@ def test_an_interrupted_local_run_resumes_where_it_stopped(
     calls.clear()
     monkeypatch.setattr(runner, "run_one", lambda job: calls.append(job) or real(job))
     assert bench_run(suite, out, "--jobs", "1", "--resume") == 0
-    assert [(c[1], c[2]) for c in calls] == [("straight", 2), ("greedy", 0), ("greedy", 1),
+    assert [(c.planner, c.seed) for c in calls] == [("straight", 2), ("greedy", 0), ("greedy", 1),
                                              ("greedy", 2)]  # fmt: skip
     assert comparable(runner.read_rows(out)) == comparable(local_rows)
     assert not partial.exists()
@@ -176,7 +176,7 @@ def test_partial_files_that_are_not_rows(tmp_path, local_rows):
     path.write_text("[1, 2]\n")
     with pytest.raises(DeplanError, match=r"p.partial:1: a JSON list; expected a row"):
         jobs.read_partial(path)
-    work = [("/s/x.toml", "straight", 0, None, None)]
+    work = [jobs.Job("/s/x.toml", "straight", 0)]
     with pytest.raises(DeplanError, match="partial row 2: a second row of x.toml straight seed 0"):
         jobs.match_done(work, [""], [{"scenario": "x.toml", "planner": "straight", "seed": 0}] * 2)
     with pytest.raises(DeplanError, match="two scenario files named x.toml"):

@@ -14,6 +14,7 @@ from rich.console import Console
 
 from deplan.bench import online_contenders as oc
 from deplan.bench import online_report, runner, suites
+from deplan.bench.jobs import Job
 from deplan.cli import bench as bench_command
 from deplan.config.scenario import load_scenario
 from deplan.config.scenario_writer import write_scenario
@@ -146,7 +147,7 @@ def test_the_blind_offline_plan_collides_with_an_obstacle_that_turns(suite, tmp_
     )
     path = tmp_path / "turning.toml"
     write_scenario(replace(base, obstacles=(Obstacle(radius=0.05, keyframes=course),)), path)
-    row = oc.run_one((str(path), "offline-path", 0, None, None))
+    row = oc.run_one(Job(str(path), "offline-path", 0))
     assert row["planner_status"] == "reached"  # on the prediction
     assert row["status"] == "collision" and not row["success"] and row["reached"]
     assert row["collisions_moving"] >= 1 and row["collisions_at_rest"] == 0

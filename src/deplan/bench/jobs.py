@@ -1,8 +1,8 @@
 """The bench's jobs and what names them, so an interrupted run can be resumed.
 
-A job is ``(scenario path, planner, seed, max_steps override or None, duration override
-or None)``; its row names it
-by ``(scenario file name, planner, seed)`` (the row's ``scenario``, ``planner`` and
+A job (:class:`Job`) is a scenario path, a planner, a seed and the ``max_steps`` and
+``duration`` overrides (or None); its row names it by ``(scenario file name, planner,
+seed)`` (the row's ``scenario``, ``planner`` and
 ``seed``), and carries the :data:`JOB_FIELDS` that tell whether a finished row still fits
 the job: the scenario file's digest and the ``max_steps`` and ``duration`` overrides it
 ran with.  A row
@@ -16,12 +16,25 @@ import json
 import logging
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 from deplan.errors import DeplanError
 
-#: (scenario path, planner, seed, max_steps override, duration override (s)); what
-#: ``runner.run_one`` takes
-Job = tuple[str, str, int, int | None, float | None]
+
+class Job(NamedTuple):
+    """One bench job: what ``runner.run_one`` takes (pickled to the workers)."""
+
+    #: the scenario file (an absolute path: workers may start elsewhere)
+    scenario: str
+    #: the planner's name (a contender of ``deplan bench planners``)
+    planner: str
+    seed: int
+    #: ``--max-steps``: the ``[planner] max_steps`` override, or None
+    max_steps: int | None = None
+    #: ``--duration``: the ``[planner] duration`` override (s), or None
+    duration: float | None = None
+
+
 #: what a row names its job by: (scenario file name, planner, seed)
 Key = tuple[str, str, int]
 #: the fields the runner adds to every row so that a resumed run can check it
@@ -36,9 +49,9 @@ def job_scenario(job: Job):
     compare at the same duration); numba's compile chatter quietened in the worker."""
     from deplan.config.scenario import load_scenario
 
-    path_text, _, seed, max_steps, duration = job
+    seed, max_steps, duration = job.seed, job.max_steps, job.duration
     logging.getLogger("numba").setLevel(logging.WARNING)
-    path = Path(path_text)
+    path = Path(job.scenario)
     scenario = load_scenario(path).with_options(seed=seed)
     if max_steps is not None:
         scenario = scenario.with_options(max_steps=max_steps)
@@ -49,7 +62,7 @@ def job_scenario(job: Job):
 
 def job_key(job: Job) -> Key:
     """The key a job's row carries: its scenario's file name, its planner and its seed."""
-    return Path(job[0]).name, job[1], job[2]
+    return Path(job.scenario).name, job.planner, job.seed
 
 
 def row_key(row: dict) -> Key:
@@ -69,7 +82,11 @@ def scenario_digest(path: str | Path) -> str:
 
 def job_fields(job: Job, digest: str) -> dict:
     """The :data:`JOB_FIELDS` of a row of ``job`` whose scenario file has ``digest``."""
-    return {"scenario_sha256": digest, "max_steps_override": job[3], "duration_override": job[4]}
+    return {
+        "scenario_sha256": digest,
+        "max_steps_override": job.max_steps,
+        "duration_override": job.duration,
+    }
 
 
 def read_partial(path: str | Path) -> list[dict]:
@@ -143,18 +160,18 @@ def _check_fits(row: dict, job: Job, digest: str, where: str) -> None:
     another ``max_steps`` override (fields missing from the row are not checked)."""
     if row.get("scenario_sha256", digest) != digest:
         raise DeplanError(
-            f"{where}: made from a different {Path(job[0]).name} (sha256 "
+            f"{where}: made from a different {Path(job.scenario).name} (sha256 "
             f"{row['scenario_sha256']}, the file now has {digest}); run without --resume"
         )
-    if row.get("max_steps_override", job[3]) != job[3]:
+    if row.get("max_steps_override", job.max_steps) != job.max_steps:
         raise DeplanError(
             f"{where}: ran with --max-steps {row['max_steps_override']}, this run has "
-            f"{job[3] if job[3] is not None else 'none'}"
+            f"{job.max_steps if job.max_steps is not None else 'none'}"
         )
-    if row.get("duration_override", job[4]) != job[4]:
+    if row.get("duration_override", job.duration) != job.duration:
         raise DeplanError(
             f"{where}: ran with --duration {row['duration_override']}, this run has "
-            f"{job[4] if job[4] is not None else 'none'}"
+            f"{job.duration if job.duration is not None else 'none'}"
         )
 
 

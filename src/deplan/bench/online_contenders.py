@@ -327,6 +327,6 @@ def online_row(path: Path, name: str, scenario: Scenario, run: Execution) -> dic
 def run_one(job: Job) -> dict:
     """The row of one job (:data:`deplan.bench.jobs.Job`; its duration override is refused
     before any job runs: :func:`check_overrides`)."""
-    name = job[1]
+    name = job.planner
     path, scenario = job_scenario(job)
     return online_row(path, name, scenario, contender(name).run(scenario, path.parent))

@@ -40,7 +40,7 @@ log = logging.getLogger(__name__)
 def run_one(job: Job) -> dict:
     """Plan the job's scenario with its planner (the scenario read with the job's seed and
     overrides, :func:`deplan.bench.jobs.job_scenario`), validate it, and return its row."""
-    planner_name, seed = job[1], job[2]
+    planner_name, seed = job.planner, job.seed
     path, scenario = job_scenario(job)
     plan = contender(planner_name).run(scenario)
     doc = plan_to_dict(plan)
@@ -113,7 +113,7 @@ def run_job(tagged: tuple[Job, dict]) -> dict:
 def _row_of(job: Job) -> dict:
     """The row of ``job``: an online contender's (:mod:`deplan.bench.online_contenders`),
     or :func:`run_one`'s."""
-    if online_contenders.is_online(job[1]):
+    if online_contenders.is_online(job.planner):
         return online_contenders.run_one(job)
     return run_one(job)
 
@@ -158,9 +158,9 @@ def run_suite(
     files = [p.absolute() for p in scenario_files(paths)]  # workers may start elsewhere
     digests = {p: scenario_digest(p) for p in files}
     work: list[Job] = [
-        (str(p), name, s, max_steps, duration) for p in files for name in planners for s in seeds
+        Job(str(p), name, s, max_steps, duration) for p in files for name in planners for s in seeds
     ]
-    tagged = [(job, job_fields(job, digests[Path(job[0])])) for job in work]
+    tagged = [(job, job_fields(job, digests[Path(job.scenario)])) for job in work]
     rows = match_done(work, [f["scenario_sha256"] for _, f in tagged], list(done))
     if rows:
         log.info("resuming: %d of %d jobs done already", len(rows), len(work))
