@@ -62,17 +62,6 @@ def min_clearance_along(
     return float(backend.min_clearance(configs[:, None, :], obstacles.at(times)).min())
 
 
-def obstacle_clearances(
-    backend: Backend, Q: np.ndarray, times: np.ndarray, obstacles: ObstacleSet
-) -> np.ndarray:
-    """Signed distance (m) from the arm at ``Q[s]`` to each obstacle at ``times[s]``: ``(S, J)``;
-    +inf without obstacles or capsules."""
-    Q = np.asarray(Q, dtype=float)
-    if len(obstacles) == 0 or len(backend.robot.capsules) == 0:
-        return np.full((len(Q), len(obstacles)), np.inf)
-    return backend.clearances(Q[:, None, :], obstacles.at(times))[:, 0].min(axis=1)
-
-
 def self_clearance(backend: Backend, Q: np.ndarray) -> np.ndarray:
     """Smallest self-collision clearance (m) at each configuration: ``(S,)``, +inf without pairs."""
     own = backend.self_clearances(np.asarray(Q, dtype=float)[:, None, :])[:, 0]

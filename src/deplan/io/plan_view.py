@@ -24,7 +24,8 @@ from deplan.planning.result import Plan
 from deplan.robot import Robot
 from deplan.world.obstacles import ObstacleSet
 
-# The name it had in deplan.viewer.source, so that log lines read as they always have.
+# The viewer's logger name (this view was the viewer's once), so that log lines and a
+# ``deplan.viewer`` log filter read as they always have.
 log = logging.getLogger("deplan.viewer.source")
 
 #: Safety margin (m) assumed for plans whose document does not record ``safety_margin_m``.

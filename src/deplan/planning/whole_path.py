@@ -190,10 +190,6 @@ class PathProblem:
         ``stretch`` the duration parameter ``lam`` in [0, 1] (see the module docstring)."""
         return np.concatenate([np.asarray(knots, dtype=float).ravel(), [stretch]])
 
-    def knots_of(self, x: np.ndarray) -> tuple[np.ndarray, float]:
-        knots = x[:-1].reshape(self.knots - 1, self.nq)
-        return knots, float(x[-1])
-
     def decode(self, x: np.ndarray, energy_samples: int | None = None) -> Decoded:
         """The motion of one candidate (:func:`deplan.planning.path_decode.decode_batch`)."""
         batch = decode_batch(self, x[None], energy_samples or self.options.energy_samples)

@@ -39,7 +39,7 @@ with ``g_j`` the gravity torque.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -182,11 +182,6 @@ def _parameter_problem(values: np.ndarray, nq: int, rule: str) -> str | None:
     if rule == "efficiency" and np.any((values <= 0) | (values > 1)):
         return "expected numbers in (0, 1]"
     return None
-
-
-def parameter_names() -> tuple[str, ...]:
-    """The per-joint parameter names, in :class:`DriveModel`'s field order."""
-    return tuple(f.name for f in fields(DriveModel) if f.name in PARAMETERS)
 
 
 @dataclass(frozen=True, eq=False)

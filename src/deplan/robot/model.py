@@ -238,9 +238,6 @@ class Robot:
         ]
         return np.array(rows).reshape(len(rows), self.nq)
 
-    def frame_names(self) -> list[str]:
-        return [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
-
 
 def frame_id(model: pin.Model, name: str) -> int | None:
     """The id of the frame called ``name`` (a link's frame first), or None."""

@@ -6,8 +6,8 @@
 * :class:`PlanScene`: what is drawn, for any ``meshcat.Visualizer``.
 
 Names are imported on first use, so importing this package does not load meshcat.
-The plan view (:class:`PlanSource`) lives in :mod:`deplan.io.plan_view`, shared with the
-figures; ``deplan.viewer.source`` re-exports it.
+The plan view (:class:`~deplan.io.plan_view.PlanSource`) lives in
+:mod:`deplan.io.plan_view`, shared with the figures.
 """
 
 from __future__ import annotations

@@ -28,7 +28,7 @@ the camera and floor in :mod:`~deplan.viewer.framing`, the meshes and materials 
 :mod:`~deplan.viewer.shapes`, the obstacles' nodes, routes and animation keys in
 :mod:`~deplan.viewer.obstacle_view`, their clearances in
 :func:`~deplan.collision.clearance.shape_clearances`, the keyframe and warning times in
-:mod:`~deplan.viewer.timeline` (all re-exported here), and the ``.dae`` files sent in
+:mod:`~deplan.viewer.timeline`, and the ``.dae`` files sent in
 parts so that meshcat draws all their materials in :mod:`~deplan.viewer.collada`.
 """
 
@@ -42,48 +42,26 @@ import pinocchio as pin
 
 from deplan.backends import make_backend
 from deplan.backends.pinocchio_backend import capsule_geometry
-from deplan.collision.clearance import interpolate_path, shape_clearances
+from deplan.collision.clearance import shape_clearances
 from deplan.robot import Robot
 from deplan.viewer.collada import MeshcatVisualizer
 from deplan.viewer.framing import (
-    CAMERA_ELEVATION_DEG,
-    CAMERA_FOV_DEG,
     Camera,
     floor_grid,
     frame_camera,
 )
 from deplan.viewer.meshcat_compat import Animation, meshcat, mg
 from deplan.viewer.obstacle_view import ObstacleView
-from deplan.viewer.palette import PALETTE, RGB, Palette, hex_color
+from deplan.viewer.palette import PALETTE, Palette, hex_color
 from deplan.viewer.shapes import capsule_mesh, phong, translation
 from deplan.viewer.timeline import (
     ANIMATION_RATE,
-    WARNING_SUBSAMPLES,
     sample_path,
     warning_frames,
 )
 from deplan.world.obstacles import ObstacleSet
 
-__all__ = [
-    "ANIMATION_RATE",
-    "CAMERA_ELEVATION_DEG",
-    "CAMERA_FOV_DEG",
-    "PALETTE",
-    "RGB",
-    "ROOT",
-    "URDF_DEFAULT_COLOR",
-    "WARNING_SUBSAMPLES",
-    "Camera",
-    "Palette",
-    "PlanScene",
-    "capsule_mesh",
-    "floor_grid",
-    "frame_camera",
-    "hex_color",
-    "interpolate_path",
-    "sample_path",
-    "visualizer",
-]
+__all__ = ["ROOT", "URDF_DEFAULT_COLOR", "PlanScene", "visualizer"]
 
 log = logging.getLogger(__name__)
 
