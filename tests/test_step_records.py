@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
 from deplan.io.plan_writer import plan_to_dict
@@ -19,10 +21,20 @@ class _Backend:
         return (np.asarray(V) ** 2).sum(axis=1)
 
 
+def _terms(potential_change, kinetic, obstacle, cost):
+    """One row of a step cost's terms."""
+    return SimpleNamespace(
+        potential_change=np.array([potential_change]),
+        kinetic=np.array([kinetic]),
+        obstacle=np.array([obstacle]),
+        cost=np.array([cost]),
+    )
+
+
 def test_records_add_cut_and_complete():
     records = StepRecords()
-    records.add(1.0, 2.0, 3.0, 4.0, np.array([9.0]))
-    records.add(5.0, 6.0, 7.0, 8.0, np.array([10.0]))
+    records.add(_terms(1.0, 2.0, 3.0, 4.0), np.array([9.0]))
+    records.add(_terms(5.0, 6.0, 7.0, 8.0), np.array([10.0]))
     assert len(records) == 2
     assert (records.potential_change, records.kinetic) == ([1.0, 5.0], [2.0, 6.0])
     assert (records.obstacle, records.cost) == ([3.0, 7.0], [4.0, 8.0])

@@ -1,7 +1,7 @@
 """The planners the benchmark compares, each behind one interface: scenario in, plan out.
 
 * ``deplan`` -- deplan as the scenario configures it (its ``[planner] method``);
-* ``greedy``, ``path``, ``rescue`` -- deplan's three methods (:mod:`deplan.planning.planner`),
+* ``greedy``, ``path``, ``rescue`` -- deplan's three methods (:mod:`deplan.config.methods`),
   all with the sound ``clearance`` obstacle model;
 * ``de-paper``, ``de-paper-basic`` -- the greedy loop with the paper's two
   obstacle models;

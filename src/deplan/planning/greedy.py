@@ -212,13 +212,7 @@ def run_greedy(
                 break
         q.append(result.x)
         error = float(terms.distance[0])
-        records.add(
-            terms.potential_change[0],
-            terms.kinetic[0],
-            terms.obstacle[0],
-            terms.cost[0],
-            result.history,
-        )
+        records.add(terms, result.history)
         if on_waypoint is not None:
             on_waypoint(Waypoint(i, result.x, error, result.fun))
         if error < best_error - STALL_PROGRESS:

@@ -35,19 +35,14 @@ class StepRecords:
     def __len__(self) -> int:
         return len(self.potential_change)
 
-    def add(
-        self,
-        potential_change: float,
-        kinetic: float,
-        obstacle: float,
-        cost: float,
-        history: np.ndarray,
-    ) -> None:
-        """Append one greedy step's terms."""
-        self.potential_change.append(float(potential_change))
-        self.kinetic.append(float(kinetic))
-        self.obstacle.append(float(obstacle))
-        self.cost.append(float(cost))
+    def add(self, terms, history: np.ndarray) -> None:
+        """Append one greedy step: ``terms`` are the step cost's terms of the step taken
+        (:meth:`~deplan.planning.cost.StepCost.terms` of one row: ``potential_change``,
+        ``kinetic``, ``obstacle``, ``cost``), ``history`` the optimiser's."""
+        self.potential_change.append(float(terms.potential_change[0]))
+        self.kinetic.append(float(terms.kinetic[0]))
+        self.obstacle.append(float(terms.obstacle[0]))
+        self.cost.append(float(terms.cost[0]))
         self.history.append(history)
 
     def cut(self, step: int) -> None:
