@@ -114,60 +114,6 @@ def _plan(
         return run_planner(scenario, on_waypoint=report, on_progress=phase)
 
 
-def _scenario(args: argparse.Namespace) -> Scenario:
-    """The scenario file given, or the scenario a plan file records (``--replay``)."""
-    from deplan.config.scenario import load_scenario, scenario_of_plan
-    from deplan.errors import ScenarioError
-    from deplan.io.plan_reader import read_plan
-
-    if (args.scenario is None) == (args.replay is None):
-        raise ScenarioError("give a scenario file or --replay PLAN (one of them)")
-    if args.replay is not None:
-        plan_file = read_plan(args.replay)
-        return scenario_of_plan(plan_file.document, plan_file.path)
-    return load_scenario(args.scenario)
-
-
-def _plan(
-    scenario: Scenario,
-    args: argparse.Namespace,
-    console: Console,
-    watch: Callable[[Waypoint], None] | None,
-) -> Plan:
-    """Run the planner; ``watch`` sees each waypoint.  Progress: none with ``--quiet``, a
-    rich bar on a terminal, else a line on stderr every few seconds."""
-    from deplan.planning import plan as run_planner
-
-    opts = scenario.options
-    if args.quiet:
-        return run_planner(scenario, on_waypoint=watch)
-    if args.json or not console.is_terminal:
-        lines = common.ProgressLines("planning")
-
-        def log(wp: Waypoint) -> None:
-            lines.update(f"step {wp.index}/{opts.max_steps}, {wp.goal_error * 1000:.1f} mm to go")
-            if watch is not None:
-                watch(wp)
-
-        return run_planner(scenario, on_waypoint=log, on_progress=lines.update)
-    with progress_bar("planning", console) as progress:
-        task = progress.add_task("", total=opts.max_steps)
-
-        def report(wp) -> None:
-            progress.update(
-                task,
-                completed=wp.index,
-                description=f"step {wp.index}: {wp.goal_error * 1000:.1f} mm to go",
-            )
-            if watch is not None:
-                watch(wp)
-
-        def phase(message: str) -> None:
-            progress.update(task, description=message)
-
-        return run_planner(scenario, on_waypoint=report, on_progress=phase)
-
-
 def _report(
     scenario: Scenario,
     result: Plan,
