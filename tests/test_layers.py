@@ -90,12 +90,9 @@ GRAPH = {module: _imports(module, path) for module, path in MODULES.items()}
 
 
 def _package(module: str) -> str:
-    """The package (or top-level module) of ``module``; ``validate_*`` modules are the
-    validator's."""
+    """The package (or top-level module) of ``module``."""
     parts = module.split(".")
-    if len(parts) == 1:
-        return "__init__"
-    return "validate" if parts[1].startswith("validate") else parts[1]
+    return "__init__" if len(parts) == 1 else parts[1]
 
 
 def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
