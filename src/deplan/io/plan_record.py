@@ -11,7 +11,7 @@ import numpy as np
 
 from deplan.io.plan_robot import RobotRef, load_plan_robot
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 
 @dataclass(frozen=True, eq=False)

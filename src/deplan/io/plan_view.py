@@ -21,7 +21,7 @@ from deplan.errors import DeplanError, PlanFileError
 from deplan.io.plan_record import PlanFile
 from deplan.io.plan_writer import plan_to_dict
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 if TYPE_CHECKING:  # a type only: planning sits above io
     from deplan.planning.result import Plan

@@ -22,7 +22,7 @@ from deplan.config.scenario_writer import scenario_to_dict
 from deplan.io.plan_obstacles import FORMAT_2, obstacle_entries, rule_floor_contact
 from deplan.io.plan_robot import robot_block
 from deplan.numbers import finite_or_none
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 if TYPE_CHECKING:  # a type only: planning.result imports this module for Plan.to_json
     from deplan.planning.result import Plan

@@ -64,7 +64,7 @@ from deplan.planning.detours import detour_configurations
 from deplan.planning.ik import PoseKinematics, ik_solutions, solve_pose_ik_batch
 from deplan.planning.path_decode import PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
-from deplan.world.obstacles import ObstacleSet
+from deplan.world.obstacle_set import ObstacleSet
 
 log = logging.getLogger(__name__)
 
