@@ -4,12 +4,16 @@ DeplanError whose message is one line -- never any other exception.
 The dicts start from the paper's scenario (``scenario_to_dict`` of ``examples/paper.toml``)
 and are mutated: values replaced with wrong types, NaN, inf, huge and negative numbers,
 empty and wrong-length lists, unicode strings; keys deleted or added; lists cut or grown.
+The planner's and the loop's options are fuzzed too, and planned (or simulated) end to end:
+every numeric option has physical bounds (:mod:`deplan.schema`), so that no value reaches
+the arithmetic as an overflow or an allocation beyond memory.
 The suite runs a fixed, derandomized subset; set ``DEPLAN_FUZZ_EXAMPLES=5000`` for more.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import os
 from typing import Any
@@ -22,11 +26,20 @@ import deplan
 from conftest import EXAMPLES
 from deplan import schema
 from deplan.config import scenario as reader
+from deplan.config.online_options import OnlineOptions
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario_writer import scenario_to_dict
 
 EXAMPLES_TO_RUN = int(os.environ.get("DEPLAN_FUZZ_EXAMPLES", "200"))
-BASE = scenario_to_dict(deplan.load_scenario(EXAMPLES / "paper.toml"), EXAMPLES)
+#: every fuzz test: the same cases on every run, no time limit per case
+FUZZ = settings(
+    derandomize=True,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+PAPER_SCENARIO = deplan.load_scenario(EXAMPLES / "paper.toml")
+BASE = scenario_to_dict(PAPER_SCENARIO, EXAMPLES)
 
 
 def _option_names(cls: type) -> set[str]:
@@ -141,13 +154,7 @@ def check_from_dict(data: dict) -> str:
     return "ok"
 
 
-@settings(
-    max_examples=EXAMPLES_TO_RUN,
-    derandomize=True,
-    deadline=None,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(FUZZ, max_examples=EXAMPLES_TO_RUN)
 @given(st.data())
 def test_malformed_scenario_dicts_give_a_scenario_or_one_line_errors(data):
     scenario = copy.deepcopy(BASE)
@@ -193,13 +200,7 @@ ROBOT_KEYS = st.fixed_dictionaries(
 )
 
 
-@settings(
-    max_examples=max(20, EXAMPLES_TO_RUN // 2),
-    derandomize=True,
-    deadline=None,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(FUZZ, max_examples=max(20, EXAMPLES_TO_RUN // 2))
 @given(ROBOT_KEYS, st.sampled_from(["urdf", "name", "both", "none"]))
 def test_robot_tables_give_a_scenario_or_one_line_errors(extras, how):
     """The robot table's optional keys, with values of about the right shape, reach the
@@ -232,6 +233,8 @@ def test_the_unmutated_dict_is_a_scenario():
         (("robot", "srdf"), "a\x00", "[robot] srdf = 'a\\x00': a path may not hold a NUL"),
         (("robot", "package_dirs"), ["\x00"], "[robot] package_dirs = ['\\x00']: expected"),
         (("robot", "locked_joints"), {"joint1": 10**400}, "[robot] locked_joints = {'joint1'"),
+        (("robot", "drive", "torque_constant"), [-(10**400)], "torque_constant = [-1000"),
+        (("robot", "drive", "resistance"), 10**5000, "expected finite numbers"),
     ],
     ids=lambda v: ".".join(map(str, v)) if isinstance(v, tuple) else "-",
 )
@@ -239,3 +242,214 @@ def test_the_finds_of_the_fuzzer_stay_fixed(path, value, words):
     data = copy.deepcopy(BASE)
     _at(data, path[:-1])[path[-1]] = value
     assert words in check_from_dict(data)
+
+
+# --- options as well as tables, planned end to end --------------------------------------
+
+#: the planner table the end-to-end cases start from: the greedy loop of two steps, with
+#: DE budgets small enough that a case plans in milliseconds
+QUICK_PLANNER = {
+    "method": "greedy", "max_steps": 2, "de": {"population": 8, "generations": 3},
+    "path": {"population": 6, "generations": 2, "via_points": 2, "restarts": 0},
+}  # fmt: skip
+#: options whose every valid value must be tried, but whose large valid values make a
+#: case slow (a DE budget, a sample count): a drawn value within bounds above CHEAP is
+#: folded back into the small ones
+COSTLY = {"population", "generations", "via_points", "samples_per_step", "energy_samples",
+          "restarts"}  # fmt: skip
+CHEAP = 12
+
+
+def _option_specs(cls: type, prefix: tuple = ()) -> list[tuple[tuple, schema.Spec]]:
+    """``(path, spec)`` of every value option of ``cls`` and its sub-tables."""
+    out = []
+    for name, spec in schema.specs(cls).items():
+        if spec.kind == "table":
+            out += _option_specs(schema._table_class(cls, name), (*prefix, name))
+        else:
+            out.append(((*prefix, name), spec))
+    return out
+
+
+PLANNER_SPECS = [
+    (path, spec)
+    for path, spec in _option_specs(PlannerOptions)
+    if path not in (("method",), ("max_steps",))  # fixed: method greedy or path, 2 steps
+]
+
+
+def _edges(spec: schema.Spec) -> list:
+    """The bounds of ``spec`` and the numbers either side of each."""
+    out = []
+    for bound in (spec.minimum, spec.maximum, spec.above):
+        if bound is None:
+            continue
+        if spec.kind == "integer":
+            out += [int(bound) - 1, int(bound), int(bound) + 1]
+        else:
+            out += [bound, math.nextafter(bound, -math.inf), math.nextafter(bound, math.inf)]
+    return out
+
+
+def option_values(spec: schema.Spec) -> st.SearchStrategy:
+    """Values for one option: anything (``values``), its kind's special numbers, its
+    bounds' edges and values within them."""
+    if spec.kind == "choice":
+        return st.one_of(st.sampled_from(spec.choices), scalars)
+    if spec.kind in ("boolean", "string"):
+        return st.one_of(st.booleans(), scalars)
+    low = spec.minimum if spec.minimum is not None else spec.above
+    inside: st.SearchStrategy
+    if spec.kind == "integer":
+        low = 0 if low is None else int(low)
+        high = low + 1000 if spec.maximum is None else int(spec.maximum)
+        inside = st.integers(low, high)
+    else:
+        low = -1e6 if low is None else low
+        high = 1e6 if spec.maximum is None else spec.maximum
+        inside = st.floats(low, high, exclude_min=spec.above is not None)
+    edges = _edges(spec)
+    return st.one_of(inside, st.sampled_from(edges) if edges else inside, numbers, scalars)
+
+
+def _cheap(path: tuple, spec: schema.Spec, value: Any) -> Any:
+    if path[-1] not in COSTLY or spec.problem(value) is not None or value <= CHEAP:
+        return value
+    return int(spec.minimum or 0) + value % CHEAP
+
+
+def _set_option(planner: dict, path: tuple, value: Any) -> None:
+    table = planner
+    for key in path[:-1]:
+        table = table.setdefault(key, {})
+    table[path[-1]] = value
+
+
+def _with_options(scenario: Any, changes: dict) -> Any:
+    """``scenario.with_options``: nested tables through ``replace`` of their objects."""
+    top = {k: v for k, v in changes.items() if not isinstance(v, dict)}
+    for name, sub in changes.items():
+        if isinstance(sub, dict):
+            top[name] = dataclasses.replace(getattr(scenario.options, name), **sub)
+    return scenario.with_options(**top)
+
+
+def check_plan(data: dict, api_changes: dict | None = None) -> str:
+    """Read ``data`` (then apply ``api_changes`` through ``with_options``) and plan it:
+    "ok" (or the plan's status), or the one-line message of its DeplanError."""
+    try:
+        scenario = deplan.Scenario.from_dict(data, base_dir=EXAMPLES)
+        if api_changes:
+            scenario = _with_options(scenario, api_changes)
+        return deplan.plan(scenario).status
+    except deplan.DeplanError as exc:
+        message = str(exc)
+        assert message and "\n" not in message and "\r" not in message, repr(message)
+        return message
+
+
+def quick_base(method: str = "greedy") -> dict:
+    data = copy.deepcopy(BASE)
+    planner = data.setdefault("planner", {})
+    for key, value in QUICK_PLANNER.items():
+        planner[key] = {**planner.get(key, {}), **value} if isinstance(value, dict) else value
+    planner["method"] = method
+    return data
+
+
+@settings(FUZZ, max_examples=EXAMPLES_TO_RUN)
+@given(st.data())
+def test_fuzzed_options_and_tables_plan_or_give_one_line_errors(data):
+    """1 to 4 planner options set to anything (bounds' edges, values within them, wrong
+    kinds), through the scenario dict or ``with_options``, and up to 2 mutations of the
+    other tables: the scenario plans (greedy or path, two steps) or says in one line what
+    is wrong."""
+    method = data.draw(st.sampled_from(["greedy", "greedy", "greedy", "path"]), label="method")
+    scenario = quick_base(method)
+    changes: dict = {}
+    for _ in range(data.draw(st.integers(1, 4))):
+        path, spec = data.draw(st.sampled_from(PLANNER_SPECS), label="option")
+        _set_option(changes, path, _cheap(path, spec, data.draw(option_values(spec))))
+    through_api = data.draw(st.booleans(), label="with_options")
+    if not through_api:
+        for key, value in changes.items():
+            _set_option(scenario["planner"], (key,), value) if not isinstance(value, dict) \
+                else scenario["planner"].setdefault(key, {}).update(value)
+    tables = {k: v for k, v in scenario.items() if k != "planner"}
+    for _ in range(data.draw(st.integers(0, 2), label="table mutations")):
+        _mutate(tables, data.draw)
+    scenario = {**tables, "planner": scenario["planner"]}
+    check_plan(scenario, changes if through_api else None)
+
+
+ONLINE_SPECS = _option_specs(OnlineOptions)
+#: simulated time a case may take, in ticks and seconds of horizon: longer valid values are
+#: folded back (a case stays well under a second)
+ONLINE_TICKS, ONLINE_HORIZON = 4, 0.3
+
+
+def _quick_online(table: dict) -> dict:
+    """``table`` with the evaluations clock and, where valid, a short run: a deadline of at
+    most ONLINE_TICKS ticks, a horizon of at most ONLINE_HORIZON s, small DE budgets."""
+    out = {"clock": "evaluations", "population": 6, "generations": 2, "path_population": 4,
+           "path_generations": 1, **table}  # fmt: skip
+    period = out.get("replan_period", OnlineOptions.replan_period)
+    if schema.specs(OnlineOptions)["replan_period"].problem(period) is None:
+        for key, most in (("deadline", ONLINE_TICKS * period), ("horizon", ONLINE_HORIZON)):
+            value = out.get(key, getattr(OnlineOptions, key))
+            if schema.specs(OnlineOptions)[key].problem(value) is None and value > most:
+                out[key] = most
+    return out
+
+
+@settings(FUZZ, max_examples=max(10, EXAMPLES_TO_RUN // 10))
+@given(st.data())
+def test_fuzzed_online_options_simulate_or_give_one_line_errors(data):
+    """1 to 3 ``[online]`` options set to anything: ``deplan.simulate`` runs the paper's
+    scenario a few ticks, or says in one line what is wrong."""
+    table: dict = {}
+    for _ in range(data.draw(st.integers(1, 3))):
+        path, spec = data.draw(st.sampled_from(ONLINE_SPECS), label="option")
+        table[path[-1]] = _cheap(path, spec, data.draw(option_values(spec)))
+    try:
+        options = OnlineOptions.from_table(_quick_online(table))
+        deplan.simulate(PAPER_SCENARIO, options)
+    except deplan.DeplanError as exc:
+        assert str(exc) and "\n" not in str(exc), repr(str(exc))
+
+
+@pytest.mark.parametrize(
+    "changes, words",
+    [
+        ({("cost", "safety_margin"): 5e-324}, "safety_margin = 5e-324: expected a number >="),
+        ({("dt",): 1e308}, "dt = 1e+308: expected a number >= 0.0001, <= 10 (s)"),
+        ({("dt",): 10**30}, "dt = 1000000000000000000000000000000: expected a number >= 0.0001"),
+        ({("check_resolution",): 5e-324}, "check_resolution = 5e-324"),
+        # the retry of a search that found nothing (twice the stretch, one more restart)
+        # stays within the bounds
+        ({("path", "max_stretch"): 1000.0}, "ok"),
+    ],
+    ids=lambda v: ".".join(".".join(p) for p in v) if isinstance(v, dict) else "-",
+)
+def test_the_finds_of_the_options_fuzzer_stay_fixed(changes, words):
+    for through_api in (False, True):
+        data = quick_base("path")
+        planner = {}
+        for path, value in changes.items():
+            _set_option(planner, path, value)
+        if not through_api:
+            for key, value in planner.items():
+                data["planner"][key] = {**data["planner"].get(key, {}), **value} \
+                    if isinstance(value, dict) else value
+        result = check_plan(data, planner if through_api else None)
+        assert (result in ("reached", "not_reached")) if words == "ok" else (words in result)
+
+
+def test_robot_joint_rates_are_bounded():
+    data = quick_base()
+    data["robot"]["limits"] = {"velocity": [1e300] * 3}
+    assert "[robot.limits] velocity = [1e+300, 1e+300, 1e+300]: expected > 0, <= 1000" in (
+        check_plan(data)
+    )
+    with pytest.raises(deplan.DeplanError, match="horizon = 30.0: expected at most 1000 ticks"):
+        OnlineOptions(replan_period=0.001, horizon=30.0)
