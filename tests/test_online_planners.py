@@ -1,5 +1,6 @@
 """The planners of the closed loop (``[online] planner``): greedy, path, rescue, rrt-connect.
-Runs use the deterministic evaluations clock (rrt-connect's OMPL is not bit-reproducible)."""
+Runs use the deterministic evaluations clock (rrt-connect's OMPL included: seeded, stopped
+by a count of validity checks)."""
 
 from __future__ import annotations
 
@@ -70,10 +71,14 @@ def test_each_planner_reaches_the_goal_among_moving_obstacles(runs, name):
 
 @pytest.mark.skipif(_ompl_missing(), reason="rrt-connect needs OMPL (pip install -e .[bench])")
 def test_rrt_connect_reaches_the_goal_among_moving_obstacles(turns):
-    # OMPL seeds its generator once per process: the run is not bit-reproducible, so only
-    # that it reaches is checked (budgets are wall clock for OMPL's solve)
-    run = simulate(turns, OnlineOptions(planner="rrt-connect", clock="evaluations"))
+    # with the evaluations clock OMPL's solve stops after a number of validity checks and
+    # its generator is seeded per tick: the run is the same every time, bit for bit
+    options = OnlineOptions(planner="rrt-connect", clock="evaluations")
+    run = simulate(turns, options)
     _assert_reaches_within_limits(run)
+    again = simulate(turns, options)
+    np.testing.assert_array_equal(again.points, run.points)
+    assert again.summary["evaluations"] == run.summary["evaluations"]
 
 
 def test_the_path_planner_spends_no_more_energy_than_greedy_on_static_obstacles(turns):

@@ -12,8 +12,10 @@ The path found (simplified) is run through at the velocity limits and followed f
 (:mod:`deplan.online.follow`); the loop checks the followed motion's predicted clearance
 like any proposal.  Without a path the committed motion is proposed again.
 
-Not bit-reproducible: OMPL's random generator is seeded once per process.  The
-evaluations are the validity checks.
+OMPL's random generator is seeded before every search from the scenario's seed and the
+tick (``ompl.util.RNG.setSeed``), so with the evaluations clock a run is the same from one
+process to the next; with the wall clock the solve's length still varies with the load.
+The evaluations are the validity checks.
 """
 
 from __future__ import annotations
@@ -43,7 +45,7 @@ def _ompl():
             'online planner rrt-connect needs OMPL: pip install -e ".[bench]"'
         ) from None
     ou.setLogLevel(ou.LOG_NONE)
-    return ob, og
+    return ob, og, ou
 
 
 class RrtPlanner:
@@ -54,7 +56,7 @@ class RrtPlanner:
 
     def __init__(self, sim) -> None:
         self.sim = sim
-        self.ob, self.og = _ompl()
+        self.ob, self.og, self.ou = _ompl()
         robot = sim.scenario.robot
         self.space = self.ob.RealVectorStateSpace(robot.nq)
         bounds = self.ob.RealVectorBounds(robot.nq)
@@ -64,10 +66,13 @@ class RrtPlanner:
         self.space.setBounds(bounds)
         self.ticks = max(1, math.ceil(sim.options.horizon / sim.options.replan_period - 1e-9))
 
-    def search(self, start: np.ndarray, goal: np.ndarray, centres: np.ndarray, grow, seconds):
+    def search(
+        self, start: np.ndarray, goal: np.ndarray, centres: np.ndarray, grow, seconds, seed=1
+    ):
         """RRT-Connect's simplified path from ``start`` to ``goal`` (rad, ``(P, nq)``, the
         start first) among obstacles at ``centres`` ``(1, J, 3)`` grown by ``grow`` (m), or
-        None; and the validity checks it made."""
+        None; and the validity checks it made.  ``seconds`` of compute by the run's clock;
+        OMPL's generator seeded with ``seed`` (an integer above 0)."""
         sim, nq = self.sim, len(start)
         backend, margin = sim.backend, sim.scenario.options.cost.safety_margin
         checks = 0
@@ -87,11 +92,20 @@ class RrtPlanner:
         for j in range(nq):
             a[j], b[j] = float(start[j]), float(goal[j])
         setup.setStartAndGoalStates(a, b)
+        self.ou.RNG.setSeed(int(seed))  # before the planner and sampler draw their seeds
         setup.setPlanner(self.og.RRTConnect(setup.getSpaceInformation()))
-        began = time.perf_counter()
-        if not (setup.solve(seconds) and setup.haveExactSolutionPath()):
-            return None, checks
-        setup.simplifySolution(max(1e-3, seconds - (time.perf_counter() - began)))
+        if sim.options.clock == "wall":
+            began = time.perf_counter()
+            if not (setup.solve(seconds) and setup.haveExactSolutionPath()):
+                return None, checks
+            setup.simplifySolution(max(1e-3, seconds - (time.perf_counter() - began)))
+        else:  # evaluations: stop once the checks have spent the share, no wall clock
+            allowed = seconds / sim.options.evaluation_cost
+            spent = self.ob.PlannerTerminationCondition(lambda: checks >= allowed)
+            if not (setup.solve(spent) and setup.haveExactSolutionPath()):
+                return None, checks
+            allowed = max(allowed, checks + 1e-3 / sim.options.evaluation_cost)  # as 1 ms
+            setup.simplifySolution(self.ob.PlannerTerminationCondition(lambda: checks >= allowed))
         found = setup.getSolutionPath()
         path = [[found.getState(i)[j] for j in range(nq)] for i in range(found.getStateCount())]
         return np.array(path), checks
@@ -104,7 +118,8 @@ class RrtPlanner:
         grow = np.linalg.norm(observation.velocities, axis=1) * LOOKAHEAD
         centres = sim.predictor.at(problem.t_next)
         seconds = SOLVE_SHARE * sim.options.tick_budget
-        path, checks = self.search(x_prev, goal, centres, grow, seconds)
+        seed = 1 + (int(sim.scenario.options.seed) * 100_003 + k) % (2**31 - 2)
+        path, checks = self.search(x_prev, goal, centres, grow, seconds, seed)
         if path is None:
             new = np.array(sim.state.points[k + 4 :] or sim.state.points[-1:])[None]
         else:

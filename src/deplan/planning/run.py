@@ -35,7 +35,7 @@ from deplan.kernel.obstacles import END_B
 from deplan.motion.energy import ClampedSpline, energy_model
 from deplan.motion.metrics import motion_metrics
 from deplan.motion.trajectory import LimitError, Trajectory, executed_motion
-from deplan.planning import ik
+from deplan.planning import goal_checks, ik
 from deplan.planning.budget import Budget
 from deplan.planning.goal import goal_errors, orientation_reach
 from deplan.planning.result import Plan
@@ -101,6 +101,13 @@ class Run:
                 f"goal {np.round(goal, 4).tolist()} m is below the floor (z = "
                 f"{world.floor_height:g} m): no configuration can put the end effector there",
             )
+        covered = (
+            goal_checks.position_goal_problem(self.scenario)
+            if spec.q is None
+            else goal_checks.joint_goal_problem(self.scenario, self.backend, spec.q)
+        )
+        if covered is not None:
+            return self.finish("goal_unreachable", covered)
         if spec.q is None:  # a joint goal is reachable by construction (within limits)
             closest_q, closest = ik.closest_configuration(self.backend, goal, rng)
             self.evaluations += ik.SEARCH.population * (ik.SEARCH.generations + 1)
