@@ -117,9 +117,7 @@ def test_a_joint_goal_in_the_floor_is_refused(tmp_path):
     # shoulder lift +60 deg points the upper arm down, through the floor
     text = ur5.replace("position = [-0.35, 0.45, 0.35]   # m", "q_deg = [0, 60, 0, 0, 0, 0]")
     _, scenario = _scenario(tmp_path, text)
-    reason = goal_checks.joint_goal_problem(
-        scenario, free_backend(scenario), scenario.goal_spec.q
-    )
+    reason = goal_checks.joint_goal_problem(scenario, free_backend(scenario), scenario.goal_spec.q)
     assert reason is not None and "the floor" in reason, reason
 
 

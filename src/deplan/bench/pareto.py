@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from deplan.bench.pareto_reasons import why_no_plan
 from deplan.config.scenario import Scenario
 from deplan.errors import OptionError
 from deplan.motion.energy import energy_model
@@ -45,7 +46,9 @@ MIN_POINTS = 8
 @dataclass(frozen=True)
 class ParetoPoint:
     """One motion at one duration: energies (J; None where there is no such motion:
-    deplan's plan not reached, a retimed motion beyond the limits), and its status."""
+    deplan's plan not reached, a retimed motion beyond the limits), its status, and where
+    there is none, why (one line, :mod:`deplan.bench.pareto_reasons`: the obstacle met and
+    when, or the limit broken)."""
 
     motion: str
     duration_s: float
@@ -53,6 +56,7 @@ class ParetoPoint:
     electrical_J: float | None
     mechanical_J: float | None
     status: str
+    reason: str = ""
 
 
 @dataclass(frozen=True)
@@ -120,13 +124,15 @@ def pareto(
     out: list[ParetoPoint] = []
     for k, T in enumerate(durations(fastest, points, stretch)):
         say(f"duration {k + 1}/{points}: {T:.2f} s")
-        timed = plan(scenario.with_options(duration=float(T), max_duration=None))
-        out.append(_plan_point(timed, float(T), model))
+        at_T = scenario.with_options(duration=float(T), max_duration=None)
+        out.append(_plan_point(plan(at_T), float(T), model, at_T))
         out.append(_retimed_point("straight", robot, line, float(T), choice))
         if greedy.reached:
             out.append(_retimed_point("paper loop", robot, greedy.q, float(T), choice))
         else:
-            out.append(ParetoPoint("paper loop", float(T), None, None, None, greedy.status))
+            out.append(
+                ParetoPoint("paper loop", float(T), None, None, None, greedy.status, greedy.message)
+            )
     return ParetoCurve(
         scenario=scenario.name,
         robot=robot.name,
@@ -138,9 +144,10 @@ def pareto(
     )
 
 
-def _plan_point(result, T: float, model: str) -> ParetoPoint:
+def _plan_point(result, T: float, model: str, scenario: Scenario) -> ParetoPoint:
     if not result.reached or result.metrics is None:
-        return ParetoPoint("deplan", T, None, None, None, result.status)
+        why = why_no_plan(result, scenario)
+        return ParetoPoint("deplan", T, None, None, None, result.status, why)
     m = result.metrics
     electrical = None if m.electrical is None else m.electrical.energy
     return ParetoPoint("deplan", T, m.planned_energy, electrical, m.energy.energy, "reached")
@@ -149,7 +156,9 @@ def _plan_point(result, T: float, model: str) -> ParetoPoint:
 def _retimed_point(name: str, robot, Q: np.ndarray, T: float, choice: str) -> ParetoPoint:
     timed = energy_at(robot, Q, T, choice)
     if not timed.within_limits:
-        return ParetoPoint(name, T, None, None, None, "beyond the limits")
+        return ParetoPoint(
+            name, T, None, None, None, "beyond the limits", "retimed, it breaks a limit"
+        )
     return ParetoPoint(name, T, timed.energy_J, timed.electrical_J, timed.mechanical_J, "ok")
 
 
@@ -175,4 +184,13 @@ def markdown(curve: ParetoCurve) -> str:
         lines.append(f"| {T:.2f} | " + " | ".join(cells) + " |")
     lines.append("")
     lines.append("`*` the motion's energy-optimal duration on the grid; `–` no such motion")
+    missing = missing_plans(curve)
+    if missing:
+        lines += ["", "no deplan plan at:", ""]
+        lines += [f"- {p.duration_s:.2f} s: {p.reason or p.status}" for p in missing]
     return "\n".join(lines) + "\n"
+
+
+def missing_plans(curve: ParetoCurve) -> list[ParetoPoint]:
+    """deplan's points without a plan, shortest duration first (each with its reason)."""
+    return sorted((p for p in curve.of("deplan") if p.energy_J is None), key=lambda p: p.duration_s)

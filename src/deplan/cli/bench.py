@@ -23,7 +23,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from deplan.cli.common import EXIT_OK, check_output_dir, check_output_file, progress_bar
+from deplan.cli.common import EXIT_OK, Progress, check_output_dir, check_output_file
 from deplan.errors import DeplanError
 
 NAME = "bench"
@@ -94,9 +94,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="bench_command", required=True, parser_class=type(p))
     g = sub.add_parser("generate", help="write seeded scenario files")
     g.add_argument("out", type=Path, help="folder for the scenario files")
-    g.add_argument(
-        "--robots", default="arm3dof", help="comma-separated, e.g. arm3dof,ur5,panda"
-    )
+    g.add_argument("--robots", default="arm3dof", help="comma-separated, e.g. arm3dof,ur5,panda")
     g.add_argument(
         "--families",
         help="comma-separated, e.g. static,paper,fast,crowded (default: every family)",
@@ -209,19 +207,17 @@ def _run_suite(args: argparse.Namespace, console: Console) -> int:
     partial = args.out.with_suffix(args.out.suffix + ".partial")
     done = _done_rows(args, partial, console)
     fresh = [not args.resume]  # without --resume, the first new row starts a new partial file
-    with progress_bar("bench", console, counted=True) as progress:
-        total = len(files) * len(planners) * len(seed_list)
-        task = progress.add_task("", total=total, completed=len(done))
+    total = len(files) * len(planners) * len(seed_list)
+    with Progress("bench", getattr(args, "quiet", False), total) as progress:  # on stderr
+        finished = [len(done)]
+        progress.update("", finished[0])
 
         def tick(row: dict) -> None:
             with partial.open("w" if fresh[0] else "a") as handle:
                 handle.write(json.dumps(row) + "\n")
             fresh[0] = False
-            progress.update(
-                task,
-                advance=1,
-                description=f"{row['planner']} {row['scenario']} {row['status']}",
-            )
+            finished[0] += 1
+            progress.update(f"{row['planner']} {row['scenario']} {row['status']}", finished[0])
 
         rows = runner.run_suite(
             files,

@@ -37,6 +37,42 @@ def progress_bar(label: str, console, counted: bool = False):
     return Progress(*columns, console=console, transient=True)
 
 
+class Progress:
+    """Progress of a long command on stderr, so that stdout keeps its results: a rich bar
+    when stderr is a terminal, else a :class:`ProgressLines` line every few seconds, nothing
+    when ``quiet``.  A context manager; :meth:`update` takes the text and, when the work is
+    counted (``total``), how much is done."""
+
+    def __init__(self, label: str, quiet: bool = False, total: int | None = None) -> None:
+        self.label, self.quiet, self.total = label, quiet, total
+        self._bar = self._task = self._lines = None
+
+    def __enter__(self) -> Progress:
+        if self.quiet:
+            return self
+        from rich.console import Console
+
+        err = Console(stderr=True)
+        if err.is_terminal:
+            self._bar = progress_bar(self.label, err, counted=self.total is not None)
+            self._bar.__enter__()
+            self._task = self._bar.add_task("", total=self.total)
+        else:
+            self._lines = ProgressLines(self.label)
+        return self
+
+    def update(self, text: str, done: int | None = None) -> None:
+        if self._bar is not None:
+            self._bar.update(self._task, description=text, completed=done)
+        elif self._lines is not None:
+            counted = f"{done}/{self.total} " if done is not None and self.total else ""
+            self._lines.update(counted + text)
+
+    def __exit__(self, *exc) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(*exc)
+
+
 class ProgressLines:
     """Short progress lines for a log or a pipe, at most one per ``interval_s`` (s; default
     :data:`PROGRESS_INTERVAL_S`).

@@ -42,6 +42,26 @@ def energy_rows(plan: Plan) -> list[tuple[str, str]]:
     return rows
 
 
+def travel_rows(plan: Plan) -> list[tuple[str, str]]:
+    """The summary's rows of how far the motion goes: the end effector's path length and
+    highest point (m), each joint's travel and their total (rad, and degrees)."""
+    metrics = plan.metrics
+    if metrics is None or not metrics.joint_travel_rad:
+        return []
+    travel = zip(plan.joint_names, metrics.joint_travel_rad)
+    per_joint = ", ".join(f"{name} {math.degrees(v):.0f}" for name, v in travel)
+    return [
+        (
+            "end-effector path",
+            f"{metrics.ee_path_length_m:.3f} m, highest at z = {metrics.ee_max_height_m:.3f} m",
+        ),
+        (
+            "joint travel",
+            f"{metrics.joint_travel_total_rad:.3f} rad in all (deg: {per_joint})",
+        ),
+    ]
+
+
 def executed_rows(plan: Plan) -> list[tuple[str, str]]:
     """The summary's rows of the executed motion: its time scale and peak fractions of the
     limits, and its own collision check."""

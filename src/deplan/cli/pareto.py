@@ -11,7 +11,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from deplan.cli.common import EXIT_OK, check_output_dir
+from deplan.cli.common import EXIT_OK, Progress, check_output_dir
 
 NAME = "pareto"
 HELP = "energy against motion duration: deplan, the straight joint motion, the paper's loop"
@@ -40,8 +40,8 @@ def run(args: argparse.Namespace, console: Console) -> int:
     scenario = load_scenario(args.scenario)
     if args.seed is not None:
         scenario = scenario.with_options(seed=args.seed)
-    with console.status("pareto") as status:
-        curve = pareto(scenario, args.points, args.stretch, lambda text: status.update(text))
+    with Progress("pareto", args.quiet) as progress:  # on stderr; none with -q
+        curve = pareto(scenario, args.points, args.stretch, progress.update)
     args.out.mkdir(parents=True, exist_ok=True)
     table = markdown(curve)
     (args.out / "pareto.md").write_text(table)

@@ -36,7 +36,7 @@ from deplan.cli.common import (
     progress_bar,
 )
 from deplan.cli.live_view import add_viewer_arguments
-from deplan.cli.motion_rows import duration, energy_rows, executed_rows
+from deplan.cli.motion_rows import duration, energy_rows, executed_rows, travel_rows
 from deplan.config.methods import ENERGY_MODELS
 from deplan.errors import DeplanError
 
@@ -159,6 +159,7 @@ def summary_table(plan: Plan) -> Table:
         ),
     ]
     rows += energy_rows(plan)
+    rows += travel_rows(plan)
     if plan.search_history is not None:
         rows.append(
             (
@@ -208,6 +209,11 @@ def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
             None
             if plan.metrics is None or plan.metrics.electrical is None
             else _finite(plan.metrics.electrical.energy)
+        ),
+        "ee_path_length_m": None if plan.metrics is None else plan.metrics.ee_path_length_m,
+        "joint_travel_rad": None if plan.metrics is None else list(plan.metrics.joint_travel_rad),
+        "joint_travel_total_rad": (
+            None if plan.metrics is None else plan.metrics.joint_travel_total_rad
         ),
         "min_clearance_m": None if check is None else _finite(check.min_clearance),
         "planning_time_s": plan.planning_time_s,

@@ -9,7 +9,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from deplan.cli.common import EXIT_NOT_REACHED, EXIT_OK, check_output_file
+from deplan.cli.common import EXIT_NOT_REACHED, EXIT_OK, Progress, check_output_file
 
 NAME = "simulate"
 HELP = "run a scenario in the closed loop: observe, predict, replan, execute"
@@ -86,7 +86,13 @@ def run(args: argparse.Namespace, console: Console) -> int:
             "clock": args.clock,
         },
     )
-    result = simulate(scenario, options)
+    with Progress("simulate", args.quiet) as progress:  # on stderr; none with -q
+
+        def tick(k: int, last: int) -> None:
+            t = (k + 1) * options.replan_period
+            progress.update(f"tick {k + 1} of at most {last + 1} (t = {t:.1f} s)")
+
+        result = simulate(scenario, options, on_tick=tick)
     if args.out:
         result.to_json(args.out)
     if args.html:

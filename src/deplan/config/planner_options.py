@@ -69,6 +69,11 @@ class PlannerOptions:
         None, "number", above=0.0, unit="s", optional=True,
         doc="the executed motion lasts at most this long (not with `duration`)",
     )
+    max_joint_travel: float | None = option(
+        None, "number", above=0.0, unit="rad", optional=True,
+        doc="the most the joints may travel in all, sum over joints of sum |dq| along the "
+        "waypoints: a constraint of the whole-path search, and a plan beyond it is not reached",
+    )
     stall_steps: int = option(
         10, "integer", minimum=1, maximum=100_000,
         doc="greedy steps without 1 mm of progress that are a stall",

@@ -14,10 +14,12 @@ from deplan.motion.energy import EnergyReport, mechanical_energy, motion_energy
 class MotionMetrics:
     """``steps`` waypoint intervals over ``duration_s``; path lengths in joint space
     (sum of ``||dq||``, rad) and of the end effector (sum of ``||dx||``, m, waypoint to
-    waypoint); final goal error (m); the mechanical energy of the clamped-spline time law
-    (``energy``, :mod:`deplan.motion.energy`) and, for an arm with drive parameters, its
-    electrical energy (``electrical``, :mod:`deplan.robot.drive`); ``energy_model`` is
-    the one the plan was costed with (``electrical`` or ``mechanical``)."""
+    waypoint); each joint's travel ``sum_i |q_ij - q_(i-1)j|`` (rad, ``joint_travel_rad``)
+    and their total (``joint_travel_total_rad``, what ``[planner] max_joint_travel``
+    bounds); the end effector's highest point (m, world z); final goal error (m); the
+    mechanical energy of the clamped-spline time law (``energy``,
+    :mod:`deplan.motion.energy`) and, for an arm with drive parameters, its electrical
+    energy (``electrical``, :mod:`deplan.robot.drive`); ``energy_model`` is the one the plan was costed with (``electrical`` or ``mechanical``)."""
 
     steps: int
     duration_s: float
@@ -27,6 +29,13 @@ class MotionMetrics:
     energy: EnergyReport
     electrical: EnergyReport | None = None
     energy_model: str = "mechanical"
+    joint_travel_rad: tuple[float, ...] = ()
+    ee_max_height_m: float = float("nan")
+
+    @property
+    def joint_travel_total_rad(self) -> float:
+        """The joints' total travel (rad): the sum of :attr:`joint_travel_rad`."""
+        return float(sum(self.joint_travel_rad))
 
     @property
     def planned_energy(self) -> float:
@@ -43,6 +52,9 @@ class MotionMetrics:
             "goal_error_m": self.goal_error_m,
             "joint_path_length_rad": self.joint_path_length_rad,
             "ee_path_length_m": self.ee_path_length_m,
+            "ee_max_height_m": self.ee_max_height_m,
+            "joint_travel_rad": list(self.joint_travel_rad),
+            "joint_travel_total_rad": self.joint_travel_total_rad,
             "energy_J": self.energy.energy,
             "energy_mechanical_J": self.energy.energy,
             "energy_electrical_J": electrical,
@@ -91,4 +103,13 @@ def motion_metrics(
         energy=mechanical_energy(model, t, Q),
         electrical=None if drive is None else motion_energy(model, t, Q, drive.power),
         energy_model=energy_model,
+        joint_travel_rad=tuple(float(v) for v in joint_travel(Q)),
+        ee_max_height_m=float(ee[:, 2].max()),
     )
+
+
+def joint_travel(Q: np.ndarray) -> np.ndarray:
+    """Each joint's travel along waypoints ``Q (M, nq)``: ``sum_i |q_ij - q_(i-1)j|`` (rad),
+    ``(nq,)``."""
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    return np.abs(np.diff(Q, axis=0)).sum(axis=0)

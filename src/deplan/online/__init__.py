@@ -32,11 +32,13 @@ def simulate(
     scenario,
     options: OnlineOptions | None = None,
     rng: np.random.Generator | None = None,
+    on_tick=None,
 ) -> OnlineRun:
     """Run ``scenario`` in the closed loop and return the record of what the arm executed.
 
     ``options`` default to the scenario's ``[online]`` table; ``rng`` (the one generator:
-    sensor noise and DE) defaults to one seeded from ``[planner] seed``.
+    sensor noise and DE) defaults to one seeded from ``[planner] seed``; ``on_tick(k, last)``
+    is told after each tick ``k`` (of at most ``last``), for progress.
     """
     from deplan.online.loop import Simulation
     from deplan.online.record import build_run
@@ -45,5 +47,5 @@ def simulate(
     rng = np.random.default_rng(scenario.options.seed) if rng is None else rng
     began = time.perf_counter()
     sim = Simulation(scenario, options, rng)
-    state = sim.run()
+    state = sim.run(on_tick)
     return build_run(sim, state, began, time.perf_counter() - began)

@@ -28,6 +28,7 @@ import importlib
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -279,14 +280,17 @@ class Simulation:
         status = "arrived" if arrived else ("planned" if feasible else "evading")
         return record | {"status": status, "target": proposal.points[0].copy()}
 
-    def run(self) -> LoopState:
-        """Tick until the arm rests at the goal or the deadline passes."""
+    def run(self, on_tick: Callable[[int, int], None] | None = None) -> LoopState:
+        """Tick until the arm rests at the goal or the deadline passes; ``on_tick(k, last)``
+        (if given) is told after each tick ``k`` of at most ``last``."""
         k, opts = 0, self.options
         last = int(math.floor(opts.deadline / self.period + 1e-9))
         while k <= last:
             if self.state.arrived and k >= self.state.rest_tick():
                 break
             self.tick(k)
+            if on_tick is not None:
+                on_tick(k, last)
             k += 1
         log.debug("online run: %d ticks", len(self.state.ticks))
         return self.state

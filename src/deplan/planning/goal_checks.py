@@ -134,7 +134,8 @@ def position_goal_problem(scenario: Scenario) -> str | None:
             "goal %s m lies inside %s for a while: %s; planning goes on",
             goal_text,
             cover.what,
-            f"clear from t = {cover.clears_at:.2f} s" if cover.clears_at is not None
+            f"clear from t = {cover.clears_at:.2f} s"
+            if cover.clears_at is not None
             else "it is clear only between samples",
         )
     margin = scenario.options.cost.safety_margin
@@ -182,7 +183,8 @@ def joint_goal_problem(scenario: Scenario, backend: Backend, q_goal: np.ndarray)
             "%s is in collision with %s for a while: %s; planning goes on",
             what,
             cover.what,
-            f"clear from t = {cover.clears_at:.2f} s" if cover.clears_at is not None
+            f"clear from t = {cover.clears_at:.2f} s"
+            if cover.clears_at is not None
             else "it is clear only between samples",
         )
     return None

@@ -99,6 +99,10 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     rows, motion_of_row, local = _step_rows(offsets)
     too_fast = np.abs(q[rows + 1] - q[rows]) / (speed * problem.dt) - 1.0
     violation += np.bincount(motion_of_row, np.clip(too_fast, 0.0, None).sum(axis=1), minlength=N)
+    bound = getattr(problem, "max_joint_travel", None)
+    if bound is not None:  # [planner] max_joint_travel: sum over joints of sum |dq| (rad)
+        moved = np.abs(q[rows + 1] - q[rows]).sum(axis=1)
+        violation += np.maximum(0.0, np.bincount(motion_of_row, moved, minlength=N) - bound) / bound
     clearance = _clearance(problem, q, rows, motion_of_row, local, N)
     violation += np.maximum(0.0, problem.margin - clearance) / problem.length
 

@@ -33,7 +33,7 @@ from deplan.config.scenario import Scenario
 from deplan.errors import BackendError
 from deplan.kernel.obstacles import END_B
 from deplan.motion.energy import ClampedSpline, energy_model
-from deplan.motion.metrics import motion_metrics
+from deplan.motion.metrics import joint_travel, motion_metrics
 from deplan.motion.trajectory import LimitError, Trajectory, executed_motion
 from deplan.planning import goal_checks, ik
 from deplan.planning.budget import Budget
@@ -180,6 +180,14 @@ class Run:
                 f"goal not reached after {steps} steps: {errors.describe()} (tolerances "
                 f"{opts.goal_tolerance} m, {math.degrees(spec.orientation_tolerance):.2f} deg "
                 f"orientation, {math.degrees(spec.joint_tolerance):.2f} deg per joint)",
+                check,
+            )
+        travel = float(joint_travel(Q).sum())
+        if opts.max_joint_travel is not None and travel > opts.max_joint_travel + 1e-9:
+            return self.finish(
+                "not_reached",
+                f"the motion's joints travel {travel:.3f} rad in all, more than max_joint_travel "
+                f"= {opts.max_joint_travel:g} rad",
                 check,
             )
         refused = self.check_executed(Q)  # only a plan that is otherwise reached

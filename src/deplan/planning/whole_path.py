@@ -25,8 +25,9 @@ needle in a haystack for DE.
 Objective: the energy (J) of the validator's time law through the waypoints, of the
 plan's energy model (``[planner.cost] energy``: the drives' electrical energy, or the
 mechanical energy).  Constraints: the goal within tolerance, every step within the
-velocity limits, and the signed clearance (obstacles and self-collision,
-``samples_per_step`` samples per waypoint interval) at least the safety
+velocity limits, the joints' total travel ``sum_j sum_i |q_ij - q_(i-1)j|`` (rad) at most
+``[planner] max_joint_travel`` when it is given, and the signed clearance (obstacles and
+self-collision, ``samples_per_step`` samples per waypoint interval) at least the safety
 margin.  They are handled with feasibility rules (Deb 2000): a feasible
 candidate beats any infeasible one, feasible ones compare by energy,
 infeasible ones by total normalised violation -- written as one scalar,
@@ -62,6 +63,7 @@ from deplan.optimize import compass, de
 from deplan.planning.budget import Budget
 from deplan.planning.detours import detour_configurations
 from deplan.planning.goal import PoseKinematics, solve_pose_ik_batch
+from deplan.planning.homotopy import shorter_rival
 from deplan.planning.ik import ik_solutions
 from deplan.planning.path_decode import PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
@@ -133,6 +135,11 @@ class PathProblem:
         self.greedy_duration = 0.0
         #: every motion takes all ``max_steps`` steps (``[planner] duration``)
         self.fixed_duration = False
+        #: the most the joints may travel in all (rad, ``[planner] max_joint_travel``): a
+        #: constraint, its excess over the bound (relative) a violation; None: unbounded
+        self.max_joint_travel: float | None = None
+        #: the configurations meeting the goal that seeded the search (:meth:`seeds`)
+        self.branches: list[np.ndarray] = []
         #: waypoints executed before ``q0`` (a rescued loop's last ones), ``(P, nq)``: the
         #: limit peaks are measured on the spline through them and the candidate's motion
         self.prefix = np.zeros((0, nq))
@@ -163,6 +170,7 @@ class PathProblem:
             power_of(model, scenario.robot.drive),
         )
         problem.fixed_duration = opts.duration is not None
+        problem.max_joint_travel = opts.max_joint_travel
         return problem
 
     def duration_cap(self, end: np.ndarray) -> float:
@@ -253,7 +261,7 @@ class PathProblem:
     def seeds(self, rng: np.random.Generator, greedy_q: np.ndarray | None) -> list[np.ndarray]:
         """The starting guesses (see the module docstring); notes the greedy plan's
         duration for the duration cap too."""
-        branches = self.goal_branches(rng)
+        self.branches = branches = self.goal_branches(rng)
         out = []
         if greedy_q is not None and len(greedy_q) > 1:
             self.greedy_duration = (len(greedy_q) - 1) * self.dt
@@ -350,6 +358,15 @@ def plan_path(
         if straight is not None:  # the straight motion to its end, as long, costs less
             best = straight
             history = np.append(history, straight.energy)
+        shorter = shorter_rival(problem, best, CUBIC_STRETCHES)
+        if shorter is not None:  # nearly as cheap, a much shorter way round
+            log.info(
+                "short-homotopy rule: %.3f J instead of %.3f J, a third less joint travel",
+                shorter.energy,
+                best.energy,
+            )
+            best = shorter
+            history = np.append(history, shorter.energy)
         log.debug(
             "path search %d: best %.3f J feasible=%s after %d evaluations",
             search,
