@@ -33,6 +33,10 @@ from deplan.online.greedy_step import Proposal
 LOOKAHEAD = 0.5
 #: the share of the tick's budget given to OMPL's solve and simplification
 SOLVE_SHARE = 0.5
+#: with the evaluations clock, the wall-clock guard of a solve, in multiples of its share
+#: (only a search that found nothing waits for it: once the checks are spent no state is
+#: valid, so what it finds no longer depends on time)
+WALL_GUARD = 20.0
 
 
 def _ompl():
@@ -75,10 +79,12 @@ class RrtPlanner:
         OMPL's generator seeded with ``seed`` (an integer above 0)."""
         sim, nq = self.sim, len(start)
         backend, margin = sim.backend, sim.scenario.options.cost.safety_margin
-        checks = 0
+        checks, budget = 0, [math.inf]
 
         def valid(state) -> bool:
             nonlocal checks
+            if checks >= budget[0]:  # the evaluations clock's share is spent
+                return False
             checks += 1
             q = np.array([state[j] for j in range(nq)])[None, None]
             clear = backend.clearances(q, centres)[0, 0] - grow
@@ -99,13 +105,13 @@ class RrtPlanner:
             if not (setup.solve(seconds) and setup.haveExactSolutionPath()):
                 return None, checks
             setup.simplifySolution(max(1e-3, seconds - (time.perf_counter() - began)))
-        else:  # evaluations: stop once the checks have spent the share, no wall clock
-            allowed = seconds / sim.options.evaluation_cost
-            spent = self.ob.PlannerTerminationCondition(lambda: checks >= allowed)
-            if not (setup.solve(spent) and setup.haveExactSolutionPath()):
+        else:  # evaluations: every state is invalid once the checks have spent the share
+            budget[0] = seconds / sim.options.evaluation_cost
+            wall = WALL_GUARD * seconds
+            if not (setup.solve(wall) and setup.haveExactSolutionPath()):
                 return None, checks
-            allowed = max(allowed, checks + 1e-3 / sim.options.evaluation_cost)  # as 1 ms
-            setup.simplifySolution(self.ob.PlannerTerminationCondition(lambda: checks >= allowed))
+            budget[0] = checks + 1e-3 / sim.options.evaluation_cost  # 1 ms to simplify
+            setup.simplifySolution(wall)
         found = setup.getSolutionPath()
         path = [[found.getState(i)[j] for j in range(nq)] for i in range(found.getStateCount())]
         return np.array(path), checks
