@@ -72,9 +72,9 @@ def test_each_planner_reaches_the_goal_among_moving_obstacles(runs, name):
 @pytest.mark.skipif(_ompl_missing(), reason="rrt-connect needs OMPL (pip install -e .[bench])")
 def test_rrt_connect_reaches_the_goal_among_moving_obstacles(turns):
     # with the evaluations clock OMPL's solve stops after a number of validity checks (here
-    # 0.05 s / 50 us = 1000 a tick) and its generator is seeded per tick: the run is the
+    # 0.05 s / 10 us = 5000 a tick) and its generator is seeded per tick: the run is the
     # same every time, bit for bit
-    options = OnlineOptions(planner="rrt-connect", clock="evaluations", evaluation_cost=5e-5)
+    options = OnlineOptions(planner="rrt-connect", clock="evaluations", evaluation_cost=1e-5)
     run = simulate(turns, options)
     _assert_reaches_within_limits(run)
     again = simulate(turns, options)
