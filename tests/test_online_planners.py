@@ -79,7 +79,7 @@ def test_rrt_connect_reaches_the_goal_among_moving_obstacles(turns):
     _assert_reaches_within_limits(run)
     again = simulate(turns, options)
     np.testing.assert_array_equal(again.points, run.points)
-    assert again.summary["evaluations"] == run.summary["evaluations"]
+    assert [t.evaluations for t in again.ticks] == [t.evaluations for t in run.ticks]
 
 
 def test_the_path_planner_spends_no_more_energy_than_greedy_on_static_obstacles(turns):

@@ -11,8 +11,8 @@ import numpy as np
 import deplan
 from deplan.bench.pareto import ParetoCurve, ParetoPoint, markdown, missing_plans
 from deplan.bench.pareto_reasons import why_no_plan
-from deplan.plots.pareto import pareto_figure
 from deplan.planning.run import scenario_backend
+from deplan.plots.pareto import pareto_figure
 
 SCENARIO = {
     "robot": {"name": "arm3dof"},

@@ -27,6 +27,7 @@ from deplan.cli import robots as robots_command
 from deplan.cli import simulate as simulate_command
 from deplan.cli import validate as validate_command
 from deplan.cli import view as view_command
+from deplan.cli import warmup as warmup_command
 from deplan.cli.common import EXIT_BAD_INPUT
 from deplan.errors import DeplanError
 
@@ -39,6 +40,7 @@ COMMANDS = (
     bench_command,
     pareto_command,
     simulate_command,
+    warmup_command,
 )
 VERBOSE_HELP = "log debug messages"
 QUIET_HELP = "log errors only"

@@ -110,7 +110,8 @@ class RrtPlanner:
             wall = WALL_GUARD * seconds
             if not (setup.solve(wall) and setup.haveExactSolutionPath()):
                 return None, checks
-            budget[0] = checks + 1e-3 / sim.options.evaluation_cost  # 1 ms to simplify
+            # what is left of the share simplifies, at least 1 ms (as with the wall clock)
+            budget[0] = max(budget[0], checks + 1e-3 / sim.options.evaluation_cost)
             setup.simplifySolution(wall)
         found = setup.getSolutionPath()
         path = [[found.getState(i)[j] for j in range(nq)] for i in range(found.getStateCount())]
