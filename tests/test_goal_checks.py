@@ -29,6 +29,11 @@ size = [0.30, 0.30, 0.30]
 """
 
 
+def _ball_on_goal(velocity: str) -> str:
+    """A ball of radius 0.10 m centred on the goal at t = 0, moving at ``velocity`` (m/s)."""
+    return f"\n[[obstacle]]\ncenter = [0.45, 0.55, 0.75]\nvelocity = {velocity}\nradius = 0.10\n"
+
+
 def _scenario(tmp_path, text: str, name: str = "s.toml"):
     path = tmp_path / name
     path.write_text(text)
@@ -54,13 +59,7 @@ def test_the_cli_exits_2_with_one_line_naming_the_obstacle(tmp_path, capsys):
 
 
 def test_a_ball_passing_over_the_goal_is_planned_with_a_warning_when_it_clears(tmp_path, caplog):
-    ball = """
-[[obstacle]]
-center = [0.45, 0.55, 0.75]
-velocity = [0.0, 0.0, 0.5]
-radius = 0.10
-"""
-    _, scenario = _scenario(tmp_path, STATIC + ball)
+    _, scenario = _scenario(tmp_path, STATIC + _ball_on_goal("[0.0, 0.0, 0.5]"))
     with caplog.at_level(logging.WARNING, logger="deplan.planning.goal_checks"):
         assert goal_checks.position_goal_problem(scenario) is None
     # the ball's centre leaves the goal at 0.5 m/s: clear once 0.10 m away, at 0.20 s
@@ -71,13 +70,7 @@ radius = 0.10
 
 def test_a_ball_covering_the_goal_all_along_is_refused(tmp_path):
     # it moves, but slowly: 0.001 m/s over the 20 s horizon keeps the goal inside it
-    ball = """
-[[obstacle]]
-center = [0.45, 0.55, 0.75]
-velocity = [0.001, 0.0, 0.0]
-radius = 0.10
-"""
-    _, scenario = _scenario(tmp_path, STATIC + ball)
+    _, scenario = _scenario(tmp_path, STATIC + _ball_on_goal("[0.001, 0.0, 0.0]"))
     reason = goal_checks.position_goal_problem(scenario)
     assert reason is not None and "obstacle 3 (sphere) for the whole planning horizon" in reason
     assert "0 to 20 s" in reason
