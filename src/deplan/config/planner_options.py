@@ -71,8 +71,8 @@ class PlannerOptions:
     )
     max_joint_travel: float | None = option(
         None, "number", above=0.0, unit="rad", optional=True,
-        doc="the most the joints may travel in all, sum over joints of sum |dq| along the "
-        "waypoints: a constraint of the whole-path search, and a plan beyond it is not reached",
+        doc="the most the joints may travel in all (over joints and steps, the sum of abs(dq)): "
+        "a constraint of the whole-path search; a plan beyond it is not reached (none: unbounded)",
     )
     stall_steps: int = option(
         10, "integer", minimum=1, maximum=100_000,
