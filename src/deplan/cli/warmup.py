@@ -3,7 +3,8 @@
 numba compiles each kernel on its first call in an environment and keeps it in its
 on-disk cache (``deplan/*/__pycache__``, or ``NUMBA_CACHE_DIR``); later processes load it
 in well under a second.  This command plans small problems that reach every kernel the
-examples use -- the paper's arm on the analytic and the kernel backends, a UR5 among a
+examples use -- the paper's arm (by name and from its URDF) on the analytic and the
+kernel backends, a UR5 among a
 box, a capsule, a cylinder and a moving ball on the kernel backend -- with tiny budgets,
 and says how long it took.  Run it once after installing (or after upgrading numba); it
 prints the time each part took.  The measured first-run costs are in the README.
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 from typing import Any
 
 from rich.console import Console
@@ -58,8 +60,12 @@ def problems() -> list[tuple[str, dict[str, Any]]]:
             {"center": [0.45, 0.45, 0.40], "velocity": [-0.25, 0.0, 0.0], "radius": 0.08},
         ],
     }
+    # as examples/paper.toml loads it: from its URDF (no floor), the paper's drives
+    urdf = Path(__file__).resolve().parents[1] / "robot" / "data" / "arm3dof.urdf"
+    paper = arm | {"robot": {"urdf": str(urdf), "ee_frame": "ee", "drive": {"preset": "arm3dof"}}}
     return [
         ("paper arm, analytic backend", arm | {"planner": SMALL | {"backend": "analytic"} | PAPER}),
+        ("paper arm from its URDF", paper | {"planner": SMALL | {"backend": "analytic"} | PAPER}),
         ("paper arm, kernel backend", arm | {"planner": SMALL}),
         ("UR5, kernel backend", ur5 | {"planner": SMALL}),
     ]
