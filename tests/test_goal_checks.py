@@ -62,10 +62,9 @@ def test_a_ball_passing_over_the_goal_is_planned_with_a_warning_when_it_clears(t
     _, scenario = _scenario(tmp_path, STATIC + _ball_on_goal("[0.0, 0.0, 0.5]"))
     with caplog.at_level(logging.WARNING, logger="deplan.planning.goal_checks"):
         assert goal_checks.position_goal_problem(scenario) is None
-    # the ball's centre leaves the goal at 0.5 m/s: clear once 0.10 m away, at 0.20 s
+    # the ball leaves the goal at 0.5 m/s: its surface passes it 0.10 m on, at t = 0.20 s
     text = caplog.text
-    assert "inside obstacle 3 (sphere) for a while" in text
-    assert "clear from t = 0.20 s" in text or "clear from t = 0.21 s" in text, text
+    assert "inside obstacle 3 (sphere) from t = 0.00 s to 0.20 s, clear after" in text, text
 
 
 def test_a_ball_covering_the_goal_all_along_is_refused(tmp_path):

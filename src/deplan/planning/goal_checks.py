@@ -13,8 +13,8 @@ moves, ``d_j(t_k) + v_j delta / 2 < 0`` at every sample proves it covered throug
 
 * covered for the whole horizon -- the end effector cannot be there: ``goal_unreachable``
   (the CLI exits 2), naming the obstacle and its shape;
-* covered for a while -- planned, with a warning saying until when (the first sample where
-  it is clear, s);
+* covered for a while -- planned, with a warning saying when (the first and last samples
+  inside, s: "from t = 0.00 s to 0.19 s, clear after");
 * within ``[planner.cost] safety_margin`` of an obstacle for the whole horizon (but not
   inside it) -- planned, with a warning: the end effector's own capsule and the margin
   make it likely unreachable, but not certainly (the tool's radius may be small).
@@ -70,11 +70,18 @@ def sample_times(scenario: Scenario) -> tuple[np.ndarray, float]:
 @dataclass(frozen=True)
 class Covering:
     """What covers a goal: its name (``"obstacle 2 (box)"``, ``"the floor"``, ...), whether
-    for the whole horizon, and the first sampled time it is clear (s; None if never)."""
+    for the whole horizon, and the first and last sampled times it covers the goal (s)."""
 
     what: str
     always: bool
-    clears_at: float | None
+    first: float
+    last: float
+
+    def when(self, horizon: float) -> str:
+        """When it covers the goal, in words: ``"from t = 1.20 s to 2.35 s, clear after"``."""
+        until = "the end of the horizon" if self.last >= horizon else f"{self.last:.2f} s"
+        after = "" if self.last >= horizon else ", clear after"
+        return f"from t = {self.first:.2f} s to {until}{after}"
 
 
 def _coverings(
@@ -82,13 +89,12 @@ def _coverings(
 ) -> list[Covering]:
     """Per column j of ``clear (S, J)`` (signed clearances at ``times``, m) that is ever
     below 0: whether it is certainly below 0 throughout (``clear + slack < 0`` at every
-    sample, ``slack (J,)`` the most it can rise between samples) and when it first clears."""
+    sample, ``slack (J,)`` the most it can rise between samples) and when it is below 0."""
     found = []
     for j in np.flatnonzero((clear < 0).any(axis=0)):
-        inside = clear[:, j] < 0
+        inside = np.flatnonzero(clear[:, j] < 0)
         always = bool((clear[:, j] + slack[j] < 0).all())
-        free = np.flatnonzero(~inside)
-        found.append(Covering(names[j], always, float(times[free[0]]) if free.size else None))
+        found.append(Covering(names[j], always, float(times[inside[0]]), float(times[inside[-1]])))
     return found
 
 
@@ -131,12 +137,10 @@ def position_goal_problem(scenario: Scenario) -> str | None:
                 f"(0 to {H:g} s): no configuration can put the end effector there"
             )
         log.warning(
-            "goal %s m lies inside %s for a while: %s; planning goes on",
+            "goal %s m lies inside %s %s; planning goes on",
             goal_text,
             cover.what,
-            f"clear from t = {cover.clears_at:.2f} s"
-            if cover.clears_at is not None
-            else "it is clear only between samples",
+            cover.when(H),
         )
     margin = scenario.options.cost.safety_margin
     near = clear - margin
@@ -180,11 +184,6 @@ def joint_goal_problem(scenario: Scenario, backend: Backend, q_goal: np.ndarray)
                 f"(0 to {H:g} s): the arm cannot rest there"
             )
         log.warning(
-            "%s is in collision with %s for a while: %s; planning goes on",
-            what,
-            cover.what,
-            f"clear from t = {cover.clears_at:.2f} s"
-            if cover.clears_at is not None
-            else "it is clear only between samples",
+            "%s is in collision with %s %s; planning goes on", what, cover.what, cover.when(H)
         )
     return None
