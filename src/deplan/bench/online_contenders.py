@@ -37,7 +37,7 @@ from deplan.config.online_options import PLANNERS, OnlineOptions
 from deplan.config.scenario import Scenario
 from deplan.errors import DeplanError
 from deplan.io.plan_file import parse_plan, plan_to_dict
-from deplan.motion.energy import mechanical_power
+from deplan.motion.energy import mechanical_power, sampled_energy
 from deplan.motion.trajectory import Trajectory
 from deplan.planning.ik import solve_ik
 from deplan.registry import Entry, Registry
@@ -200,7 +200,7 @@ def check_overrides(planners: list[str], max_steps: int | None, duration: float 
     closed-loop ones (they run to the deadline, not to a step count) and a ``duration``
     override for any of them (the loop runs until it arrives; ``offline-path`` plans on
     the prediction as the scenario asks)."""
-    loops = [p for p in planners if is_online(p) and contender(p).run is not blind_path]
+    loops = [p for p in planners if is_online(p) and contender(p).target is not blind_path]
     if max_steps is not None and loops:
         raise DeplanError(
             f"--max-steps {max_steps}: {', '.join(loops)} run to the scenario's [online] "
@@ -227,13 +227,10 @@ def energies(robot, trajectory: Trajectory) -> tuple[float | None, float]:
     integral of the drives' supply power (None without drive parameters) and of
     ``sum |tau qd|``."""
     t, qd, qdd, tau = trajectory.t, trajectory.qd, trajectory.qdd, trajectory.tau
-
-    def integral(power: np.ndarray) -> float:
-        return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
-
-    mechanical = integral(mechanical_power(qd, qdd, tau))
+    mechanical = sampled_energy(t, qd, qdd, tau, mechanical_power).energy
     drive = getattr(robot, "drive", None)
-    return (None if drive is None else integral(drive.power(qd, qdd, tau))), mechanical
+    electrical = None if drive is None else sampled_energy(t, qd, qdd, tau, drive.power).energy
+    return electrical, mechanical
 
 
 def collision_split(report: ValidationReport, trajectory: Trajectory) -> dict[str, int]:

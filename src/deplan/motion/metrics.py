@@ -19,7 +19,8 @@ class MotionMetrics:
     bounds); the end effector's highest point (m, world z); final goal error (m); the
     mechanical energy of the clamped-spline time law (``energy``,
     :mod:`deplan.motion.energy`) and, for an arm with drive parameters, its electrical
-    energy (``electrical``, :mod:`deplan.robot.drive`); ``energy_model`` is the one the plan was costed with (``electrical`` or ``mechanical``)."""
+    energy (``electrical``, :mod:`deplan.robot.drive`); ``energy_model`` is the one the
+    plan was costed with (``electrical`` or ``mechanical``)."""
 
     steps: int
     duration_s: float

@@ -5,51 +5,35 @@ At tick ``k`` RRT-Connect searches joint space from ``C_(k+3)`` (where a new mot
 from) to the goal configuration ``g``, a state being valid when every obstacle, at its
 predicted centre at ``t_(k+1)`` and grown by how far its observed velocity carries it in
 ``LOOKAHEAD`` seconds, and every self pair clear the safety margin (the offline contender's
-rule, :func:`deplan.bench.contenders.rrt_connect`, with the prediction for the truth).  The
-solve is given ``SOLVE_SHARE`` of the tick's budget (wall clock; simplification included).
+rule, :func:`deplan.planning.ompl_rrt.clearance_check`, with the prediction for the truth).  The
+solve is given ``SOLVE_SHARE`` of the tick's budget, simplification included, by the run's
+``clock``: wall seconds, or with ``clock = "evaluations"`` validity checks (the share over
+``evaluation_cost``), OMPL's generator seeded per tick from ``[planner] seed`` and the
+tick, so that the run is the same from one process to the next
+(:mod:`deplan.planning.ompl_rrt`).
 The path found (simplified) is run through at the velocity limits and followed for
 ``horizon`` seconds within the box limits, then braked to rest
 (:mod:`deplan.online.follow`); the loop checks the followed motion's predicted clearance
 like any proposal.  Without a path the committed motion is proposed again.
 
-OMPL's random generator is seeded before every search from the scenario's seed and the
-tick (``ompl.util.RNG.setSeed``), so with the evaluations clock a run is the same from one
-process to the next; with the wall clock the solve's length still varies with the load.
-The evaluations are the validity checks.
+With the wall clock it is not bit-reproducible: the solve's length varies with the
+machine's load.  The evaluations are the validity checks.
 """
 
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
-from deplan.errors import DeplanError
 from deplan.online import follow
 from deplan.online.greedy_step import Proposal
+from deplan.planning import ompl_rrt
 
 #: how far ahead (s) an obstacle's observed velocity grows it
 LOOKAHEAD = 0.5
 #: the share of the tick's budget given to OMPL's solve and simplification
 SOLVE_SHARE = 0.5
-#: with the evaluations clock, the wall-clock guard of a solve, in multiples of its share
-#: (only a search that found nothing waits for it: once the checks are spent no state is
-#: valid, so what it finds no longer depends on time)
-WALL_GUARD = 20.0
-
-
-def _ompl():
-    try:
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
-    except ImportError:
-        raise DeplanError(
-            'online planner rrt-connect needs OMPL: pip install -e ".[bench]"'
-        ) from None
-    ou.setLogLevel(ou.LOG_NONE)
-    return ob, og, ou
 
 
 class RrtPlanner:
@@ -60,62 +44,26 @@ class RrtPlanner:
 
     def __init__(self, sim) -> None:
         self.sim = sim
-        self.ob, self.og, self.ou = _ompl()
         robot = sim.scenario.robot
-        self.space = self.ob.RealVectorStateSpace(robot.nq)
-        bounds = self.ob.RealVectorBounds(robot.nq)
-        for j in range(robot.nq):
-            bounds.setLow(j, float(robot.lower[j]))
-            bounds.setHigh(j, float(robot.upper[j]))
-        self.space.setBounds(bounds)
+        self.space = ompl_rrt.JointSpace(robot.lower, robot.upper, "online planner rrt-connect")
         self.ticks = max(1, math.ceil(sim.options.horizon / sim.options.replan_period - 1e-9))
 
     def search(
-        self, start: np.ndarray, goal: np.ndarray, centres: np.ndarray, grow, seconds, seed=1
+        self, start: np.ndarray, goal: np.ndarray, centres: np.ndarray, grow, seconds, k=0
     ):
         """RRT-Connect's simplified path from ``start`` to ``goal`` (rad, ``(P, nq)``, the
         start first) among obstacles at ``centres`` ``(1, J, 3)`` grown by ``grow`` (m), or
-        None; and the validity checks it made.  ``seconds`` of compute by the run's clock;
-        OMPL's generator seeded with ``seed`` (an integer above 0)."""
-        sim, nq = self.sim, len(start)
-        backend, margin = sim.backend, sim.scenario.options.cost.safety_margin
-        checks, budget = 0, [math.inf]
-
-        def valid(state) -> bool:
-            nonlocal checks
-            if checks >= budget[0]:  # the evaluations clock's share is spent
-                return False
-            checks += 1
-            q = np.array([state[j] for j in range(nq)])[None, None]
-            clear = backend.clearances(q, centres)[0, 0] - grow
-            own = backend.self_clearances(q)[0, 0]
-            return bool(min(clear.min(initial=np.inf), own.min(initial=np.inf)) >= margin)
-
-        setup = self.og.SimpleSetup(self.space)
-        setup.setStateValidityChecker(valid)
-        setup.getSpaceInformation().setStateValidityCheckingResolution(0.005)
-        a, b = self.space.allocState(), self.space.allocState()
-        for j in range(nq):
-            a[j], b[j] = float(start[j]), float(goal[j])
-        setup.setStartAndGoalStates(a, b)
-        self.ou.RNG.setSeed(int(seed))  # before the planner and sampler draw their seeds
-        setup.setPlanner(self.og.RRTConnect(setup.getSpaceInformation()))
-        if sim.options.clock == "wall":
-            began = time.perf_counter()
-            if not (setup.solve(seconds) and setup.haveExactSolutionPath()):
-                return None, checks
-            setup.simplifySolution(max(1e-3, seconds - (time.perf_counter() - began)))
-        else:  # evaluations: every state is invalid once the checks have spent the share
-            budget[0] = seconds / sim.options.evaluation_cost
-            wall = WALL_GUARD * seconds
-            if not (setup.solve(wall) and setup.haveExactSolutionPath()):
-                return None, checks
-            # what is left of the share simplifies, at least 1 ms (as with the wall clock)
-            budget[0] = max(budget[0], checks + 1e-3 / sim.options.evaluation_cost)
-            setup.simplifySolution(wall)
-        found = setup.getSolutionPath()
-        path = [[found.getState(i)[j] for j in range(nq)] for i in range(found.getStateCount())]
-        return np.array(path), checks
+        None; and the validity checks it made (:mod:`deplan.planning.ompl_rrt`).  ``seconds``
+        by the run's clock; ``k`` the tick (the evaluations clock's seed)."""
+        sim = self.sim
+        margin = sim.scenario.options.cost.safety_margin
+        valid = ompl_rrt.clearance_check(sim.backend, centres, grow, margin)
+        before, counted = self.space.checks, {}
+        if sim.options.clock == "evaluations":
+            seed = 1 + (int(sim.scenario.options.seed) * 100_003 + k) % (2**31 - 2)
+            counted = {"seed": seed, "max_checks": seconds / sim.options.evaluation_cost}
+        path = self.space.search(start, goal, valid, seconds, budgeted=True, **counted)
+        return path, self.space.checks - before
 
     def propose(self, k: int) -> Proposal:
         sim = self.sim
@@ -125,8 +73,7 @@ class RrtPlanner:
         grow = np.linalg.norm(observation.velocities, axis=1) * LOOKAHEAD
         centres = sim.predictor.at(problem.t_next)
         seconds = SOLVE_SHARE * sim.options.tick_budget
-        seed = 1 + (int(sim.scenario.options.seed) * 100_003 + k) % (2**31 - 2)
-        path, checks = self.search(x_prev, goal, centres, grow, seconds, seed)
+        path, checks = self.search(x_prev, goal, centres, grow, seconds, k)
         if path is None:
             new = np.array(sim.state.points[k + 4 :] or sim.state.points[-1:])[None]
         else:
