@@ -59,17 +59,17 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
         rows = []
-        for name, command in plans:
-            cache = work / f"cache-{name}"
-            if args.warmup:
-                rows.append(
-                    (f"{name}: deplan warmup (cold)", *timed(cli + ["warmup", "-q"], cache, work))
-                )
+        if args.warmup:  # one warmup, then each plan, first and again
+            cache = work / "cache"
+            rows.append(("deplan warmup (cold)", *timed(cli + ["warmup", "-q"], cache, work)))
+            for name, command in plans:
                 rows.append(
                     (f"{name}: first plan after warmup", *timed(cli + command, cache, work))
                 )
-            else:
-                rows.append((f"{name}: first plan (cold)", *timed(cli + command, cache, work)))
+                rows.append((f"{name}: next plan (warm)", *timed(cli + command, cache, work)))
+        for name, command in [] if args.warmup else plans:
+            cache = work / f"cache-{name}"
+            rows.append((f"{name}: first plan (cold)", *timed(cli + command, cache, work)))
             rows.append((f"{name}: next plan (warm)", *timed(cli + command, cache, work)))
     print(f"{'run':42s} {'wall s':>8s} {'CPU s':>8s} {'compiled':>9s} {'loaded':>7s}")
     for label, wall, cpu, saved, loaded in rows:
