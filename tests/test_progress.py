@@ -27,6 +27,7 @@ def test_warmup_plans_the_arms_the_examples_use():
     names = [name for name, _ in problems()]
     assert names == [
         "paper arm, analytic backend",
+        "paper arm from its URDF",
         "paper arm, kernel backend",
         "UR5, kernel backend",
     ]
