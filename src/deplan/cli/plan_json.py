@@ -32,6 +32,11 @@ def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
             if plan.metrics is None or plan.metrics.electrical is None
             else finite_or_none(plan.metrics.electrical.energy)
         ),
+        "ee_path_length_m": None if plan.metrics is None else plan.metrics.ee_path_length_m,
+        "joint_travel_rad": None if plan.metrics is None else list(plan.metrics.joint_travel_rad),
+        "joint_travel_total_rad": (
+            None if plan.metrics is None else plan.metrics.joint_travel_total_rad
+        ),
         "min_clearance_m": None if check is None else finite_or_none(check.min_clearance),
         "planning_time_s": plan.planning_time_s,
         "time_limit_hit": plan.time_limit_hit,

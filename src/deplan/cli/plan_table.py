@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from deplan.cli.motion_rows import duration, energy_rows, executed_rows
+from deplan.cli.motion_rows import duration, energy_rows, executed_rows, travel_rows
 
 if TYPE_CHECKING:
     from rich.table import Table
@@ -41,6 +41,7 @@ def summary_table(plan: Plan) -> Table:
         ),
     ]
     rows += energy_rows(plan)
+    rows += travel_rows(plan)
     if plan.search_history is not None:
         rows.append(
             (

@@ -88,6 +88,12 @@ class PlannerOptions:
         doc="the executed motion lasts at most this long (not with `duration`; at most an "
         "hour)",
     )
+    max_joint_travel: float | None = option(
+        None, "number", above=0.0, maximum=1e4, unit="rad", optional=True,
+        doc="the most the joints may travel in all (over joints and steps, the sum of abs(dq)): "
+        "a constraint of the whole-path search; a plan beyond it is not reached (none: "
+        "unbounded; at most 1e4 rad, over a thousand turns of every joint)",
+    )
     stall_steps: int = option(
         10, "integer", minimum=1, maximum=100_000,
         doc="greedy steps without 1 mm of progress that are a stall (at most max_steps' "

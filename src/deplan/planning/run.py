@@ -31,9 +31,9 @@ from deplan.backends import Backend
 from deplan.collision.path_check import PathCheck, check_path, check_timed
 from deplan.config.scenario import Scenario
 from deplan.motion.energy import ClampedSpline, energy_model
-from deplan.motion.metrics import motion_metrics
+from deplan.motion.metrics import joint_travel, motion_metrics
 from deplan.motion.trajectory import LimitError, Trajectory, executed_motion
-from deplan.planning import ik
+from deplan.planning import goal_checks, ik
 from deplan.planning.budget import Budget
 from deplan.planning.goal import goal_errors, orientation_reach
 from deplan.planning.result import Plan
@@ -100,6 +100,13 @@ class Run:
                 f"goal {np.round(goal, 4).tolist()} m is below the floor (z = "
                 f"{world.floor_height:g} m): no configuration can put the end effector there",
             )
+        covered = (
+            goal_checks.position_goal_problem(self.scenario)
+            if spec.q is None
+            else goal_checks.joint_goal_problem(self.scenario, self.backend, spec.q)
+        )
+        if covered is not None:
+            return self.finish("goal_unreachable", covered)
         if spec.q is None:  # a joint goal is reachable by construction (within limits)
             closest_q, closest = ik.closest_configuration(self.backend, goal, rng)
             self.evaluations += ik.SEARCH.population * (ik.SEARCH.generations + 1)
@@ -172,6 +179,14 @@ class Run:
                 f"goal not reached after {steps} steps: {errors.describe()} (tolerances "
                 f"{opts.goal_tolerance} m, {math.degrees(spec.orientation_tolerance):.2f} deg "
                 f"orientation, {math.degrees(spec.joint_tolerance):.2f} deg per joint)",
+                check,
+            )
+        travel = float(joint_travel(Q).sum())
+        if opts.max_joint_travel is not None and travel > opts.max_joint_travel + 1e-9:
+            return self.finish(
+                "not_reached",
+                f"the motion's joints travel {travel:.3f} rad in all, more than max_joint_travel "
+                f"= {opts.max_joint_travel:g} rad",
                 check,
             )
         refused = self.check_executed(Q)  # only a plan that is otherwise reached
