@@ -1,5 +1,5 @@
-"""What ``deplan plan --json`` prints: the plan's result in SI units, its energies (the one
-minimised first) and clearances under the names every output uses, and the files written."""
+"""What ``deplan plan --json`` prints: one JSON object with the plan's result in SI units
+and the files written (the keys are listed in ``docs/plan-format.md``)."""
 
 from __future__ import annotations
 
@@ -64,6 +64,11 @@ def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
         "duration_s": duration(plan),
         "goal_error_m": finite_or_none(plan.goal_error),
         **energy_keys(plan),
+        "ee_path_length_m": None if plan.metrics is None else plan.metrics.ee_path_length_m,
+        "joint_travel_rad": None if plan.metrics is None else list(plan.metrics.joint_travel_rad),
+        "joint_travel_total_rad": (
+            None if plan.metrics is None else plan.metrics.joint_travel_total_rad
+        ),
         **clearance_keys(plan.motion_check if plan.motion_check is not None else check),
         "planning_time_s": plan.planning_time_s,
         "time_limit_hit": plan.time_limit_hit,

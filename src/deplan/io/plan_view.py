@@ -1,5 +1,5 @@
 """One view of a plan, in memory (:class:`~deplan.planning.result.Plan`) or a file
-(:class:`~deplan.io.plan_file.PlanFile`): the ``deplan.plan/2`` (or ``/1``) document, its
+(:class:`~deplan.io.plan_record.PlanFile`): the ``deplan.plan/2`` (or ``/1``) document, its
 arrays, and the robot.
 
 The viewer (:mod:`deplan.viewer`) and the figures (:mod:`deplan.plots`) read plans only
@@ -18,14 +18,16 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import DeplanError, PlanFileError
-from deplan.io.plan_file import PlanFile, plan_to_dict
+from deplan.io.plan_record import PlanFile
+from deplan.io.plan_writer import plan_to_dict
 from deplan.robot import Robot
 from deplan.world.obstacle_set import ObstacleSet
 
 if TYPE_CHECKING:  # a type only: planning sits above io
     from deplan.planning.result import Plan
 
-# The name it had in deplan.viewer.source, so that log lines read as they always have.
+# The viewer's logger name (this view was the viewer's once), so that log lines and a
+# ``deplan.viewer`` log filter read as they always have.
 log = logging.getLogger("deplan.viewer.source")
 
 #: Safety margin (m) assumed for plans whose document does not record ``safety_margin_m``.

@@ -1,6 +1,6 @@
 """The record of a closed-loop run: :class:`OnlineRun`, written as a ``deplan.plan/2`` file.
 
-The plan file is the one every plan reader reads (:mod:`deplan.io.plan_file`): ``t``/``q``
+The plan file is the one every plan reader reads (:mod:`deplan.io.plan_reader`): ``t``/``q``
 are the arm's positions at the ticks (``dt`` the replan period), ``trajectory`` the motion
 the arm executed (the B-spline of the committed control points, sampled at 125 Hz and at
 rest at both ends), ``obstacles`` the obstacles' *true* motion.  An ``online`` block adds
@@ -18,13 +18,13 @@ from typing import Any
 import numpy as np
 
 from deplan.config.online_options import OnlineOptions
-from deplan.io.plan_file import _floats, plan_to_dict
+from deplan.io.plan_writer import _floats, plan_to_dict
 from deplan.motion.energy import EnergyReport, energy_model, mechanical_power, sampled_energy
 from deplan.motion.metrics import MotionMetrics, end_effector_path
 from deplan.motion.trajectory import DEFAULT_RATE_HZ, Trajectory, rnea
 from deplan.online import bspline
 from deplan.planning.result import Plan
-from deplan.planning.run import floor_contact_of, step_energies
+from deplan.planning.scenario_backend import floor_contact_of, step_energies
 
 ONLINE_FORMAT = "deplan.online/1"
 TIME_LAW = (

@@ -6,14 +6,18 @@ from) to the goal configuration ``g``, a state being valid when every obstacle, 
 predicted centre at ``t_(k+1)`` and grown by how far its observed velocity carries it in
 ``LOOKAHEAD`` seconds, and every self pair clear the safety margin (the offline contender's
 rule, :func:`deplan.planning.ompl_rrt.clearance_check`, with the prediction for the truth).  The
-solve is given ``SOLVE_SHARE`` of the tick's budget (wall clock; simplification included).
+solve is given ``SOLVE_SHARE`` of the tick's budget, simplification included, by the run's
+``clock``: wall seconds, or with ``clock = "evaluations"`` validity checks (the share over
+``evaluation_cost``), OMPL's generator seeded per tick from ``[planner] seed`` and the
+tick, so that the run is the same from one process to the next
+(:mod:`deplan.planning.ompl_rrt`).
 The path found (simplified) is run through at the velocity limits and followed for
 ``horizon`` seconds within the box limits, then braked to rest
 (:mod:`deplan.online.follow`); the loop checks the followed motion's predicted clearance
 like any proposal.  Without a path the committed motion is proposed again.
 
-Not bit-reproducible: OMPL's random generator is seeded once per process.  The
-evaluations are the validity checks.
+With the wall clock it is not bit-reproducible: the solve's length varies with the
+machine's load.  The evaluations are the validity checks.
 """
 
 from __future__ import annotations
@@ -44,14 +48,21 @@ class RrtPlanner:
         self.space = ompl_rrt.JointSpace(robot.lower, robot.upper, "online planner rrt-connect")
         self.ticks = max(1, math.ceil(sim.options.horizon / sim.options.replan_period - 1e-9))
 
-    def search(self, start: np.ndarray, goal: np.ndarray, centres: np.ndarray, grow, seconds):
+    def search(
+        self, start: np.ndarray, goal: np.ndarray, centres: np.ndarray, grow, seconds, k=0
+    ):
         """RRT-Connect's simplified path from ``start`` to ``goal`` (rad, ``(P, nq)``, the
         start first) among obstacles at ``centres`` ``(1, J, 3)`` grown by ``grow`` (m), or
-        None; and the validity checks it made (:mod:`deplan.planning.ompl_rrt`)."""
-        margin = self.sim.scenario.options.cost.safety_margin
-        valid = ompl_rrt.clearance_check(self.sim.backend, centres, grow, margin)
-        before = self.space.checks
-        path = self.space.search(start, goal, valid, seconds, budgeted=True)
+        None; and the validity checks it made (:mod:`deplan.planning.ompl_rrt`).  ``seconds``
+        by the run's clock; ``k`` the tick (the evaluations clock's seed)."""
+        sim = self.sim
+        margin = sim.scenario.options.cost.safety_margin
+        valid = ompl_rrt.clearance_check(sim.backend, centres, grow, margin)
+        before, counted = self.space.checks, {}
+        if sim.options.clock == "evaluations":
+            seed = 1 + (int(sim.scenario.options.seed) * 100_003 + k) % (2**31 - 2)
+            counted = {"seed": seed, "max_checks": seconds / sim.options.evaluation_cost}
+        path = self.space.search(start, goal, valid, seconds, budgeted=True, **counted)
         return path, self.space.checks - before
 
     def propose(self, k: int) -> Proposal:
@@ -62,7 +73,7 @@ class RrtPlanner:
         grow = np.linalg.norm(observation.velocities, axis=1) * LOOKAHEAD
         centres = sim.predictor.at(problem.t_next)
         seconds = SOLVE_SHARE * sim.options.tick_budget
-        path, checks = self.search(x_prev, goal, centres, grow, seconds)
+        path, checks = self.search(x_prev, goal, centres, grow, seconds, k)
         if path is None:
             new = np.array(sim.state.points[k + 4 :] or sim.state.points[-1:])[None]
         else:

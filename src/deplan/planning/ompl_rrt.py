@@ -8,8 +8,14 @@ A state ``q`` (rad) is valid when every obstacle at its given centres, grown by 
 ``RESOLUTION`` of the joint box's extent; the path found is simplified (shortcut and
 smoothed by OMPL) before it is returned.
 
-Not bit-reproducible: OMPL's random generator is seeded once per process
-(:func:`seed`, before the first solve).
+Not bit-reproducible by default: OMPL's random generator is seeded once per process
+(:func:`seed`, before the first solve), and the solve's budget is wall clock.  A search
+given ``seed`` and ``max_checks`` is: the generator is seeded before the planner and its
+samplers draw their seeds, and past ``max_checks`` validity checks every state is invalid,
+so the search can go no further and what it found does not depend on the machine's speed
+(its wall-clock limit, ``WALL_GUARD`` times ``seconds``, only ends a search that found
+nothing).  A termination condition written in Python is not used: OMPL calls it without
+the GIL (it hung).
 """
 
 from __future__ import annotations
@@ -23,6 +29,8 @@ from deplan.errors import DeplanError
 
 #: motion validity checking resolution, a fraction of the joint box's extent
 RESOLUTION = 0.005
+#: with ``max_checks``, the solve's wall-clock limit in multiples of ``seconds``
+WALL_GUARD = 20.0
 
 
 def ompl(what: str = "rrt-connect"):
@@ -62,7 +70,7 @@ class JointSpace:
     ``checks`` counts the validity checks of every search."""
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray, what: str = "rrt-connect") -> None:
-        self.ob, self.og, _ = ompl(what)
+        self.ob, self.og, self.ou = ompl(what)
         self.nq = len(lower)
         self.space = self.ob.RealVectorStateSpace(self.nq)
         bounds = self.ob.RealVectorBounds(self.nq)
@@ -79,14 +87,20 @@ class JointSpace:
         valid: Callable[[np.ndarray], bool],
         seconds: float,
         budgeted: bool = False,
+        seed: int | None = None,
+        max_checks: float | None = None,
     ) -> np.ndarray | None:
         """The simplified path ``(P, nq)`` (rad, ``start`` first, ``goal`` last) from an exact
         solution found within ``seconds`` (wall clock), or None.  ``budgeted``: the
         simplification gets what is left of ``seconds`` (at least 1 ms) instead of OMPL's
-        default limit."""
-        nq = self.nq
+        default limit.  ``seed`` and ``max_checks``: deterministic (module docstring); the
+        simplification then gets the checks left (at least ``max_checks / seconds`` x 1 ms)."""
+        nq, made, allowed = self.nq, [0], [np.inf]
 
         def checker(state) -> bool:
+            if made[0] >= allowed[0]:  # the search's checks are spent
+                return False
+            made[0] += 1
             self.checks += 1
             return valid(np.array([state[j] for j in range(nq)]))
 
@@ -97,7 +111,17 @@ class JointSpace:
         for j in range(nq):
             a[j], b[j] = float(start[j]), float(goal[j])
         setup.setStartAndGoalStates(a, b)
+        if seed is not None:  # before the planner and its samplers draw their seeds
+            self.ou.RNG.setSeed(int(seed))
         setup.setPlanner(self.og.RRTConnect(setup.getSpaceInformation()))
+        if max_checks is not None:
+            allowed[0] = max_checks
+            wall = WALL_GUARD * seconds
+            if not (setup.solve(wall) and setup.haveExactSolutionPath()):
+                return None
+            allowed[0] = max(max_checks, made[0] + 1e-3 * max_checks / max(seconds, 1e-9))
+            setup.simplifySolution(wall)
+            return self._path(setup)
         began = time.perf_counter()
         if not (setup.solve(seconds) and setup.haveExactSolutionPath()):
             return None
@@ -105,6 +129,11 @@ class JointSpace:
             setup.simplifySolution(max(1e-3, seconds - (time.perf_counter() - began)))
         else:
             setup.simplifySolution()
+        return self._path(setup)
+
+    def _path(self, setup) -> np.ndarray:
+        """The solution path of ``setup``, ``(P, nq)`` (rad)."""
+        nq = self.nq
         found = setup.getSolutionPath()
         path = [[found.getState(i)[j] for j in range(nq)] for i in range(found.getStateCount())]
         return np.array(path, dtype=float)

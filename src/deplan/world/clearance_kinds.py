@@ -1,7 +1,7 @@
 """The names of the clearances every output reports, and how they are written.
 
 One definition, measured twice on purpose -- by the planner (:mod:`deplan.collision.path_check`)
-and by the independent validator (:mod:`deplan.validate_world`) -- and named the same in the
+and by the independent validator (:mod:`deplan.validate.world`) -- and named the same in the
 plan summary, ``--json``, the plan file, the validator's report, the figures and the viewer:
 
 * **obstacle clearance** -- the smallest signed distance (m) between a robot capsule and an

@@ -29,7 +29,7 @@ kernels, backends or collision sweep:
 Labels name the shapes: ``link1_0 / box obstacle 2`` (capsule name, then the obstacle's
 shape and its number in the plan's ``obstacles`` list, from 1 as in the scenario, errors
 and plots), ``link1_0 / floor``, ``upper_arm_link_0 end b / floor`` (a capsule with one
-resting end, :mod:`deplan.validate_resting`, measured by the ball at its other end),
+resting end, :mod:`deplan.validate.resting`, measured by the ball at its other end),
 ``link1_0 / link3_0 (self)``.
 
 The smallest clearance is reported by kind, under the planner's names and definitions
@@ -50,7 +50,7 @@ import pinocchio as pin
 
 from deplan.errors import PlanFileError
 from deplan.shape_kinds.registry import BOX, CYLINDER, SHAPE_NAMES
-from deplan.validate_resting import lowest_height, vertical_motion
+from deplan.validate.resting import lowest_height, vertical_motion
 from deplan.world.coal_shapes import coal_parts
 from deplan.world.obstacle_set import ObstacleSet
 
@@ -305,7 +305,7 @@ def floor_entries(plan) -> list[tuple[int, list[int] | None]]:
 
 
 def _ends_rest(robot, cap, normal: np.ndarray, centre: np.ndarray, margin) -> bool:
-    """Whether both ends of ``cap`` rest (:mod:`deplan.validate_resting`): each never
+    """Whether both ends of ``cap`` rest (:mod:`deplan.validate.resting`): each never
     reaches the floor and always lies within the plan's safety ``margin`` (m) of it -- the
     planner's rule for exempting such a capsule; False without a margin."""
     if not isinstance(margin, (int, float)):

@@ -14,35 +14,32 @@ planner's cost, backends or collision sweep:
   ``ObstacleSet.max_speed``: the largest velocity or fastest keyframe segment);
   every capsule-obstacle pair (spheres, boxes, capsules, cylinders, half-spaces and
   the floor) and self-collision pair is measured with Coal at every sample
-  (:mod:`deplan.validate_world`).  Reported: the smallest signed clearance, where
+  (:mod:`deplan.validate.world`).  Reported: the smallest signed clearance, where
   and when, and every interval of samples in collision.  Between two samples the
   clearance can dip at most ``spacing`` below the smaller of them;
 * the floor: capsules its entry exempts (``exempt_capsules``) are left out of the
   floor check only when no joint can change their height (or both their ends rest),
   capsule ends it lists as resting (``resting_ends``) only when they never reach the
-  floor (:mod:`deplan.validate_resting`; a capsule with one resting end is measured by
+  floor (:mod:`deplan.validate.resting`; a capsule with one resting end is measured by
   the ball at its other end, as the planner does), and the goal must not be below it
-  (:func:`deplan.validate_world.check_floor`);
+  (:func:`deplan.validate.world.check_floor`);
 * the clearances by kind, under the planner's names and definitions: ``obstacle``
   (capsules and obstacles other than the floor), ``floor`` and ``self``;
 * the final goal error against the tolerance;
 * when the plan has a ``trajectory`` (the executed motion), that motion instead of the
   linear one for collisions, and its limits, consistency and rest
-  (:mod:`deplan.validate_motion`); a plan without one is checked the old way, with a
+  (:mod:`deplan.validate.motion`); a plan without one is checked the old way, with a
   warning.
 
-The module is callable: ``deplan.validate(plan_or_path)`` (:func:`validate`) checks a
-:class:`~deplan.planning.result.Plan` just planned, a plan file read with
-``deplan.read_plan`` or the path of one, and returns a :class:`ValidationReport` whose
-``valid`` is the verdict and ``problems`` says what is wrong, one sentence each.
+:func:`validate` takes a :class:`~deplan.planning.result.Plan`, a plan file or its path;
+:func:`validate_plan` a parsed plan file.  The package :mod:`deplan.validate` is callable
+with :func:`validate`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import sys
-import types
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -51,14 +48,16 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.errors import PlanFileError
-from deplan.io.plan_file import PlanFile, parse_plan, plan_to_dict, read_plan
+from deplan.io.plan_reader import parse_plan, read_plan
+from deplan.io.plan_record import PlanFile
 from deplan.io.plan_robot import plan_drive
+from deplan.io.plan_writer import plan_to_dict
 from deplan.motion.energy import mechanical_power, sampled_energy
 from deplan.motion.metrics import MotionMetrics, motion_metrics
 from deplan.robot import Robot
-from deplan.validate_motion import check_motion, motion_samples
-from deplan.validate_resting import both_ends_rest, checked_resting_ends
-from deplan.validate_world import CollisionInterval, WorldScene, check_floor, continuous_check
+from deplan.validate.motion import check_motion, motion_samples
+from deplan.validate.resting import both_ends_rest, checked_resting_ends
+from deplan.validate.world import CollisionInterval, WorldScene, check_floor, continuous_check
 
 if TYPE_CHECKING:
     from deplan.planning.result import Plan
@@ -342,7 +341,7 @@ def validate(
     """Check a plan independently of the planner (see the module docstring).
 
     ``plan_or_path`` is a :class:`~deplan.planning.result.Plan` (checked in memory, as
-    the file ``Plan.to_json`` would write), a :class:`~deplan.io.plan_file.PlanFile` or
+    the file ``Plan.to_json`` would write), a :class:`~deplan.io.plan_record.PlanFile` or
     the path of a plan JSON; ``spacing`` (m) is the largest motion of any point between
     two collision samples.  Returns a :class:`ValidationReport`; raises
     :class:`~deplan.errors.PlanFileError` when the file is missing or malformed, or its
@@ -363,18 +362,3 @@ def validate(
             f"path of a plan JSON"
         )
     return validate_plan(plan_file, spacing=spacing)
-
-
-class _CallableModule(types.ModuleType):
-    """This module, callable: ``deplan.validate(plan_or_path)`` is :func:`validate`.
-
-    ``deplan.validate`` names this module (``from deplan.validate import validate_plan``
-    keeps working), so the public function of the same name is the module's call."""
-
-    def __call__(
-        self, plan_or_path: Plan | PlanFile | str | Path, spacing: float = DEFAULT_SPACING
-    ) -> ValidationReport:
-        return validate(plan_or_path, spacing)
-
-
-sys.modules[__name__].__class__ = _CallableModule
