@@ -73,7 +73,9 @@ def test_a_collision_row_is_not_valid(monkeypatch):
 
     monkeypatch.setattr(runner, "contender", Colliding)
     path = Path(__file__).resolve().parents[1] / "examples" / "static.toml"
-    row = runner.run_one((str(path), "straight", 0, None, None))
+    from deplan.bench.jobs import Job
+
+    row = runner.run_one(Job(str(path), "straight", 0))
     assert row["status"] == "collision" and row["valid"] is False and not row["success"]
 
 

@@ -38,7 +38,7 @@ def test_metrics_name_the_minimised_energy(quick_plan):
 
 
 def test_json_leads_with_the_minimised_energy(quick_plan):
-    from deplan.cli.plan import json_result
+    from deplan.cli.plan_json import json_result
 
     args = argparse.Namespace(out=None, csv=None, html=None, plots=None)
     result = json_result(quick_plan, args)
