@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from deplan.motion.energy import EnergyReport, mechanical_energy, motion_energy
+from deplan.numbers import finite_or_none
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,7 +67,7 @@ class MotionMetrics:
             "ee_path_length_m": self.ee_path_length_m,
             "energy_minimised": self.energy_model,
             "energy_minimised_J": self.planned_energy,
-            "ee_max_height_m": self.ee_max_height_m,
+            "ee_max_height_m": finite_or_none(self.ee_max_height_m),
             "joint_travel_rad": list(self.joint_travel_rad),
             "joint_travel_total_rad": self.joint_travel_total_rad,
             "energy_electrical_J": electrical,
