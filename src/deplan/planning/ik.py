@@ -22,9 +22,7 @@ from __future__ import annotations
 import functools
 import math
 
-import numba
 import numpy as np
-import pinocchio as pin
 
 from deplan.backends.base import Backend
 from deplan.kernel import Kernel
@@ -126,22 +124,6 @@ def solve_pose_ik_batch(
     return Q, errors, angles
 
 
-@numba.njit(cache=True)
-def _dls_step(J, e, damping):
-    """``J^T (J J^T + damping^2 I)^-1 e`` for a 3-row ``J``, the 3x3 solve by Cramer's rule
-    (numba's matrix products: the rounding the recorded plans were made with)."""
-    A = J @ J.T
-    for i in range(3):
-        A[i, i] += damping * damping
-    det = compiled.det3(A)
-    y = np.empty(3)
-    for k in range(3):
-        M = A.copy()
-        M[:, k] = e
-        y[k] = compiled.det3(M) / det
-    return J.T @ y
-
-
 def solve_ik(
     robot: Robot,
     goal: np.ndarray,
@@ -150,29 +132,17 @@ def solve_ik(
     tolerance: float = TOLERANCE,
 ) -> tuple[np.ndarray, float]:
     """``(q, error)``: position IK from the one start ``q0`` (rad), error (m) as last
-    measured -- the iteration of :func:`deplan.kernel.ik.dls_rows` (3 rows) on Pinocchio's
-    kinematics, the oracle: the compiled IK follows it to rounding (``tests/test_ik.py``).
-    The goal's branches and the greedy loop's braking target keep this one, the rounding
-    their recorded plans were made with (``tests/test_regression.py``)."""
-    model, fid = robot.model, robot.ee_frame_id
-    data = model.createData()
-    lower, upper = robot.lower, robot.upper
-    q = np.clip(np.asarray(q0, dtype=float), lower, upper)
-    goal = np.asarray(goal, dtype=float)
-    error = np.inf
-    for _ in range(iterations):
-        pin.framesForwardKinematics(model, data, q)
-        e = goal - data.oMf[fid].translation
-        error = math.sqrt(e @ e)
-        if error < tolerance:
-            break
-        J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
-        dq = _dls_step(np.ascontiguousarray(J), e, DAMPING)
-        step = np.abs(dq).max()
-        if step > MAX_STEP:  # keep steps small where the linearisation holds
-            dq *= MAX_STEP / step
-        q = np.minimum(np.maximum(q + dq, lower), upper)
-    return q, error
+    measured (:func:`solve_ik_batch` of one row)."""
+    Q, errors = solve_ik_batch(
+        pose_kinematics(robot),
+        goal,
+        np.asarray(q0, dtype=float)[None],
+        robot.lower,
+        robot.upper,
+        iterations,
+        tolerance,
+    )
+    return Q[0], float(errors[0])
 
 
 def ik_solutions(
@@ -184,13 +154,15 @@ def ik_solutions(
     tolerance: float = TOLERANCE,
 ) -> list[np.ndarray]:
     """Distinct configurations within limits that put the end effector on ``goal``,
-    from the start and ``restarts`` random starts (:func:`solve_ik`); nearest ``start``
-    first."""
-    starts = [np.asarray(start, dtype=float)]
-    starts += list(rng.uniform(robot.lower, robot.upper, (restarts, robot.nq)))
+    from the start and ``restarts`` random starts, solved at once
+    (:func:`solve_ik_batch`); nearest ``start`` first."""
+    start = np.asarray(start, dtype=float)
+    starts = np.vstack([start[None], rng.uniform(robot.lower, robot.upper, (restarts, robot.nq))])
+    Q, errors = solve_ik_batch(
+        pose_kinematics(robot), goal, starts, robot.lower, robot.upper, tolerance=tolerance
+    )
     found: list[np.ndarray] = []
-    for q0 in starts:
-        q, error = solve_ik(robot, goal, q0, tolerance=tolerance)
+    for q, error in zip(Q, errors):
         if error < tolerance and all(np.abs(q - other).max() > DISTINCT for other in found):
             found.append(q)
     return sorted(found, key=lambda q: float(np.abs(q - start).max()))
