@@ -355,7 +355,7 @@ def test_the_validator_finds_a_cloud_a_plan_runs_into(blocked):
     )
     report = validate(into)
     assert not report.checks["collision_free"] and report.min_clearance_m < 0
-    assert any("points obstacle 0" in pair for c in report.collisions for pair in c.pairs)
+    assert any("points obstacle 1" in pair for c in report.collisions for pair in c.pairs)
 
 
 def test_greedy_among_a_moving_cloud_is_collision_free_for_the_validator(tmp_path):

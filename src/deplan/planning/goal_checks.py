@@ -36,6 +36,7 @@ import numpy as np
 
 from deplan.backends import Backend
 from deplan.config.scenario import Scenario
+from deplan.kernel.points_distance import PointClouds
 from deplan.kernel.shape_distance import clearances as point_clearances
 
 log = logging.getLogger(__name__)
@@ -126,6 +127,7 @@ def position_goal_problem(scenario: Scenario) -> str | None:
         centers.reshape(-1, 3),
         np.tile(world.rotations[keep], (S, 1, 1)),
         np.tile(world.dims[keep], (S, 1)),
+        PointClouds.of(world).select(np.tile(np.flatnonzero(keep), S)),
     ).reshape(S, J)
     names = [n for n, k in zip(_obstacle_names(scenario), keep) if k]
     slack = world.speeds[keep] * delta / 2

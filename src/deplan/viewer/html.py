@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import base64
 import html
+import textwrap
 from importlib import resources
 from pathlib import Path
 
 from deplan.viewer.palette import Palette
 from deplan.viewer.windows import RecordingWindow, ViewerError
+
+#: characters per line of the legend's caption (about 420 px of its font)
+CAPTION_WIDTH = 60
 
 _PAGE = """<!DOCTYPE html>
 <html lang="en">
@@ -83,7 +87,8 @@ def legend_html(
     robot_colored: bool,
     obstacles: bool = True,
 ) -> str:
-    """The legend's HTML: a caption line and one swatch per colour (the robot's only when
+    """The legend's HTML: the caption (wrapped at ``CAPTION_WIDTH`` characters) and one
+    swatch per colour (the robot's only when
     deplan coloured it, as meshes with their own colours need none; the obstacles' only
     when there are some)."""
     items = []
@@ -98,7 +103,8 @@ def legend_html(
         (palette.goal, "goal"),
         (palette.path, "end-effector path, a dot per waypoint"),
     ]
-    rows = [f"<b>{html.escape(caption)}</b>"]
+    # the caption wrapped, so that the legend keeps to the page's corner, clear of the scene
+    rows = [f"<b>{html.escape(line)}</b>" for line in textwrap.wrap(caption, CAPTION_WIDTH)]
     rows += [
         f'<span class="swatch" style="background: {_rgb_css(rgb)}"></span>{html.escape(text)}'
         for rgb, text in items
