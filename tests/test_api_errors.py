@@ -112,3 +112,14 @@ def test_scenario_constructor_raises_only_deplan_errors(data):
 def test_a_good_call_still_works():
     assert SCENARIO.with_options(method="greedy", seed=3).options.seed == 3
     assert math.isclose(PlannerOptions(dt=0.2).dt, 0.2)
+
+
+def test_a_keyword_named_self_is_an_unknown_argument():
+    """A keyword ``self`` (a newer hypothesis drew it) is an unknown argument, not a
+    TypeError about ``self`` given twice."""
+    from deplan.errors import OptionError
+
+    with pytest.raises(OptionError, match="self"):
+        Obstacle(self=None, center=(0.0, 0.0, 1.0))
+    with pytest.raises(OptionError, match="self"):
+        deplan.load_scenario(EXAMPLES / "paper.toml").with_options(self=1)

@@ -168,7 +168,7 @@ def checked_arguments(cls: T) -> T:
     where = f"{cls.__name__}()"
 
     @functools.wraps(init)
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
+    def __init__(self, /, *args: Any, **kwargs: Any) -> None:  # "self" may be a keyword
         unknown_names(where, kwargs, known)
         try:
             signature.bind(self, *args, **kwargs)

@@ -172,7 +172,7 @@ class Scenario:
         base = path_of(base_dir, "base_dir", ScenarioError)
         return parse_scenario(data, "scenario", base)
 
-    def with_options(self, **changes: Any) -> Scenario:
+    def with_options(self, /, **changes: Any) -> Scenario:
         """A copy whose planner options have ``changes`` (validated): an unknown option name
         raises :class:`~deplan.errors.OptionError` with a "did you mean", a bad value the
         option's own OptionError."""
