@@ -18,7 +18,7 @@ from deplan.errors import ObstacleError, checked_arguments, shown
 from deplan.shape_kinds.base import DIMENSION_FIELDS, ShapeKind
 from deplan.shape_kinds.registry import DEFAULT_SHAPE, kind_of, shape_problem
 from deplan.shape_kinds.sphere import CUBE_TO_SPHERE
-from deplan.shape_kinds.values import positive, shown_value, vector3
+from deplan.shape_kinds.values import shown_value, vector3
 from deplan.world.motion import MAX_SPEED, Keyframes, keyframe_centers, speed_problem
 
 __all__ = ["CUBE_TO_SPHERE", "MAX_SPEED", "Keyframes", "Obstacle", "shape_problem"]
@@ -31,21 +31,6 @@ def _vector_problem(key: str, value: object, unit: str) -> str | None:
     if not np.all(np.isfinite(vector)):
         return f"{key} = {shown_value(value)}: expected 3 finite numbers ({unit})"
     return None
-
-
-def obstacle_problem(center: object, radius: object, velocity: object) -> str | None:
-    """What is wrong with a sphere of these values, as ``key = value: expected ...``
-    (one line), or None when nothing is: ``center`` (m) and ``velocity`` (m/s) three
-    finite numbers, the speed at most :data:`MAX_SPEED`, ``radius`` (m) a finite number
-    > 0."""
-    for key, value, unit in (("center", center, "m"), ("velocity", velocity, "m/s")):
-        problem = _vector_problem(key, value, unit)
-        if problem is not None:
-            return problem
-    problem = speed_problem(vector3(velocity))
-    if problem is None and not positive(radius):
-        problem = f"radius = {shown(radius)}: expected a finite number > 0 (m)"
-    return problem
 
 
 def _dimension_problem(o: Obstacle, kind: ShapeKind) -> str | None:
