@@ -20,6 +20,11 @@ METHODS = Registry(
             "whole-path DE in joules, seeded with the greedy plan (the default)",
         ),
         Entry(
+            "feasible",
+            "deplan.planning.feasible_method:plan_feasible",
+            "the feasibility engine's first valid motion (space-time RRT-Connect), no energy search",
+        ),
+        Entry(
             "rescue",
             "deplan.planning.rescue:plan_rescue",
             "greedy, handing over to the whole-path search when it stalls or is cornered",

@@ -81,6 +81,12 @@ class Plan:
     #: checked against a floor (the plan file then applies the rule itself)
     floor_exempt: tuple[int, ...] | None = None
     floor_resting_ends: tuple[tuple[int, str], ...] | None = None
+    #: seconds from the start of planning to the first valid motion (the feasibility
+    #: engine's, :mod:`deplan.planning.first_motion`); None when no method measured it
+    first_valid_s: float | None = None
+    #: the best valid motion's energy over planning time, ``(k, 2)``: rows ``(s, J)``, one per
+    #: improvement (the energy of the plan's model); None when not measured
+    energy_over_time: np.ndarray | None = None
 
     @property
     def t(self) -> np.ndarray:
