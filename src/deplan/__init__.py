@@ -32,6 +32,8 @@ _PUBLIC: dict[str, str] = {
     "ScenarioError": "deplan.errors",
     "Scenario": "deplan.config.scenario",
     "load_scenario": "deplan.config.scenario",
+    "read_moveit": "deplan.config.moveit_reader",
+    "scenario_from_moveit": "deplan.config.moveit_reader",
     "plan": "deplan.planning",
     "Plan": "deplan.planning.result",
     "PlanFile": "deplan.io.plan_file",
@@ -62,7 +64,9 @@ __all__ = [  # every name of _PUBLIC, and validate
     "load_robot",
     "load_scenario",
     "plan",
+    "read_moveit",
     "read_plan",
+    "scenario_from_moveit",
     "simulate",
     "validate",
     "write_plan_csv",
@@ -71,6 +75,7 @@ __all__ = [  # every name of _PUBLIC, and validate
 
 if TYPE_CHECKING:  # what static tools see; at run time these load on first use
     from deplan import validate
+    from deplan.config.moveit_reader import read_moveit, scenario_from_moveit
     from deplan.config.online_options import OnlineOptions
     from deplan.config.scenario import Scenario, load_scenario
     from deplan.errors import (

@@ -1,4 +1,6 @@
 """``deplan plan SCENARIO``: plan a scenario, print a summary, write the plan's files.
+``deplan plan --moveit-scene S.yaml --moveit-request R.yaml [--robot NAME]`` plans a MoveIt
+problem instead (:mod:`deplan.config.moveit_reader`).
 
 Exit status 0 when the goal was reached collision-free, 1 when planning ran but
 did not reach it (``not_reached``, ``collision``), 2 when the scenario cannot be
@@ -45,7 +47,7 @@ def run(args: argparse.Namespace, console: Console) -> int:
     plan_args.check_outputs(args)
     if args.json:  # stdout holds the JSON object only; anything else goes to stderr
         console = Console(file=sys.stderr, width=console.width)
-    scenario = plan_args.with_overrides(_scenario(args), args)
+    scenario = plan_args.with_overrides(_scenario(args, console), args)
     with ExitStack() as stack:
         viewer, watch = None, None
         if args.view:
@@ -60,18 +62,49 @@ def run(args: argparse.Namespace, console: Console) -> int:
         return _report(scenario, result, args, console, viewer)
 
 
-def _scenario(args: argparse.Namespace) -> Scenario:
-    """The scenario file given, or the scenario a plan file records (``--replay``)."""
+def _scenario(args: argparse.Namespace, console: Console) -> Scenario:
+    """The scenario file given, the scenario a plan file records (``--replay``), or the
+    MoveIt scene and request (``--moveit-scene``, ``--moveit-request``)."""
     from deplan.config.scenario import load_scenario, scenario_of_plan
     from deplan.errors import ScenarioError
     from deplan.io.plan_reader import read_plan
 
-    if (args.scenario is None) == (args.replay is None):
-        raise ScenarioError("give a scenario file or --replay PLAN (one of them)")
+    moveit = args.moveit_scene is not None or args.moveit_request is not None
+    if sum((args.scenario is not None, args.replay is not None, moveit)) != 1:
+        raise ScenarioError(
+            "give a scenario file, --replay PLAN, or --moveit-scene and --moveit-request "
+            "(one of them)"
+        )
+    if not moveit:
+        for flag, value in (("--robot", args.robot), ("--moveit-floor", args.moveit_floor)):
+            if value:
+                raise ScenarioError(f"{flag} goes with --moveit-scene and --moveit-request")
+    if moveit:
+        return _moveit_scenario(args, console)
     if args.replay is not None:
         plan_file = read_plan(args.replay)
         return scenario_of_plan(plan_file.document, plan_file.path)
     return load_scenario(args.scenario)
+
+
+def _moveit_scenario(args: argparse.Namespace, console: Console) -> Scenario:
+    """The scenario of ``--moveit-scene`` and ``--moveit-request``; the joints dropped and
+    other notes printed (not with ``--quiet``)."""
+    from deplan.config.moveit_reader import read_moveit
+    from deplan.errors import ScenarioError
+
+    if args.moveit_scene is None or args.moveit_request is None:
+        given, other = (
+            ("--moveit-scene", "--moveit-request")
+            if args.moveit_request is None
+            else ("--moveit-request", "--moveit-scene")
+        )
+        raise ScenarioError(f"{given} needs {other} too (the scene and the request)")
+    read = read_moveit(args.moveit_scene, args.moveit_request, args.robot, floor=args.moveit_floor)
+    if not args.quiet:
+        for note in filter(None, (read.dropped_text(), *read.notes)):
+            console.print(f"deplan: note: {note}", markup=False, soft_wrap=True)
+    return read.scenario
 
 
 def _plan(

@@ -31,6 +31,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="PLAN",
         help="plan again the scenario and options a plan JSON records (instead of SCENARIO)",
     )
+    add_moveit_arguments(p)
     p.add_argument("--backend", choices=backend_names(), help="override [planner] backend")
     p.add_argument("--method", choices=method_names(), help="override [planner] method")
     p.add_argument("--out", type=Path, help="write the plan JSON here")
@@ -74,6 +75,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--time-limit", type=float, metavar="SECONDS", help="override [planner] time_limit (s)"
     )
     p.add_argument(
+        "--safety-margin",
+        type=float,
+        metavar="METRES",
+        help="override [planner.cost] safety_margin (m)",
+    )
+    p.add_argument(
         "--json",
         action="store_true",
         help="print the result as one JSON object on stdout (status, steps, goal_error_m, "
@@ -87,6 +94,32 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="show each waypoint in the browser as it is planned, then the plan until Ctrl-C",
     )
     add_viewer_arguments(p)
+
+
+def add_moveit_arguments(p: argparse.ArgumentParser) -> None:
+    """The MoveIt problem files that may stand for SCENARIO (:mod:`deplan.config.moveit_reader`)."""
+    p.add_argument(
+        "--moveit-scene",
+        type=Path,
+        metavar="SCENE.yaml",
+        help="plan a MoveIt PlanningScene YAML (with --moveit-request, instead of SCENARIO)",
+    )
+    p.add_argument(
+        "--moveit-request",
+        type=Path,
+        metavar="REQUEST.yaml",
+        help="the MoveIt MotionPlanRequest YAML: start state and goal constraints",
+    )
+    p.add_argument(
+        "--robot",
+        metavar="NAME",
+        help="with the MoveIt files: the known arm (default: the scene's robot_model_name)",
+    )
+    p.add_argument(
+        "--moveit-floor",
+        action="store_true",
+        help="with the MoveIt files: add the floor plane z = 0 (default: none)",
+    )
 
 
 def check_outputs(args: argparse.Namespace) -> None:
@@ -108,9 +141,15 @@ def check_outputs(args: argparse.Namespace) -> None:
 
 
 def with_overrides(scenario: Scenario, args: argparse.Namespace) -> Scenario:
-    """``scenario`` with the ``[planner]`` options that ``args`` override (``--energy``
-    sets ``[planner.cost] energy``); the options validate the values."""
+    """``scenario`` with the ``[planner]`` options that ``args`` override (``--energy`` and
+    ``--safety-margin`` set ``[planner.cost] energy`` and ``safety_margin``); the options
+    validate the values."""
     overrides = {key: getattr(args, key) for key in OVERRIDDEN if getattr(args, key) is not None}
+    cost = {}
     if args.energy is not None:
-        overrides["cost"] = dataclasses.replace(scenario.options.cost, energy=args.energy)
+        cost["energy"] = args.energy
+    if args.safety_margin is not None:
+        cost["safety_margin"] = args.safety_margin
+    if cost:
+        overrides["cost"] = dataclasses.replace(scenario.options.cost, **cost)
     return scenario.with_options(**overrides) if overrides else scenario

@@ -55,7 +55,9 @@ def robot_table(robot, folder: Path) -> dict[str, Any]:
         out["name"] = robot.name
         if robot.ee_frame != known.ee_frame:
             out["ee_frame"] = robot.ee_frame
-        extra_locks = {k: v for k, v in robot.locked_joints.items() if k not in known.locked_joints}
+        extra_locks = {  # locks the arm lacks, or holds at another value
+            k: v for k, v in robot.locked_joints.items() if known.locked_joints.get(k) != v
+        }
         if extra_locks:
             out["locked_joints"] = extra_locks
     else:
