@@ -131,6 +131,15 @@ def test_pose_goal_sets_the_end_effector_and_tolerances():
     assert scenario.options.time_limit == 2.0
 
 
+def test_base_pose_maps_the_world_into_the_base_frame(problem):
+    turned = (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4))  # 90 deg about z
+    moved = read_moveit(SCENE, REQUEST, "panda", base_pose=((0.0, 0.0, 0.5), turned))
+    ball = problem.scenario.obstacles[2].center
+    np.testing.assert_allclose(
+        moved.scenario.obstacles[2].center, [ball[1], -ball[0], 0.1], atol=1e-12
+    )
+
+
 def test_written_back_scenario_reads_the_same(problem, tmp_path):
     from deplan.config.scenario_writer import write_scenario
 

@@ -17,6 +17,9 @@ arm moves -- see :mod:`deplan.bench.scenario_gen`):
 * ``random-obstacles`` -- N small spheres on straight courses that turn at the workspace's
   walls, for online planning; one set per N, named ``random-obstacles-n<N>-<k>``
   (:mod:`deplan.bench.random_obstacles`).  Not a default family.
+
+``mbm`` (MotionBenchMaker problems converted from an archive, :mod:`deplan.bench.mbm`) is
+not drawn: ``deplan bench generate --families mbm --mbm-archive PATH`` converts it.
 """
 
 from __future__ import annotations

@@ -255,7 +255,8 @@ def _base_frame(base_pose: tuple[Any, Any] | None) -> Frame:
             f"base_pose = {shown(base_pose)}: expected (position [x, y, z] m, quaternion "
             f"[x, y, z, w])"
         ) from None
-    field = Field("base_pose", "base_pose", {"position": position, "orientation": quaternion})
+    as_list = [list(v) if isinstance(v, (tuple, np.ndarray)) else v for v in (position, quaternion)]
+    field = Field("base_pose", "base_pose", {"position": as_list[0], "orientation": as_list[1]})
     translation, rotation = field.pose()
     return Frame(translation, rotation)
 

@@ -170,4 +170,3 @@ def document(data: Any, source: str) -> Field:
     if not isinstance(data, dict):
         root.fail(f"expected a YAML mapping at the top, got {type(data).__name__}")
     return root
-
