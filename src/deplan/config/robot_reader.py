@@ -1,6 +1,7 @@
 """The ``[robot]`` table of a scenario: a known arm by name or a URDF file, its capsules
-(``[[robot.capsule]]``, m in the link's frame), limit overrides (``[robot.limits]``, rad or
-degrees), locked joints, self-collision and drive; every key checked."""
+(``[[robot.capsule]]``, m in the link's frame) and collision model, limit overrides
+(``[robot.limits]``, rad or degrees), locked joints, self-collision and drive; every key
+checked."""
 
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ ROBOT_KEYS = {
     "limits",
     "capsule",
     "drive",
+    "collision_model",
 }
 LIMIT_KEYS = {
     "lower",
@@ -123,6 +125,14 @@ def read_robot(source: str, data: Any, base_dir: Path) -> Robot:
             urdf = base_dir / table.path("urdf")
             ee_frame = table.string("ee_frame")
             defaults = {}
+        if table.has("collision_model"):
+            model = table.string("collision_model")
+            if model not in robots.COLLISION_MODELS:
+                table.fail(
+                    f"[robot] collision_model = {shown(model)}: expected one of "
+                    f"{', '.join(repr(m) for m in robots.COLLISION_MODELS)}"
+                )
+            defaults["collision_model"] = model
         return load_robot(
             urdf,
             ee_frame,

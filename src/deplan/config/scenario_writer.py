@@ -69,6 +69,8 @@ def robot_table(robot, folder: Path) -> dict[str, Any]:
             out["locked_joints"] = dict(robot.locked_joints)
     if not robot.self_collision:
         out["self_collision"] = False
+    if robot.collision_model != robots.default_collision_model(out.get("name")):
+        out["collision_model"] = robot.collision_model
     model = robot.model
     limits = {}
     for key, used, urdf in (

@@ -32,9 +32,12 @@ def cache_dir() -> Path:
     return Path(base) / "deplan"
 
 
-def key(urdf: Path, meshes: list) -> str:
-    """A hash of the fitting version, the URDF's bytes and every mesh's bytes (or name)."""
-    digest = hashlib.sha256(f"deplan-capsules/{VERSION}".encode())
+def key(urdf: Path, meshes: list, collision_model: str = "single") -> str:
+    """A hash of the fitting version, the collision model (``single`` adds nothing, so
+    its entries from before the models keep their key), the URDF's bytes and every mesh's
+    bytes (or name)."""
+    tag = "" if collision_model == "single" else f"/{collision_model}"
+    digest = hashlib.sha256(f"deplan-capsules/{VERSION}{tag}".encode())
     digest.update(urdf.read_bytes())
     for mesh in meshes:
         digest.update(b"\0")
@@ -51,7 +54,6 @@ def _path(digest: str) -> Path:
 
 def load(digest: str):
     """``(specs, bare_links)`` stored under ``digest``, or None."""
-
 
     path = _path(digest)
     try:

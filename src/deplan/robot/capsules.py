@@ -3,14 +3,17 @@ the self-collision pairs to check.
 
 Capsules come from the URDF when a link has only capsules and spheres (a
 ``<cylinder>`` with Pinocchio's ``<collision_checking><capsule/>`` tag); otherwise
-one capsule is fitted to all of the link's collision shapes, or to its visual
-shapes when it has none (:mod:`deplan.robot.capsule_fit`).  Self-collision pairs
+they are fitted to all of the link's collision shapes, or to its visual shapes when it
+has none: one capsule per link in the ``single`` collision model
+(:mod:`deplan.robot.capsule_fit`), a few whose union covers the link within millimetres
+to centimetres in the ``tight`` one (:mod:`deplan.robot.tight_fit`).  Self-collision pairs
 are the capsules of non-adjacent links, minus the SRDF's disabled pairs and pairs
 that touch in nearly every configuration.
 """
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -21,16 +24,28 @@ import pinocchio as pin
 from deplan import geometry
 from deplan.errors import RobotModelError
 from deplan.robot.capsule_fit import fit_capsule, shape_balls
+from deplan.robot.link_surface import geometry_by_link, link_surface
 from deplan.robot.model import Capsule, CapsuleSpec, frame_id
+from deplan.robot.tight_fit import tight_capsules
+
+log = logging.getLogger(__name__)
 
 
-def _geometry_by_link(model: pin.Model, geom: pin.GeometryModel) -> dict[str, list]:
-    out: dict[str, list] = {}
-    for obj in geom.geometryObjects:
-        frame = model.frames[obj.parentFrame]
-        to_link = frame.placement.inverse() * obj.placement  # shape frame -> link frame
-        out.setdefault(frame.name, []).append((obj.geometry, to_link))
-    return out
+def fitted_capsules(shapes: list, collision_model: str = "single") -> list[tuple]:
+    """Capsules ``(a, b, radius)`` (link frame, m) fitted around a link's ``shapes`` (each
+    with its shape-to-link placement): one (``single``), or a few covering it tightly
+    (``tight``; one when a shape has no surface that model can describe)."""
+    if collision_model == "tight":
+        try:
+            return tight_capsules(link_surface(shapes))
+        except ValueError as exc:
+            log.debug("tight fit not possible (%s): one capsule", exc)
+    centres, radii = [], []
+    for shape, to_link in shapes:
+        c, r = shape_balls(shape)
+        centres.append(c @ to_link.rotation.T + to_link.translation)
+        radii.append(r)
+    return [fit_capsule(np.vstack(centres), np.concatenate(radii))]
 
 
 def link_capsules(
@@ -39,8 +54,10 @@ def link_capsules(
     dirs: Sequence[Path],
     xml_collisions: dict[str, int],
     xml_visuals: dict[str, int],
+    collision_model: str = "single",
 ) -> tuple[list[CapsuleSpec], list[str]]:
-    """Capsules of every link in link frames (URDF ones or fitted), and links without geometry."""
+    """Capsules of every link in link frames (URDF ones or fitted with ``collision_model``),
+    and links without geometry."""
     try:
         collision = pin.buildGeomFromUrdf(
             model, str(path), pin.GeometryType.COLLISION, package_dirs=[str(d) for d in dirs]
@@ -55,7 +72,7 @@ def link_capsules(
         )
     except (ValueError, RuntimeError) as exc:
         raise RobotModelError(f"URDF {path}: geometry could not be loaded: {exc}") from None
-    by_link = _geometry_by_link(model, collision)
+    by_link = geometry_by_link(model, collision)
     for link, count in xml_collisions.items():
         loaded = len(by_link.get(link, []))
         if loaded != count:
@@ -63,7 +80,7 @@ def link_capsules(
                 f"URDF {path}: link '{link}' declares {count} <collision> element(s) but "
                 f"{loaded} were loaded; the parser dropped some geometry"
             )
-    visual_by_link = _geometry_by_link(model, visual) if visual is not None else {}
+    visual_by_link = geometry_by_link(model, visual) if visual is not None else {}
     specs: list[CapsuleSpec] = []
     bare: list[str] = []
     for link in xml_collisions:
@@ -88,13 +105,8 @@ def link_capsules(
                     )
                 )
             continue
-        centres, radii = [], []
-        for shape, to_link in shapes:
-            c, r = shape_balls(shape)
-            centres.append(c @ to_link.rotation.T + to_link.translation)
-            radii.append(r)
-        a, b, radius = fit_capsule(np.vstack(centres), np.concatenate(radii))
-        specs.append(CapsuleSpec(link, a, b, radius, source))
+        for a, b, radius in fitted_capsules(shapes, collision_model):
+            specs.append(CapsuleSpec(link, a, b, float(radius), source))
     return specs, bare
 
 

@@ -49,7 +49,13 @@ class KnownArm:
     source: str = EXAMPLE_ROBOT_DATA
     acceleration: tuple[float, ...] | None = None
     acceleration_source: str = ""
+    #: ``[robot] collision_model`` when the scenario gives none
+    collision_model: str = "single"
 
+
+#: ``[robot] collision_model``: one fitted capsule per link (``single``), or a few whose
+#: union covers the link tightly (``tight``, :mod:`deplan.robot.tight_fit`)
+COLLISION_MODELS = ("single", "tight")
 
 #: Franka's "Robot and interface specifications" (FCI documentation), joint limits table
 PANDA_ACCELERATION = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
@@ -167,8 +173,20 @@ def default_acceleration(name: str | None, nq: int) -> tuple[float, ...] | None:
 
 def loading_defaults(arm: KnownArm) -> dict[str, Any]:
     """What ``arm``'s registry entry gives :func:`deplan.robot.loading.load_robot`: its name
-    (a label), its acceleration limits and the arm whose drive defaults it has (itself)."""
-    return {"name": arm.name, "acceleration_default": arm.acceleration, "drive_arm": arm.name}
+    (a label), its acceleration limits, the arm whose drive defaults it has (itself) and its
+    collision model."""
+    return {
+        "name": arm.name,
+        "acceleration_default": arm.acceleration,
+        "drive_arm": arm.name,
+        "collision_model": arm.collision_model,
+    }
+
+
+def default_collision_model(name: str | None) -> str:
+    """The collision model the known arm ``name`` loads with (``single`` for any other)."""
+    arm = KNOWN_ARMS.get(name) if name else None
+    return "single" if arm is None else arm.collision_model
 
 
 def robots_dir() -> Path:

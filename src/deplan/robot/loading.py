@@ -183,6 +183,7 @@ def load_robot(
     drive: DriveOverrides | None = None,
     acceleration_default: Sequence[float] | None = None,
     drive_arm: str | None = None,
+    collision_model: str = "single",
 ) -> Robot:
     """Load a URDF into a :class:`Robot`, refusing what deplan cannot plan for.
 
@@ -193,7 +194,14 @@ def load_robot(
     ``capsules`` replace the capsules of the links they name.  ``name`` is a label: nothing
     is looked up by it.  Acceleration limits: ``limits.acceleration``, else
     ``acceleration_default``; drives: ``drive_arm``'s defaults (or ``drive.preset``'s) with
-    ``drive``'s overrides.  A known arm's values come from :func:`known.loading_defaults`."""
+    ``drive``'s overrides.  ``collision_model`` fits links one capsule each (``single``)
+    or a few covering them tightly (``tight``, :mod:`deplan.robot.tight_fit`).  A known
+    arm's values come from :func:`known.loading_defaults`."""
+    if collision_model not in robots.COLLISION_MODELS:
+        raise RobotModelError(
+            f"collision_model = {shown(collision_model)}: expected one of "
+            f"{', '.join(repr(m) for m in robots.COLLISION_MODELS)}"
+        )
     path = path_of(urdf, "URDF", RobotModelError)
     root = parse_urdf_xml(path)
     check_inertials(root, path)
@@ -207,7 +215,7 @@ def load_robot(
     _check_joints(model, path)
     lower, upper, velocity = _checked_limits(model, limits, path)
     acceleration, effort = _dynamic_limits(model, limits, acceleration_default)
-    specs, bare = _capsule_specs(full_model, root, path, dirs, capsules, use_cache)
+    specs, bare = _capsule_specs(full_model, root, path, dirs, capsules, use_cache, collision_model)
     placed = place_capsules(model, specs, path)
 
     ee_id = frame_id(model, ee_frame)
@@ -238,6 +246,7 @@ def load_robot(
         bare_links=tuple(bare),
         self_collision=self_collision,
         drive=resolve_drive(drive_arm, model.nq, drive),
+        collision_model=collision_model,
     )
     log.debug(
         "loaded %s: %d joints, %d capsules, %d self-collision pairs",
@@ -256,14 +265,20 @@ def _capsule_specs(
     dirs: tuple[Path, ...],
     overrides: Sequence[CapsuleSpec],
     use_cache: bool,
+    collision_model: str = "single",
 ) -> tuple[list[CapsuleSpec], list[str]]:
-    """Every link's capsules (cached fit or URDF, then the scenario's ``overrides``), and the
-    links with no geometry at all."""
-    key = capsule_cache.key(path, mesh_files(root, path, dirs))
+    """Every link's capsules (cached fit of ``collision_model`` or URDF, then the scenario's
+    ``overrides``), and the links with no geometry at all."""
+    key = capsule_cache.key(path, mesh_files(root, path, dirs), collision_model)
     cached = capsule_cache.load(key) if use_cache else None
     if cached is None:
         specs, bare = link_capsules(
-            full_model, path, dirs, collision_counts(root, path), visual_counts(root)
+            full_model,
+            path,
+            dirs,
+            collision_counts(root, path),
+            visual_counts(root),
+            collision_model,
         )
         if use_cache:
             capsule_cache.store(key, specs, bare)

@@ -8,9 +8,10 @@ Collision geometry is one or more capsules per link: the URDF's own capsules
 and spheres when a link has only those (a ``<cylinder>`` with Pinocchio's
 ``<collision_checking><capsule/>`` tag), otherwise one capsule fitted to all
 of the link's collision shapes, or to its visual shapes when it has no
-collision geometry (:mod:`deplan.robot.capsule_fit`).  Fitted capsules are cached
-on disk (:mod:`deplan.robot.capsule_cache`).  A scenario may replace any link's
-capsules.
+collision geometry (:mod:`deplan.robot.capsule_fit`), or, in the ``tight`` collision
+model, a few capsules whose union covers the link (:mod:`deplan.robot.tight_fit`).
+Fitted capsules are cached on disk (:mod:`deplan.robot.capsule_cache`).  A scenario may
+replace any link's capsules.
 """
 
 from __future__ import annotations
@@ -114,6 +115,9 @@ class Robot:
     #: the joints' drives (:class:`deplan.robot.drive.DriveModel`), for the electrical
     #: energy; None: unknown (the mechanical energy only)
     drive: DriveModel | None = None
+    #: how fitted capsules were made: ``single`` (one per link) or ``tight`` (a few per
+    #: link, :mod:`deplan.robot.tight_fit`)
+    collision_model: str = "single"
 
     def __post_init__(self) -> None:
         unknown = np.full(self.model.nq, np.inf)
