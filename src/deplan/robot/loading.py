@@ -194,14 +194,9 @@ def load_robot(
     ``capsules`` replace the capsules of the links they name.  ``name`` is a label: nothing
     is looked up by it.  Acceleration limits: ``limits.acceleration``, else
     ``acceleration_default``; drives: ``drive_arm``'s defaults (or ``drive.preset``'s) with
-    ``drive``'s overrides.  ``collision_model`` fits links one capsule each (``single``)
-    or a few covering them tightly (``tight``, :mod:`deplan.robot.tight_fit`).  A known
-    arm's values come from :func:`known.loading_defaults`."""
-    if collision_model not in robots.COLLISION_MODELS:
-        raise RobotModelError(
-            f"collision_model = {shown(collision_model)}: expected one of "
-            f"{', '.join(repr(m) for m in robots.COLLISION_MODELS)}"
-        )
+    ``drive``'s overrides; ``collision_model``: ``single`` or ``tight`` (a few capsules
+    per link, :mod:`deplan.robot.tight_fit`).  A known arm's values come from
+    :func:`known.loading_defaults`."""
     path = path_of(urdf, "URDF", RobotModelError)
     root = parse_urdf_xml(path)
     check_inertials(root, path)
@@ -218,12 +213,7 @@ def load_robot(
     specs, bare = _capsule_specs(full_model, root, path, dirs, capsules, use_cache, collision_model)
     placed = place_capsules(model, specs, path)
 
-    ee_id = frame_id(model, ee_frame)
-    if ee_id is None:
-        known = ", ".join(f.name for f in model.frames if f.type == pin.FrameType.BODY)
-        raise RobotModelError(
-            f"URDF {path}: unknown ee_frame '{ee_frame}'; the robot's links are: {known}"
-        )
+    ee_id = _ee_frame_id(model, ee_frame, path)
     srdf_path = path_of(srdf, "SRDF", RobotModelError) if srdf is not None else None
     pairs = _checked_self_pairs(model, placed, srdf_path, lower, upper) if self_collision else ()
     robot = Robot(
@@ -258,6 +248,17 @@ def load_robot(
     return robot
 
 
+def _ee_frame_id(model: pin.Model, ee_frame: str, path: Path) -> int:
+    """The frame id of ``ee_frame``; RobotModelError naming the links when there is none."""
+    ee_id = frame_id(model, ee_frame)
+    if ee_id is None:
+        known = ", ".join(f.name for f in model.frames if f.type == pin.FrameType.BODY)
+        raise RobotModelError(
+            f"URDF {path}: unknown ee_frame '{ee_frame}'; the robot's links are: {known}"
+        )
+    return ee_id
+
+
 def _capsule_specs(
     full_model: pin.Model,
     root,
@@ -269,6 +270,11 @@ def _capsule_specs(
 ) -> tuple[list[CapsuleSpec], list[str]]:
     """Every link's capsules (cached fit of ``collision_model`` or URDF, then the scenario's
     ``overrides``), and the links with no geometry at all."""
+    if collision_model not in robots.COLLISION_MODELS:
+        raise RobotModelError(
+            f"collision_model = {shown(collision_model)}: expected one of "
+            f"{', '.join(repr(m) for m in robots.COLLISION_MODELS)}"
+        )
     key = capsule_cache.key(path, mesh_files(root, path, dirs), collision_model)
     cached = capsule_cache.load(key) if use_cache else None
     if cached is None:
