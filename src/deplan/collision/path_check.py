@@ -135,8 +135,7 @@ def _measured(
     """The :class:`PathCheck` of the samples ``q_all`` at ``times`` (sample k belongs to
     step ``step_of[k]`` of ``steps``), their clearances measured in one backend call."""
     centres = obstacles.at(times)
-    clearance = backend.min_clearance(q_all[:, None, :], centres)[:, 0]
-    kinds = clearance_kinds(backend, obstacles, q_all, centres)
+    clearance, kinds = _clearances(backend, obstacles, q_all, centres)
     step_clearance = np.full(steps, np.inf)
     np.minimum.at(step_clearance, step_of, clearance)
     k_min = int(np.argmin(clearance))
@@ -150,6 +149,35 @@ def _measured(
         step_clearance=step_clearance,
         **kinds,
     )
+
+
+def _clearances(
+    backend: Backend, obstacles: ObstacleSet, q_all: np.ndarray, centres: np.ndarray
+) -> tuple[np.ndarray, dict[str, float]]:
+    """The smallest clearance of each sample (m, ``(S,)``) and :func:`clearance_kinds`, from
+    one pass over the pairs: the minimum of every obstacle pair and every self pair, which
+    is ``backend.min_clearance`` bit for bit (the kernel's fused minimum is defined so)."""
+    out = dict.fromkeys(("obstacle_clearance", "floor_clearance", "self_clearance"), math.inf)
+    S = len(q_all)
+    if not S or not backend.robot.capsules:
+        return backend.min_clearance(q_all[:, None, :], centres)[:, 0], out
+    lowest = np.full(S, np.inf)
+    if len(obstacles):
+        pairs = backend.clearances(q_all[:, None, :], centres)[:, 0]  # (S, C, J)
+        for key, columns in (
+            ("obstacle_clearance", ~obstacles.is_floor),
+            ("floor_clearance", obstacles.is_floor),
+        ):
+            if columns.any():
+                part = pairs[:, :, columns].min(axis=(1, 2))
+                out[key] = float(part.min())
+                lowest = np.minimum(lowest, part)
+    own = backend.self_clearances(q_all[:, None, :])[:, 0]
+    if own.size:
+        part = own.min(axis=1)
+        out["self_clearance"] = float(part.min())
+        lowest = np.minimum(lowest, part)
+    return lowest, out
 
 
 def clearance_kinds(

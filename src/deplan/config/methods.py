@@ -22,7 +22,7 @@ METHODS = Registry(
         Entry(
             "feasible",
             "deplan.planning.feasible_method:plan_feasible",
-            "the feasibility engine's first valid motion (space-time RRT-Connect), no energy search",
+            "the feasibility engine's first valid motion (space-time RRT-Connect) as it is",
         ),
         Entry(
             "rescue",

@@ -23,7 +23,7 @@ from deplan.planning.result import Plan
 from deplan.planning.run import Run
 
 #: the first attempt's search time (s); each later one doubles it
-ATTEMPT_SECONDS = 0.5
+ATTEMPT_SECONDS = 0.15
 #: attempts at most
 ATTEMPTS = 12
 

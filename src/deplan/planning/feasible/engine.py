@@ -25,7 +25,7 @@ import numpy as np
 from deplan.backends.kernel_backend import KernelBackend
 from deplan.config.scenario import Scenario
 from deplan.planning.feasible.checker import Checker
-from deplan.planning.feasible.goals import goal_configurations
+from deplan.planning.feasible.goals import MOST, goal_configurations
 from deplan.planning.feasible.limits import EdgeLimits
 from deplan.planning.feasible.search import SpaceTimeSearch
 from deplan.planning.feasible.timing import shortcut, timed, waypoints
@@ -66,7 +66,7 @@ class Engine:
     def __init__(self, scenario: Scenario, backend: KernelBackend) -> None:
         opts = scenario.options
         self.scenario = scenario
-        self.margin = max(opts.cost.safety_margin, MIN_MARGIN)
+        self.safety = self.margin = max(opts.cost.safety_margin, MIN_MARGIN)
         self.checker = Checker(backend, scenario.world_obstacles, self.margin, self.margin)
         self.timed = self.checker.moving
         self.dt = opts.dt
@@ -82,9 +82,10 @@ class Engine:
         began = time.perf_counter()
         checker, scenario = self.checker, self.scenario
         samples = checker.samples
-        if self.goals is None:
+        if self.goals is None or (round_ > 0 and len(self.goals) < MOST):
+            # the first attempt's goals, and more from fresh IK starts after one that failed
             checker.margin = MIN_MARGIN  # goals inside the margin may still be arrived at
-            self.goals = goal_configurations(scenario, checker, rng)
+            self.goals = goal_configurations(scenario, checker, rng, self.goals or [])
             self.margin = self._endpoint_margin()
         if not self.goals:
             return Attempt(
@@ -100,8 +101,7 @@ class Engine:
         search = SpaceTimeSearch(checker, limits, rng, self.timed, horizon, STEP)
         path = search.run(q0, self.goals, expired)
         if path is None:
-            return Attempt(None, search.rounds, checker.samples - samples,
-                           time.perf_counter() - began, "the search found no path in the time")  # fmt: skip
+            return self._failed(search, samples, began, "the search found no path in the time")
         Q, T = path
         Q, T = shortcut(checker, Q, T, rng, SHORTCUTS, expired)
         if not self.timed:
@@ -110,10 +110,13 @@ class Engine:
             T = T * (self.latest / T[-1]) if T[-1] <= self.latest and not self.timed else T
         q = waypoints(Q, T, self.dt)
         if len(q) - 1 > round(self.latest / self.dt):
-            return Attempt(None, search.rounds, checker.samples - samples,
-                           time.perf_counter() - began,
-                           f"the path found needs {T[-1]:.2f} s, more than the plan may last")  # fmt: skip
+            why = f"the path found needs {T[-1]:.2f} s, more than the plan may last"
+            return self._failed(search, samples, began, why)
         return Attempt(q, search.rounds, checker.samples - samples, time.perf_counter() - began)
+
+    def _failed(self, search: SpaceTimeSearch, samples: int, began: float, why: str) -> Attempt:
+        used = self.checker.samples - samples
+        return Attempt(None, search.rounds, used, time.perf_counter() - began, why)
 
     def _endpoint_margin(self) -> float:
         """The margin the full-margin attempts keep: the safety margin, or less when the start
@@ -123,7 +126,7 @@ class Engine:
         if self.goals and not self.timed:
             goal = self.checker.clearance(np.array(self.goals), np.zeros(len(self.goals)))
             closest = min(closest, float(goal.max()))
-        return max(MIN_MARGIN, min(self.margin, 0.9 * closest))
+        return max(MIN_MARGIN, min(self.safety, 0.9 * closest))
 
     def _horizon(self, limits: EdgeLimits, q0: np.ndarray, round_: int) -> float:
         """The latest arrival (s) of a timed search: all of a fixed duration, else a few

@@ -18,15 +18,19 @@ from deplan.planning.feasible.checker import Checker
 from deplan.planning.ik import DISTINCT, pose_kinematics, solve_pose_ik_batch
 
 #: random IK starts for a position or pose goal
-RESTARTS = 96
+RESTARTS = 256
 #: the most goal configurations kept
 MOST = 16
 
 
 def goal_configurations(
-    scenario: Scenario, checker: Checker, rng: np.random.Generator
+    scenario: Scenario,
+    checker: Checker,
+    rng: np.random.Generator,
+    known: list[np.ndarray] = (),
 ) -> list[np.ndarray]:
-    """The goal configurations (module docstring); empty when none is found."""
+    """The goal configurations (module docstring), after the ``known`` ones (kept first, new
+    ones distinct from them); empty when none is found."""
     spec, robot, opts = scenario.goal_spec, scenario.robot, scenario.options
     q0 = scenario.start
     if spec.q is not None:
@@ -42,11 +46,12 @@ def goal_configurations(
         if spec.rotation is not None:
             good &= angles <= spec.orientation_tolerance * 0.1
         order = np.argsort(np.abs(Q - q0).max(axis=1))
-        found = []
+        found = list(known)
         for q in Q[order][good[order]]:
             if all(np.abs(q - other).max() > DISTINCT for other in found):
                 found.append(q)
-    if not checker.moving and found:
-        free = checker.free(np.array(found), np.zeros(len(found)))
-        found = [q for q, ok in zip(found, free) if ok]
+    if not checker.moving and len(found) > len(known):
+        fresh = found[len(known) :]
+        free = checker.free(np.array(fresh), np.zeros(len(fresh)))
+        found = list(known) + [q for q, ok in zip(fresh, free) if ok]
     return found[:MOST]

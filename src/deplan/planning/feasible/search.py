@@ -117,26 +117,35 @@ class SpaceTimeSearch:
         # the new state is the edge's start here, which the edge check takes as checked
         return bool(self.checker.free(q[None], [t])[0]) and self.checker.edge(q, qk, t, tk)
 
-    def _extend(self, tree: Tree, q: np.ndarray, t: float) -> tuple[int, bool]:
-        """One step of ``tree`` toward ``(q, t)``: the new node (or -1) and whether it is there."""
-        k = self._nearest(tree, q, t)
-        if k < 0:
-            return -1, False
+    def _grow(self, tree: Tree, k: int, q: np.ndarray, t: float) -> tuple[int, bool]:
+        """One step of ``tree`` from node ``k`` toward ``(q, t)``: the new node (or -1) and
+        whether it is that state."""
         q_new, t_new, there = self._steer(tree, k, q, t)
-        if self.timed and not (0.0 <= t_new <= self.horizon):
-            return -1, False
+        if self.timed:
+            if not 0.0 <= t_new <= self.horizon:
+                return -1, False
+            if not there:  # the target must stay reachable from the new state
+                gap = (t - t_new) if tree.forward else (t_new - t)
+                if gap < float(self.limits.shortest(q - q_new)) - 1e-12:
+                    return -1, False
         if not self._edge(tree, k, q_new, t_new):
             return -1, False
         return tree.add(q_new, t_new, k), there
 
+    def _extend(self, tree: Tree, q: np.ndarray, t: float) -> tuple[int, bool]:
+        """One step of ``tree`` from its nearest reachable node toward ``(q, t)``."""
+        k = self._nearest(tree, q, t)
+        return (-1, False) if k < 0 else self._grow(tree, k, q, t)
+
     def _connect(self, tree: Tree, q: np.ndarray, t: float) -> int:
-        """Extend ``tree`` toward ``(q, t)`` until it gets there (its node) or is stopped (-1)."""
-        while True:
-            k, there = self._extend(tree, q, t)
-            if k < 0:
-                return -1
+        """Steps of ``tree`` from its nearest reachable node toward ``(q, t)``, each from the
+        last, until it gets there (its node) or is stopped (-1)."""
+        k = self._nearest(tree, q, t)
+        while k >= 0:
+            k, there = self._grow(tree, k, q, t)
             if there:
                 return k
+        return -1
 
     # -- the search ---------------------------------------------------------------------
     def _sample(self, q0: np.ndarray) -> tuple[np.ndarray, float]:
