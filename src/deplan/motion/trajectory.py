@@ -31,6 +31,8 @@ DEFAULT_RATE_HZ = 125.0
 GRID_PER_STEP = 40
 GROWTH = 1.005
 LIMIT_NAMES = ("velocity", "acceleration", "effort")
+#: bisection steps of :func:`shortest_duration` (a 2^-30 bracket of the time scale)
+BISECTIONS = 30
 
 
 class LimitError(ValueError):
@@ -171,3 +173,34 @@ def executed_motion(
             return trajectory
         scale *= GROWTH
     raise LimitError(f"no time scale up to {scale:.2f} keeps the samples within the limits")
+
+
+def within_limits(robot, trajectory: Trajectory) -> bool:
+    """Whether every sample of ``trajectory`` keeps within ``robot``'s limits."""
+    limits = (robot.velocity_limit, robot.acceleration_limit, robot.effort_limit)
+    return all(not f > 1.0 for f in trajectory.peak_fractions(*limits).values())
+
+
+def shortest_duration(robot, Q: np.ndarray, dt: float, low: float, high: float) -> float:
+    """The shortest duration (s) of waypoints ``Q`` (``dt`` apart), retimed uniformly, whose
+    samples keep within the limits: bisected between a scale ``low`` that breaks them and
+    one ``high`` that keeps within them."""
+    for _ in range(BISECTIONS):
+        middle = 0.5 * (low + high)
+        if within_limits(robot, executed_motion(robot, Q, dt, scale=middle)):
+            high = middle
+        else:
+            low = middle
+    return high * (len(Q) - 1) * dt
+
+
+def rounded_up(seconds: float, other: float) -> str:
+    """``seconds`` rounded up to milliseconds, with more decimals where that would not tell
+    it from ``other`` (a duration it exceeds): a refusal never quotes the duration it
+    refused as the shortest."""
+    for decimals in range(3, 13):
+        factor = 10.0**decimals
+        up = math.ceil(seconds * factor - 1e-6) / factor
+        if round(up, decimals) != round(other, decimals) or decimals == 12:
+            return f"{up:.{decimals}f}"
+    return f"{seconds!r}"

@@ -8,7 +8,8 @@ For candidates ``x = [v_1, ..., v_K, q_end, lam]`` (:mod:`deplan.planning.whole_
    candidate from its polyline and its own duration cap (both at least what the
    acceleration limit asks of a rest-to-rest cubic, ``sqrt(6 |dq| / a_max)``); with a
    fixed ``[planner] duration`` every candidate takes all ``max_steps`` steps (``lam``
-   unused);
+   unused) and only a duration shorter than the synchronised trapezoidal move to its end
+   (:func:`deplan.motion.profile.trapezoid_time`) is a violation;
 3. the clamped spline through ``q0, v_1, ..., v_K, q_end`` is sampled every ``dt``
    (:func:`deplan.motion.batch.sample_knot_splines`), clipped to the joint limits;
 4. the violations -- goal, duration, velocity per step, clearance at
@@ -31,6 +32,7 @@ import numpy as np
 
 from deplan.collision.clearance import steps_samples
 from deplan.motion.batch import energies_and_peaks, sample_knot_splines
+from deplan.motion.profile import trapezoid_times
 from deplan.planning.ik import solve_ik_batch, solve_pose_ik_batch
 
 PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
@@ -94,7 +96,7 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     q[offsets[1:] - 1] = np.clip(end, robot.lower, robot.upper)
 
     violation = goal_violation
-    violation += np.maximum(0.0, reference - cap) / cap
+    violation += _duration_violation(problem, end, reference, cap)
     rows, motion_of_row, local = _step_rows(offsets)
     too_fast = np.abs(q[rows + 1] - q[rows]) / (speed * problem.dt) - 1.0
     violation += np.bincount(motion_of_row, np.clip(too_fast, 0.0, None).sum(axis=1), minlength=N)
@@ -132,6 +134,23 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
         violation[feasible] += excess
         energy[feasible] = np.where(excess == 0.0, found, np.inf)
     return DecodedBatch(q, offsets, energy, violation)
+
+
+def _duration_violation(problem, end, reference, cap) -> np.ndarray:
+    """How far (relative) each motion's duration ``cap`` (s) falls short: of its polyline's
+    reference time, or for a given ``[planner] duration`` of what no motion can beat (the
+    rest-to-rest trapezoid of each joint's move; the limits themselves are checked on the
+    spline's peaks)."""
+    least = _fastest_moves(problem, end) if problem.fixed_duration else reference
+    return np.maximum(0.0, least - cap) / cap
+
+
+def _fastest_moves(problem, ends: np.ndarray) -> np.ndarray:
+    """The shortest rest-to-rest duration (s) from ``q0`` to each of ``ends`` within the
+    velocity and acceleration limits (:func:`~deplan.motion.profile.trapezoid_times`)."""
+    robot = problem.robot
+    speed, accel = robot.velocity_limit, robot.acceleration_limit
+    return trapezoid_times(problem.q0, ends, speed, accel)
 
 
 def _repair(problem, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -32,7 +32,15 @@ from deplan.collision.path_check import PathCheck, check_path, check_timed
 from deplan.config.scenario import Scenario
 from deplan.motion.energy import ClampedSpline, energy_model
 from deplan.motion.metrics import joint_travel, motion_metrics
-from deplan.motion.trajectory import LimitError, Trajectory, executed_motion
+from deplan.motion.profile import trapezoid_time
+from deplan.motion.trajectory import (
+    LimitError,
+    Trajectory,
+    executed_motion,
+    rounded_up,
+    shortest_duration,
+    within_limits,
+)
 from deplan.planning import goal_checks, ik
 from deplan.planning.budget import Budget
 from deplan.planning.goal import goal_errors, orientation_reach
@@ -107,6 +115,9 @@ class Run:
         )
         if covered is not None:
             return self.finish("goal_unreachable", covered)
+        too_short = self.duration_problem()
+        if too_short is not None:
+            return self.finish("goal_unreachable", too_short)
         if spec.q is None:  # a joint goal is reachable by construction (within limits)
             closest_q, closest = ik.closest_configuration(self.backend, goal, rng)
             self.evaluations += ik.SEARCH.population * (ik.SEARCH.generations + 1)
@@ -146,6 +157,24 @@ class Run:
                 "start is %.4f m from a collision, inside the safety margin", check.min_clearance
             )
         return None
+
+    def duration_problem(self) -> str | None:
+        """Why ``[planner] duration`` cannot get to a joint goal, or None: no motion reaches
+        it sooner than the synchronised trapezoidal move within the velocity and
+        acceleration limits (:func:`~deplan.motion.profile.trapezoid_time`)."""
+        opts, spec, robot = self.scenario.options, self.scenario.goal_spec, self.scenario.robot
+        if opts.duration is None or spec.q is None:
+            return None
+        fastest = trapezoid_time(
+            self.scenario.start, spec.q, robot.velocity_limit, robot.acceleration_limit
+        )
+        if opts.duration >= fastest * (1.0 - DURATION_SLACK):
+            return None
+        return (
+            f"duration = {opts.duration:g} s is too short to get to the goal configuration: "
+            f"within the joints' velocity and acceleration limits no motion takes less than "
+            f"{rounded_up(fastest, opts.duration)} s (the synchronised trapezoidal move)"
+        )
 
     def conclude(self) -> Plan:
         """Check the whole path continuously in time and give it its status."""
@@ -295,6 +324,12 @@ class Run:
         )
 
 
+#: how far (relative) a fixed duration may fall below the motion's fastest and still be
+#: run at its own scale: ``duration / (steps * dt)`` rounds (1.95 / (20 * 0.0975) is
+#: 1 - 1.1e-16), far inside the validator's slack on the limits (1e-9)
+DURATION_SLACK = 1e-12
+
+
 def timed_motion(scenario: Scenario, Q: np.ndarray) -> Trajectory:
     """The executed motion of waypoints ``Q`` (``[planner] dt`` apart): slowed down to the
     robot's limits (:func:`~deplan.motion.trajectory.executed_motion`); with ``[planner]
@@ -305,12 +340,16 @@ def timed_motion(scenario: Scenario, Q: np.ndarray) -> Trajectory:
     steps = len(Q) - 1
     if opts.duration is not None and steps > 0:
         scale = opts.duration / (steps * opts.dt)
-        if scale < trajectory.time_scale:
-            raise LimitError(
-                f"lasting duration = {opts.duration:g} s it breaks a limit: within its limits "
-                f"it lasts at least {trajectory.duration:.3f} s"
-            )
-        return executed_motion(robot, Q, opts.dt, scale=scale)
+        if scale >= trajectory.time_scale * (1.0 - DURATION_SLACK):
+            return executed_motion(robot, Q, opts.dt, scale=scale)
+        timed = executed_motion(robot, Q, opts.dt, scale=scale)
+        if within_limits(robot, timed):  # below the growth loop's scale, yet within
+            return timed
+        shortest = shortest_duration(robot, Q, opts.dt, scale, trajectory.time_scale)
+        raise LimitError(
+            f"lasting duration = {opts.duration:g} s it breaks a limit: within its limits "
+            f"it lasts at least {rounded_up(shortest, opts.duration)} s"
+        )
     if opts.max_duration is not None and trajectory.duration > opts.max_duration + 1e-9:
         raise LimitError(
             f"within its limits it lasts {trajectory.duration:.3f} s, more than max_duration "

@@ -37,7 +37,8 @@ collision for joules.
 
 DE's initial population is seeded with the cheap good guesses: the greedy
 plan itself, straight joint paths to each IK branch of the goal (evenly spaced vias,
-and the rest-to-rest cubic itself), and detours
+the rest-to-rest cubic itself and, for a fixed ``[planner] duration``, the synchronised
+trapezoid-like time law, :func:`deplan.motion.profile.synchronised_knots`), and detours
 through a free point beside the obstacle that blocks the straight route;
 random members fill the rest.  A population is decoded at once, without a loop over
 candidates (:mod:`deplan.planning.path_decode`).  The final plan is checked like every other
@@ -59,6 +60,7 @@ from deplan.config.method_options import PathOptions
 from deplan.config.scenario import Scenario
 from deplan.kernel import Kernel
 from deplan.motion.energy import Power, energy_model, mechanical_power, power_of
+from deplan.motion.profile import synchronised_knots
 from deplan.optimize import compass, de
 from deplan.planning.budget import Budget
 from deplan.planning.detours import detour_configurations
@@ -266,6 +268,10 @@ class PathProblem:
             stretch = float(np.clip((self.greedy_duration - reference) / span, 0.0, 1.0))
             out.append(self.encode(knots, stretch))
         for end in branches:
+            if self.fixed_duration:  # near the fastest duration only a trapezoid-like law fits
+                vias, steps = self.options.via_points, self.max_steps
+                knots = synchronised_knots(self.q0, end, vias, steps, self.dt, self.robot)
+                out.append(self.encode(knots, 0.0))
             for stretch in (0.05, 0.5):
                 out.append(self.encode(self.line_knots(end), stretch))
             for stretch in CUBIC_STRETCHES:
@@ -304,6 +310,7 @@ class PathProblem:
             if all(np.abs(q - other).max() > 0.1 for other in found):
                 found.append(q)
         return sorted(found, key=lambda q: float(np.abs(q - self.q0).max()))
+
 
 def plan_path(
     problem: PathProblem,
