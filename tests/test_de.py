@@ -233,3 +233,30 @@ def test_crossover_takes_at_least_one_mutant_component():
 def test_bad_options_are_refused(kwargs, match):
     with pytest.raises(ScenarioError, match=match):
         DEOptions(**kwargs)
+
+
+def test_an_objective_taking_beat_gets_the_targets_costs_and_the_same_result():
+    """``beat`` is each trial's target cost; an objective may answer a losing trial with any
+    cost above it: the search is the same, bit for bit."""
+    from deplan.optimize.de import accepts_beat
+
+    def sphere(X):
+        return (X**2).sum(axis=1)
+
+    seen = []
+
+    def lazy(X, beat=None):
+        exact = sphere(X)
+        if beat is None:
+            return exact
+        seen.append(beat.copy())
+        return np.where(exact <= beat, exact, beat + 1.0)  # a bound above the target
+
+    assert accepts_beat(lazy) and not accepts_beat(sphere) and not accepts_beat(len)
+    options = DEOptions(population=12, generations=15)
+    lo, hi = -np.ones(3), np.ones(3)
+    a = minimize(sphere, lo, hi, np.random.default_rng(5), options)
+    b = minimize(lazy, lo, hi, np.random.default_rng(5), options)
+    assert len(seen) == options.generations
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.population, b.population)
+    assert np.array_equal(a.history, b.history)

@@ -174,3 +174,31 @@ def test_the_straight_rival_replaces_a_dearer_motion_of_the_same_length():
     assert len(rival.q) == len(best.q)
     np.testing.assert_allclose(rival.q[-1], best.q[-1], atol=1e-6)
     assert problem.straight_rival(rival) is None  # the straight motion has no straighter rival
+
+
+@pytest.mark.parametrize("example", ["paper.toml", "static.toml"])
+def test_rows_that_cannot_beat_their_target_skip_the_sweep_and_still_lose(example):
+    """DE passes each trial's target cost (``beat``): a row whose energy already exceeds a
+    feasible target, or that is infeasible against one, is not swept for clearance and gets
+    a cost above its target; every other row gets its exact cost."""
+    scenario = deplan.load_scenario(EXAMPLES / example)
+    problem = PathProblem.for_scenario(scenario, scenario_backend(scenario), scenario.start, 0)
+    rng = np.random.default_rng(4)
+    seeds = np.array(problem.seeds(rng, None))
+    random = problem.lower + rng.random((20, len(problem.lower))) * (problem.upper - problem.lower)
+    X = np.vstack([seeds, random])
+    exact = problem(X)
+    feasible = exact[exact < 1e9]
+    assert len(feasible)
+    # targets: feasible ones just above, at and below each row's energy, and infeasible ones
+    choices = [feasible.min(), np.median(feasible), feasible.max(), 2e9]
+    beat = np.array([choices[n % len(choices)] for n in range(len(X))])
+    beat[: len(feasible)] = feasible[: len(X)]  # ties: a row equal to its target must win
+    lazy = problem(X, beat=beat)
+    assert problem.skipped_checks > 0
+    wins = exact <= beat
+    np.testing.assert_allclose(lazy[wins], exact[wins], rtol=1e-12)
+    assert np.all(lazy[~wins] > beat[~wins])
+    assert np.array_equal(lazy <= beat, wins)
+    batch = decode_batch(problem, X, 8, beat)
+    assert not np.any(batch.unchecked & (wins | (beat >= 1e9)))  # only losers, vs feasible

@@ -20,6 +20,7 @@ The paper does not give F; deplan uses F = 0.5, Storn and Price's usual choice.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -89,6 +90,19 @@ def make_trials(pop, uniform, f, cr, lower, upper):
     return trial
 
 
+def accepts_beat(func: Callable) -> bool:
+    """Whether ``func`` takes the keyword ``beat``: each trial's target cost, which the
+    trial must match or beat (``<=``) to replace it.  Such an objective may return, for a
+    trial that cannot, any cost above its target (a lower bound, saving the work of the
+    exact one): the selection is the same."""
+    try:
+        parameters = inspect.signature(func).parameters
+    except (TypeError, ValueError):
+        return False
+    beat = parameters.get("beat")
+    return beat is not None and beat.kind in (beat.KEYWORD_ONLY, beat.POSITIONAL_OR_KEYWORD)
+
+
 def minimize(
     func: BatchedFunction,
     lower: np.ndarray,
@@ -101,7 +115,9 @@ def minimize(
 ) -> DEResult:
     """Minimise ``func`` over the box ``[lower, upper]`` with DE/rand/1/bin.
 
-    ``func`` takes an ``(N, D)`` array and returns ``(N,)`` costs.  ``initial``
+    ``func`` takes an ``(N, D)`` array and returns ``(N,)`` costs; one that takes the
+    keyword ``beat`` is given the targets' costs with each generation's trials
+    (:func:`accepts_beat`).  ``initial``
     optionally replaces the first members of the random initial population.
     ``on_generation(g, best)`` is told each generation's best cost (progress reports).
     ``stop`` is asked after each generation; when it says True the search ends there
@@ -120,13 +136,16 @@ def minimize(
         initial = np.clip(np.atleast_2d(np.asarray(initial, dtype=float)), lower, upper)
         pop[: len(initial)] = initial[:n]
     cost = np.asarray(func(pop), dtype=float)
+    takes_beat = accepts_beat(func)
     history = np.empty(options.generations + 1)
     history[0] = cost.min()
     done, stopped = options.generations, False
     for g in range(1, options.generations + 1):
         # One draw per generation: 3 donor picks, j_rand, then D crossover draws per member.
         trial = make_trials(pop, rng.random((n, 4 + dim)), options.f, options.cr, lower, upper)
-        trial_cost = np.asarray(func(trial), dtype=float)
+        # the targets' costs, to an objective that can skip work on trials that lose to them
+        found = func(trial, beat=cost.copy()) if takes_beat else func(trial)
+        trial_cost = np.asarray(found, dtype=float)
         better = trial_cost <= cost
         pop[better] = trial[better]
         cost[better] = trial_cost[better]

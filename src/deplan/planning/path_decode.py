@@ -35,6 +35,8 @@ from deplan.motion.batch import energies_and_peaks, sample_knot_splines
 from deplan.motion.profile import trapezoid_times
 from deplan.planning.ik import solve_ik_batch, solve_pose_ik_batch
 
+#: the feasibility-ranked cost of an infeasible motion is at least this (``1e9 (1 + v)``)
+INFEASIBLE = 1e9
 PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
 REST_TO_REST = 6.0  # peak acceleration of the rest-to-rest cubic, times T^2 / |dq|
 IK_ITERATIONS = 30
@@ -52,14 +54,23 @@ class DecodedBatch:
     offsets: np.ndarray
     energy: np.ndarray
     violation: np.ndarray
+    #: rows whose clearance was not measured (they could not beat ``decode_batch``'s
+    #: ``beat``): their energy and violation are lower bounds; None: every row measured
+    unchecked: np.ndarray | None = None
 
     def motion(self, n: int) -> np.ndarray:
         return self.q[self.offsets[n] : self.offsets[n + 1]]
 
 
-def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
+def decode_batch(
+    problem, X: np.ndarray, energy_samples: int, beat: np.ndarray | None = None
+) -> DecodedBatch:
     """Decode every row of ``X`` for ``problem``
-    (a :class:`~deplan.planning.whole_path.PathProblem`)."""
+    (a :class:`~deplan.planning.whole_path.PathProblem`).  ``beat`` (optional, per row):
+    the feasibility-ranked cost each row must match or beat to be of any use (DE's target);
+    a row that cannot -- already infeasible, or dearer in energy, than a feasible ``beat``
+    -- skips the clearance sweep (``unchecked``; its energy and violation then bound its
+    cost from below, above ``beat``)."""
     robot, opts = problem.robot, problem.options
     X = np.atleast_2d(np.asarray(X, dtype=float))
     N, nq, K = len(X), robot.nq, opts.via_points
@@ -104,11 +115,36 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     if bound is not None:  # [planner] max_joint_travel: sum over joints of sum |dq| (rad)
         moved = np.abs(q[rows + 1] - q[rows]).sum(axis=1)
         violation += np.maximum(0.0, np.bincount(motion_of_row, moved, minlength=N) - bound) / bound
-    clearance = _clearance(problem, q, rows, motion_of_row, local, N)
+    if beat is None:
+        clearance = _clearance(problem, q, rows, motion_of_row, local, N)
+        violation += np.maximum(0.0, problem.margin - clearance) / problem.length
+        energy, excess = _energies(problem, q, offsets, violation == 0.0, energy_samples)
+        violation += excess
+        return DecodedBatch(q, offsets, energy, violation)
+    # the energy and the limit peaks first: a row that cannot win needs no clearance sweep
+    energy, excess = _energies(problem, q, offsets, violation == 0.0, energy_samples)
+    target = np.asarray(beat, dtype=float)
+    feasible_target = target < INFEASIBLE
+    lost = feasible_target & ((violation + excess > 0.0) | (energy > target))
+    checked = np.flatnonzero(~lost)
+    clearance = np.full(N, np.inf)
+    if len(checked):
+        sub = _subset(offsets, checked)
+        clearance[checked] = _clearance(problem, q, *sub, len(checked))
     violation += np.maximum(0.0, problem.margin - clearance) / problem.length
+    open_rows = violation == 0.0  # the rows feasible before the limit peaks
+    violation[open_rows] += excess[open_rows]
+    energy[~open_rows & ~lost] = np.inf
+    return DecodedBatch(q, offsets, energy, violation, lost)
 
-    energy = np.full(N, np.inf)
-    feasible = np.flatnonzero(violation == 0.0)
+
+def _energies(problem, q, offsets, rows: np.ndarray, energy_samples: int):
+    """Energy (J; inf where not computed or beyond a limit) of the motions where ``rows``,
+    and their limit excess (the sum of ``peak / limit - 1`` above each limit less
+    :data:`PEAK_MARGIN`; 0 elsewhere)."""
+    robot, N = problem.robot, len(offsets) - 1
+    energy, excess_of = np.full(N, np.inf), np.zeros(N)
+    feasible = np.flatnonzero(rows)
     if len(feasible):
         prefix = problem.prefix  # the waypoints executed before q0 (a rescue's), if any
         parts = [np.vstack([prefix, q[offsets[n] : offsets[n + 1]]]) for n in feasible]
@@ -131,9 +167,18 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
         # the executed motion is this spline: beyond a limit it would be slowed down
         # (and meet the obstacles elsewhere), so it counts as a violation
         excess = np.clip(peaks - 1.0, 0.0, None).sum(axis=1)
-        violation[feasible] += excess
+        excess_of[feasible] = excess
         energy[feasible] = np.where(excess == 0.0, found, np.inf)
-    return DecodedBatch(q, offsets, energy, violation)
+    return energy, excess_of
+
+
+def _subset(offsets: np.ndarray, rows: np.ndarray):
+    """:func:`_step_rows` of the motions ``rows`` only (their steps' first rows in the whole
+    waypoint array, the index of their motion among ``rows``, their step index)."""
+    counts = np.diff(offsets)[rows] - 1
+    motion = np.repeat(np.arange(len(rows)), counts)
+    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    return offsets[:-1][rows][motion] + local, motion, local
 
 
 def _duration_violation(problem, end, reference, cap) -> np.ndarray:

@@ -66,13 +66,12 @@ from deplan.planning.budget import Budget
 from deplan.planning.detours import detour_configurations
 from deplan.planning.homotopy import shorter_rival
 from deplan.planning.ik import PoseKinematics, ik_solutions, solve_pose_ik_batch
-from deplan.planning.path_decode import PEAK_TO_MEAN, REST_TO_REST, decode_batch
+from deplan.planning.path_decode import INFEASIBLE, PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
 from deplan.world.obstacle_set import ObstacleSet
 
 log = logging.getLogger(__name__)
 
-INFEASIBLE = 1e9
 #: durations (the ``lam`` of a candidate) of the straight rest-to-rest seeds: the energy
 #: against duration of a motion has its minimum anywhere in the span
 CUBIC_STRETCHES = (0.0, 0.1, 0.25, 0.5, 0.8)
@@ -204,10 +203,14 @@ class PathProblem:
         batch = decode_batch(self, x[None], energy_samples or self.options.energy_samples)
         return Decoded(batch.motion(0), float(batch.energy[0]), float(batch.violation[0]))
 
-    def __call__(self, X: np.ndarray) -> np.ndarray:
-        """Feasibility-ranked costs of a population (the module docstring), decoded at once."""
+    def __call__(self, X: np.ndarray, beat: np.ndarray | None = None) -> np.ndarray:
+        """Feasibility-ranked costs of a population (the module docstring), decoded at once;
+        with ``beat`` (each row's target cost, DE's selection) a row that cannot match its
+        target skips the clearance sweep and gets a cost above it (``skipped_checks``)."""
         self.evaluations += len(X)
-        batch = decode_batch(self, X, self.options.energy_samples)
+        batch = decode_batch(self, X, self.options.energy_samples, beat)
+        if batch.unchecked is not None:
+            self.skipped_checks = getattr(self, "skipped_checks", 0) + int(batch.unchecked.sum())
         return np.where(batch.violation == 0.0, batch.energy, INFEASIBLE * (1.0 + batch.violation))
 
     # --- seeds --------------------------------------------------------------------------
