@@ -260,3 +260,30 @@ def test_an_objective_taking_beat_gets_the_targets_costs_and_the_same_result():
     assert len(seen) == options.generations
     assert np.array_equal(a.x, b.x) and np.array_equal(a.population, b.population)
     assert np.array_equal(a.history, b.history)
+
+
+def test_the_convergence_stop_ends_a_settled_search_and_waits_while_infeasible():
+    from deplan.optimize.de import converged
+
+    options = DEOptions(population=8, generations=200, stall_generations=10, stall_tol=1e-3)
+
+    def flat(X):
+        return np.ones(len(X))
+
+    result = minimize(flat, -np.ones(2), np.ones(2), np.random.default_rng(0), options)
+    assert len(result.history) == 11 and not result.stopped  # generation 10, then stop
+    assert result.nfev == 8 * 11
+
+    class Infeasible:
+        feasible_below = 1e9
+
+        def __call__(self, X):
+            return np.full(len(X), 2e9)
+
+    result = minimize(Infeasible(), -np.ones(2), np.ones(2), np.random.default_rng(0), options)
+    assert len(result.history) == 201  # never converged: nothing feasible yet
+    history = np.array([10.0] * 5 + [9.995] * 10)
+    assert converged(history, options) and not converged(history[:10], options)
+    assert not converged(np.array([10.0] * 5 + [9.9] * 10), options)  # still improving
+    off = DEOptions(population=8, generations=5)
+    assert off.stall_generations == 0 and not converged(np.ones(50), off)

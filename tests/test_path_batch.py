@@ -180,7 +180,8 @@ def test_the_straight_rival_replaces_a_dearer_motion_of_the_same_length():
 def test_rows_that_cannot_beat_their_target_skip_the_sweep_and_still_lose(example):
     """DE passes each trial's target cost (``beat``): a row whose energy already exceeds a
     feasible target, or that is infeasible against one, is not swept for clearance and gets
-    a cost above its target; every other row gets its exact cost."""
+    a cost above its target, and so is one already more in violation than an infeasible
+    target; every other row gets its exact cost."""
     scenario = deplan.load_scenario(EXAMPLES / example)
     problem = PathProblem.for_scenario(scenario, scenario_backend(scenario), scenario.start, 0)
     rng = np.random.default_rng(4)
@@ -201,4 +202,4 @@ def test_rows_that_cannot_beat_their_target_skip_the_sweep_and_still_lose(exampl
     assert np.all(lazy[~wins] > beat[~wins])
     assert np.array_equal(lazy <= beat, wins)
     batch = decode_batch(problem, X, 8, beat)
-    assert not np.any(batch.unchecked & (wins | (beat >= 1e9)))  # only losers, vs feasible
+    assert not np.any(batch.unchecked & wins)  # only losers skip the sweep

@@ -23,6 +23,9 @@ MECHANICAL_STRETCH, ELECTRICAL_STRETCH = 2.0, 4.0
 #: the bounds of ``max_stretch`` (a motion a thousand times slower than the fastest is no
 #: motion) and of ``restarts`` (a thousand searches); a retry widening them stays within
 MAX_STRETCH, MAX_RESTARTS = 1000.0, 1000
+#: the whole-path search's convergence stop: DE ends when its best valid energy improved by
+#: at most STALL_TOL (relative) over STALL_GENERATIONS generations
+STALL_GENERATIONS, STALL_TOL = 0, 1e-4
 
 
 @checked_arguments
@@ -123,6 +126,15 @@ class PathOptions:
         1, "integer", minimum=0, maximum=MAX_RESTARTS,
         doc="searches after the first when it finds no valid motion (at most 1000)",
     )
+    stall_generations: int = option(
+        STALL_GENERATIONS, "integer", minimum=0, maximum=100_000,
+        doc="stop DE when its best valid motion's energy improved by at most `stall_tol` "
+        "(relative) over this many generations (0: every generation)",
+    )
+    stall_tol: float = option(
+        STALL_TOL, "number", minimum=0.0, maximum=1.0,
+        doc="the relative energy improvement of the convergence stop (`stall_generations`)",
+    )
 
     def __post_init__(self) -> None:
         schema.check(self)
@@ -134,4 +146,7 @@ class PathOptions:
         return ELECTRICAL_STRETCH if energy_model == "electrical" else MECHANICAL_STRETCH
 
     def de_options(self) -> DEOptions:
-        return DEOptions(self.population, self.generations, self.cr, self.f)
+        return DEOptions(
+            self.population, self.generations, self.cr, self.f,
+            self.stall_generations, self.stall_tol,
+        )

@@ -103,6 +103,18 @@ def accepts_beat(func: Callable) -> bool:
     return beat is not None and beat.kind in (beat.KEYWORD_ONLY, beat.POSITIONAL_OR_KEYWORD)
 
 
+def converged(history: np.ndarray, options: DEOptions, ceiling: float = np.inf) -> bool:
+    """Whether the best cost ``history`` (one per generation so far) has settled: with
+    ``options.stall_generations`` G > 0, the best of G generations ago was feasible (below
+    ``ceiling``, an objective's ``feasible_below``: costs from there up rank infeasible
+    members) and improved since by at most ``stall_tol`` of itself."""
+    G = options.stall_generations
+    if G <= 0 or len(history) <= G:
+        return False
+    before, now = float(history[-1 - G]), float(history[-1])
+    return before < ceiling and before - now <= options.stall_tol * abs(before)
+
+
 def minimize(
     func: BatchedFunction,
     lower: np.ndarray,
@@ -121,7 +133,9 @@ def minimize(
     optionally replaces the first members of the random initial population.
     ``on_generation(g, best)`` is told each generation's best cost (progress reports).
     ``stop`` is asked after each generation; when it says True the search ends there
-    (``history`` is then shorter, ``stopped`` True).  The same ``rng`` state gives the
+    (``history`` is then shorter, ``stopped`` True).  With ``stall_generations`` the search
+    also ends once it has converged (:func:`converged`; ``history`` shorter, ``stopped``
+    False).  The same ``rng`` state gives the
     same result, bit for bit.
     """
     options = options or DEOptions()
@@ -137,6 +151,7 @@ def minimize(
         pop[: len(initial)] = initial[:n]
     cost = np.asarray(func(pop), dtype=float)
     takes_beat = accepts_beat(func)
+    ceiling = float(getattr(func, "feasible_below", np.inf))
     history = np.empty(options.generations + 1)
     history[0] = cost.min()
     done, stopped = options.generations, False
@@ -154,6 +169,9 @@ def minimize(
             on_generation(g, history[g])
         if stop is not None and g < options.generations and stop():
             done, stopped = g, True
+            break
+        if g < options.generations and converged(history[: g + 1], options, ceiling):
+            done = g
             break
     best = int(np.argmin(cost))
     return DEResult(

@@ -27,6 +27,15 @@ class DEOptions:
     )
     cr: float = option(0.96, "number", minimum=0.0, maximum=1.0, doc="crossover probability CR")
     f: float = option(0.5, "number", above=0.0, maximum=2.0, doc="mutation scale factor F")
+    stall_generations: int = option(
+        0, "integer", minimum=0, maximum=100_000,
+        doc="stop when the best feasible cost improved by at most `stall_tol` (relative) "
+        "over this many generations (0: run every generation)",
+    )
+    stall_tol: float = option(
+        1e-4, "number", minimum=0.0, maximum=1.0,
+        doc="the relative improvement of the convergence stop (`stall_generations`)",
+    )
 
     def __post_init__(self) -> None:
         schema.check(self)

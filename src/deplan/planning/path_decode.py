@@ -68,9 +68,10 @@ def decode_batch(
     """Decode every row of ``X`` for ``problem``
     (a :class:`~deplan.planning.whole_path.PathProblem`).  ``beat`` (optional, per row):
     the feasibility-ranked cost each row must match or beat to be of any use (DE's target);
-    a row that cannot -- already infeasible, or dearer in energy, than a feasible ``beat``
-    -- skips the clearance sweep (``unchecked``; its energy and violation then bound its
-    cost from below, above ``beat``)."""
+    a row that cannot -- already infeasible, or dearer in energy, than a feasible ``beat``,
+    or already more in violation than an infeasible one -- skips the clearance sweep
+    (``unchecked``; its energy and violation then bound its cost from below, above
+    ``beat``)."""
     robot, opts = problem.robot, problem.options
     X = np.atleast_2d(np.asarray(X, dtype=float))
     N, nq, K = len(X), robot.nq, opts.via_points
@@ -121,17 +122,31 @@ def decode_batch(
         energy, excess = _energies(problem, q, offsets, violation == 0.0, energy_samples)
         violation += excess
         return DecodedBatch(q, offsets, energy, violation)
-    # the energy and the limit peaks first: a row that cannot win needs no clearance sweep
-    energy, excess = _energies(problem, q, offsets, violation == 0.0, energy_samples)
+    return _decode_against(problem, q, offsets, violation, beat, energy_samples)
+
+
+def _decode_against(problem, q, offsets, violation, beat, energy_samples: int) -> DecodedBatch:
+    """The rest of :func:`decode_batch` with targets ``beat``: the motions ``q`` (split at
+    ``offsets``) with their cheap constraints' ``violation`` so far get their clearance,
+    energy and limit peaks, the clearance only where they can still match their target."""
+    N = len(offsets) - 1
+    # against a feasible target the energy and the limit peaks come first: a row that
+    # cannot match it needs no clearance sweep
     target = np.asarray(beat, dtype=float)
-    feasible_target = target < INFEASIBLE
-    lost = feasible_target & ((violation + excess > 0.0) | (energy > target))
+    early = (violation == 0.0) & (target < INFEASIBLE)
+    energy, excess = _energies(problem, q, offsets, early, energy_samples)
+    lost = (target < INFEASIBLE) & ((violation + excess > 0.0) | (energy > target))
+    # against an infeasible target the sweep only adds violation: already above, it loses
+    lost |= (violation > 0.0) & (INFEASIBLE * (1.0 + violation) > target)
     checked = np.flatnonzero(~lost)
     clearance = np.full(N, np.inf)
     if len(checked):
-        sub = _subset(offsets, checked)
-        clearance[checked] = _clearance(problem, q, *sub, len(checked))
+        clearance[checked] = _clearance(problem, q, *_subset(offsets, checked), len(checked))
     violation += np.maximum(0.0, problem.margin - clearance) / problem.length
+    late = (violation == 0.0) & ~early  # clear of everything, energy not yet known
+    if late.any():
+        found, over = _energies(problem, q, offsets, late, energy_samples)
+        energy[late], excess[late] = found[late], over[late]
     open_rows = violation == 0.0  # the rows feasible before the limit peaks
     violation[open_rows] += excess[open_rows]
     energy[~open_rows & ~lost] = np.inf

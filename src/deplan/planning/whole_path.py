@@ -96,6 +96,8 @@ class Decoded:
 class PathProblem:
     """The batched objective of the whole-path search (see the module docstring)."""
 
+    feasible_below = INFEASIBLE  #: costs from here up are infeasible (for DE's stall stop)
+
     def __init__(
         self,
         robot: Robot,
@@ -205,8 +207,7 @@ class PathProblem:
 
     def __call__(self, X: np.ndarray, beat: np.ndarray | None = None) -> np.ndarray:
         """Feasibility-ranked costs of a population (the module docstring), decoded at once;
-        with ``beat`` (each row's target cost, DE's selection) a row that cannot match its
-        target skips the clearance sweep and gets a cost above it (``skipped_checks``)."""
+        a row that cannot match its ``beat`` (DE's target) gets a cost above it, unswept."""
         self.evaluations += len(X)
         batch = decode_batch(self, X, self.options.energy_samples, beat)
         if batch.unchecked is not None:
