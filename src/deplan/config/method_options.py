@@ -24,8 +24,10 @@ MECHANICAL_STRETCH, ELECTRICAL_STRETCH = 2.0, 4.0
 #: motion) and of ``restarts`` (a thousand searches); a retry widening them stays within
 MAX_STRETCH, MAX_RESTARTS = 1000.0, 1000
 #: the whole-path search's convergence stop: DE ends when its best valid energy improved by
-#: at most STALL_TOL (relative) over STALL_GENERATIONS generations
-STALL_GENERATIONS, STALL_TOL = 0, 1e-4
+#: at most STALL_TOL (relative) over STALL_GENERATIONS generations.  Conservative: 30
+#: generations cost 16 % on examples/paper_turns.toml and 9 % on a generated paper scenario
+#: (their DE is flat for 30 generations, then improves); 60 left every plan tried the same
+STALL_GENERATIONS, STALL_TOL = 60, 1e-4
 
 
 @checked_arguments
