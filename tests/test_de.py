@@ -233,3 +233,57 @@ def test_crossover_takes_at_least_one_mutant_component():
 def test_bad_options_are_refused(kwargs, match):
     with pytest.raises(ScenarioError, match=match):
         DEOptions(**kwargs)
+
+
+def test_an_objective_taking_beat_gets_the_targets_costs_and_the_same_result():
+    """``beat`` is each trial's target cost; an objective may answer a losing trial with any
+    cost above it: the search is the same, bit for bit."""
+    from deplan.optimize.de import accepts_beat
+
+    def sphere(X):
+        return (X**2).sum(axis=1)
+
+    seen = []
+
+    def lazy(X, beat=None):
+        exact = sphere(X)
+        if beat is None:
+            return exact
+        seen.append(beat.copy())
+        return np.where(exact <= beat, exact, beat + 1.0)  # a bound above the target
+
+    assert accepts_beat(lazy) and not accepts_beat(sphere) and not accepts_beat(len)
+    options = DEOptions(population=12, generations=15)
+    lo, hi = -np.ones(3), np.ones(3)
+    a = minimize(sphere, lo, hi, np.random.default_rng(5), options)
+    b = minimize(lazy, lo, hi, np.random.default_rng(5), options)
+    assert len(seen) == options.generations
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.population, b.population)
+    assert np.array_equal(a.history, b.history)
+
+
+def test_the_convergence_stop_ends_a_settled_search_and_waits_while_infeasible():
+    from deplan.optimize.de import converged
+
+    options = DEOptions(population=8, generations=200, stall_generations=10, stall_tol=1e-3)
+
+    def flat(X):
+        return np.ones(len(X))
+
+    result = minimize(flat, -np.ones(2), np.ones(2), np.random.default_rng(0), options)
+    assert len(result.history) == 11 and not result.stopped  # generation 10, then stop
+    assert result.nfev == 8 * 11
+
+    class Infeasible:
+        feasible_below = 1e9
+
+        def __call__(self, X):
+            return np.full(len(X), 2e9)
+
+    result = minimize(Infeasible(), -np.ones(2), np.ones(2), np.random.default_rng(0), options)
+    assert len(result.history) == 201  # never converged: nothing feasible yet
+    history = np.array([10.0] * 5 + [9.995] * 10)
+    assert converged(history, options) and not converged(history[:10], options)
+    assert not converged(np.array([10.0] * 5 + [9.9] * 10), options)  # still improving
+    off = DEOptions(population=8, generations=5)
+    assert off.stall_generations == 0 and not converged(np.ones(50), off)

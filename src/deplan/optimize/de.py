@@ -20,6 +20,7 @@ The paper does not give F; deplan uses F = 0.5, Storn and Price's usual choice.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -89,6 +90,31 @@ def make_trials(pop, uniform, f, cr, lower, upper):
     return trial
 
 
+def accepts_beat(func: Callable) -> bool:
+    """Whether ``func`` takes the keyword ``beat``: each trial's target cost, which the
+    trial must match or beat (``<=``) to replace it.  Such an objective may return, for a
+    trial that cannot, any cost above its target (a lower bound, saving the work of the
+    exact one): the selection is the same."""
+    try:
+        parameters = inspect.signature(func).parameters
+    except (TypeError, ValueError):
+        return False
+    beat = parameters.get("beat")
+    return beat is not None and beat.kind in (beat.KEYWORD_ONLY, beat.POSITIONAL_OR_KEYWORD)
+
+
+def converged(history: np.ndarray, options: DEOptions, ceiling: float = np.inf) -> bool:
+    """Whether the best cost ``history`` (one per generation so far) has settled: with
+    ``options.stall_generations`` G > 0, the best of G generations ago was feasible (below
+    ``ceiling``, an objective's ``feasible_below``: costs from there up rank infeasible
+    members) and improved since by at most ``stall_tol`` of itself."""
+    G = options.stall_generations
+    if G <= 0 or len(history) <= G:
+        return False
+    before, now = float(history[-1 - G]), float(history[-1])
+    return before < ceiling and before - now <= options.stall_tol * abs(before)
+
+
 def minimize(
     func: BatchedFunction,
     lower: np.ndarray,
@@ -101,11 +127,15 @@ def minimize(
 ) -> DEResult:
     """Minimise ``func`` over the box ``[lower, upper]`` with DE/rand/1/bin.
 
-    ``func`` takes an ``(N, D)`` array and returns ``(N,)`` costs.  ``initial``
+    ``func`` takes an ``(N, D)`` array and returns ``(N,)`` costs; one that takes the
+    keyword ``beat`` is given the targets' costs with each generation's trials
+    (:func:`accepts_beat`).  ``initial``
     optionally replaces the first members of the random initial population.
     ``on_generation(g, best)`` is told each generation's best cost (progress reports).
     ``stop`` is asked after each generation; when it says True the search ends there
-    (``history`` is then shorter, ``stopped`` True).  The same ``rng`` state gives the
+    (``history`` is then shorter, ``stopped`` True).  With ``stall_generations`` the search
+    also ends once it has converged (:func:`converged`; ``history`` shorter, ``stopped``
+    False).  The same ``rng`` state gives the
     same result, bit for bit.
     """
     options = options or DEOptions()
@@ -120,13 +150,17 @@ def minimize(
         initial = np.clip(np.atleast_2d(np.asarray(initial, dtype=float)), lower, upper)
         pop[: len(initial)] = initial[:n]
     cost = np.asarray(func(pop), dtype=float)
+    takes_beat = accepts_beat(func)
+    ceiling = float(getattr(func, "feasible_below", np.inf))
     history = np.empty(options.generations + 1)
     history[0] = cost.min()
     done, stopped = options.generations, False
     for g in range(1, options.generations + 1):
         # One draw per generation: 3 donor picks, j_rand, then D crossover draws per member.
         trial = make_trials(pop, rng.random((n, 4 + dim)), options.f, options.cr, lower, upper)
-        trial_cost = np.asarray(func(trial), dtype=float)
+        # the targets' costs, to an objective that can skip work on trials that lose to them
+        found = func(trial, beat=cost.copy()) if takes_beat else func(trial)
+        trial_cost = np.asarray(found, dtype=float)
         better = trial_cost <= cost
         pop[better] = trial[better]
         cost[better] = trial_cost[better]
@@ -135,6 +169,9 @@ def minimize(
             on_generation(g, history[g])
         if stop is not None and g < options.generations and stop():
             done, stopped = g, True
+            break
+        if g < options.generations and converged(history[: g + 1], options, ceiling):
+            done = g
             break
     best = int(np.argmin(cost))
     return DEResult(

@@ -8,7 +8,8 @@ For candidates ``x = [v_1, ..., v_K, q_end, lam]`` (:mod:`deplan.planning.whole_
    candidate from its polyline and its own duration cap (both at least what the
    acceleration limit asks of a rest-to-rest cubic, ``sqrt(6 |dq| / a_max)``); with a
    fixed ``[planner] duration`` every candidate takes all ``max_steps`` steps (``lam``
-   unused);
+   unused) and only a duration shorter than the synchronised trapezoidal move to its end
+   (:func:`deplan.motion.profile.trapezoid_time`) is a violation;
 3. the clamped spline through ``q0, v_1, ..., v_K, q_end`` is sampled every ``dt``
    (:func:`deplan.motion.batch.sample_knot_splines`), clipped to the joint limits;
 4. the violations -- goal, duration, velocity per step, clearance at
@@ -31,8 +32,11 @@ import numpy as np
 
 from deplan.collision.clearance import steps_samples
 from deplan.motion.batch import energies_and_peaks, sample_knot_splines
+from deplan.motion.profile import trapezoid_times
 from deplan.planning.ik import solve_ik_batch, solve_pose_ik_batch
 
+#: the feasibility-ranked cost of an infeasible motion is at least this (``1e9 (1 + v)``)
+INFEASIBLE = 1e9
 PEAK_TO_MEAN = 1.5  # peak speed of the rest-to-rest cubic over its mean speed
 REST_TO_REST = 6.0  # peak acceleration of the rest-to-rest cubic, times T^2 / |dq|
 IK_ITERATIONS = 30
@@ -50,14 +54,24 @@ class DecodedBatch:
     offsets: np.ndarray
     energy: np.ndarray
     violation: np.ndarray
+    #: rows whose clearance was not measured (they could not beat ``decode_batch``'s
+    #: ``beat``): their energy and violation are lower bounds; None: every row measured
+    unchecked: np.ndarray | None = None
 
     def motion(self, n: int) -> np.ndarray:
         return self.q[self.offsets[n] : self.offsets[n + 1]]
 
 
-def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
+def decode_batch(
+    problem, X: np.ndarray, energy_samples: int, beat: np.ndarray | None = None
+) -> DecodedBatch:
     """Decode every row of ``X`` for ``problem``
-    (a :class:`~deplan.planning.whole_path.PathProblem`)."""
+    (a :class:`~deplan.planning.whole_path.PathProblem`).  ``beat`` (optional, per row):
+    the feasibility-ranked cost each row must match or beat to be of any use (DE's target);
+    a row that cannot -- already infeasible, or dearer in energy, than a feasible ``beat``,
+    or already more in violation than an infeasible one -- skips the clearance sweep
+    (``unchecked``; its energy and violation then bound its cost from below, above
+    ``beat``)."""
     robot, opts = problem.robot, problem.options
     X = np.atleast_2d(np.asarray(X, dtype=float))
     N, nq, K = len(X), robot.nq, opts.via_points
@@ -94,7 +108,7 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     q[offsets[1:] - 1] = np.clip(end, robot.lower, robot.upper)
 
     violation = goal_violation
-    violation += np.maximum(0.0, reference - cap) / cap
+    violation += _duration_violation(problem, end, reference, cap)
     rows, motion_of_row, local = _step_rows(offsets)
     too_fast = np.abs(q[rows + 1] - q[rows]) / (speed * problem.dt) - 1.0
     violation += np.bincount(motion_of_row, np.clip(too_fast, 0.0, None).sum(axis=1), minlength=N)
@@ -102,11 +116,50 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
     if bound is not None:  # [planner] max_joint_travel: sum over joints of sum |dq| (rad)
         moved = np.abs(q[rows + 1] - q[rows]).sum(axis=1)
         violation += np.maximum(0.0, np.bincount(motion_of_row, moved, minlength=N) - bound) / bound
-    clearance = _clearance(problem, q, rows, motion_of_row, local, N)
-    violation += np.maximum(0.0, problem.margin - clearance) / problem.length
+    if beat is None:
+        clearance = _clearance(problem, q, rows, motion_of_row, local, N)
+        violation += np.maximum(0.0, problem.margin - clearance) / problem.length
+        energy, excess = _energies(problem, q, offsets, violation == 0.0, energy_samples)
+        violation += excess
+        return DecodedBatch(q, offsets, energy, violation)
+    return _decode_against(problem, q, offsets, violation, beat, energy_samples)
 
-    energy = np.full(N, np.inf)
-    feasible = np.flatnonzero(violation == 0.0)
+
+def _decode_against(problem, q, offsets, violation, beat, energy_samples: int) -> DecodedBatch:
+    """The rest of :func:`decode_batch` with targets ``beat``: the motions ``q`` (split at
+    ``offsets``) with their cheap constraints' ``violation`` so far get their clearance,
+    energy and limit peaks, the clearance only where they can still match their target."""
+    N = len(offsets) - 1
+    # against a feasible target the energy and the limit peaks come first: a row that
+    # cannot match it needs no clearance sweep
+    target = np.asarray(beat, dtype=float)
+    early = (violation == 0.0) & (target < INFEASIBLE)
+    energy, excess = _energies(problem, q, offsets, early, energy_samples)
+    lost = (target < INFEASIBLE) & ((violation + excess > 0.0) | (energy > target))
+    # against an infeasible target the sweep only adds violation: already above, it loses
+    lost |= (violation > 0.0) & (INFEASIBLE * (1.0 + violation) > target)
+    checked = np.flatnonzero(~lost)
+    clearance = np.full(N, np.inf)
+    if len(checked):
+        clearance[checked] = _clearance(problem, q, *_subset(offsets, checked), len(checked))
+    violation += np.maximum(0.0, problem.margin - clearance) / problem.length
+    late = (violation == 0.0) & ~early  # clear of everything, energy not yet known
+    if late.any():
+        found, over = _energies(problem, q, offsets, late, energy_samples)
+        energy[late], excess[late] = found[late], over[late]
+    open_rows = violation == 0.0  # the rows feasible before the limit peaks
+    violation[open_rows] += excess[open_rows]
+    energy[~open_rows & ~lost] = np.inf
+    return DecodedBatch(q, offsets, energy, violation, lost)
+
+
+def _energies(problem, q, offsets, rows: np.ndarray, energy_samples: int):
+    """Energy (J; inf where not computed or beyond a limit) of the motions where ``rows``,
+    and their limit excess (the sum of ``peak / limit - 1`` above each limit less
+    :data:`PEAK_MARGIN`; 0 elsewhere)."""
+    robot, N = problem.robot, len(offsets) - 1
+    energy, excess_of = np.full(N, np.inf), np.zeros(N)
+    feasible = np.flatnonzero(rows)
     if len(feasible):
         prefix = problem.prefix  # the waypoints executed before q0 (a rescue's), if any
         parts = [np.vstack([prefix, q[offsets[n] : offsets[n + 1]]]) for n in feasible]
@@ -129,9 +182,35 @@ def decode_batch(problem, X: np.ndarray, energy_samples: int) -> DecodedBatch:
         # the executed motion is this spline: beyond a limit it would be slowed down
         # (and meet the obstacles elsewhere), so it counts as a violation
         excess = np.clip(peaks - 1.0, 0.0, None).sum(axis=1)
-        violation[feasible] += excess
+        excess_of[feasible] = excess
         energy[feasible] = np.where(excess == 0.0, found, np.inf)
-    return DecodedBatch(q, offsets, energy, violation)
+    return energy, excess_of
+
+
+def _subset(offsets: np.ndarray, rows: np.ndarray):
+    """:func:`_step_rows` of the motions ``rows`` only (their steps' first rows in the whole
+    waypoint array, the index of their motion among ``rows``, their step index)."""
+    counts = np.diff(offsets)[rows] - 1
+    motion = np.repeat(np.arange(len(rows)), counts)
+    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    return offsets[:-1][rows][motion] + local, motion, local
+
+
+def _duration_violation(problem, end, reference, cap) -> np.ndarray:
+    """How far (relative) each motion's duration ``cap`` (s) falls short: of its polyline's
+    reference time, or for a given ``[planner] duration`` of what no motion can beat (the
+    rest-to-rest trapezoid of each joint's move; the limits themselves are checked on the
+    spline's peaks)."""
+    least = _fastest_moves(problem, end) if problem.fixed_duration else reference
+    return np.maximum(0.0, least - cap) / cap
+
+
+def _fastest_moves(problem, ends: np.ndarray) -> np.ndarray:
+    """The shortest rest-to-rest duration (s) from ``q0`` to each of ``ends`` within the
+    velocity and acceleration limits (:func:`~deplan.motion.profile.trapezoid_times`)."""
+    robot = problem.robot
+    speed, accel = robot.velocity_limit, robot.acceleration_limit
+    return trapezoid_times(problem.q0, ends, speed, accel)
 
 
 def _repair(problem, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

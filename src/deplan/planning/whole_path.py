@@ -37,7 +37,8 @@ collision for joules.
 
 DE's initial population is seeded with the cheap good guesses: the greedy
 plan itself, straight joint paths to each IK branch of the goal (evenly spaced vias,
-and the rest-to-rest cubic itself), and detours
+the rest-to-rest cubic itself and, for a fixed ``[planner] duration``, the synchronised
+trapezoid-like time law, :func:`deplan.motion.profile.synchronised_knots`), and detours
 through a free point beside the obstacle that blocks the straight route;
 random members fill the rest.  A population is decoded at once, without a loop over
 candidates (:mod:`deplan.planning.path_decode`).  The final plan is checked like every other
@@ -59,18 +60,18 @@ from deplan.config.method_options import PathOptions
 from deplan.config.scenario import Scenario
 from deplan.kernel import Kernel
 from deplan.motion.energy import Power, energy_model, mechanical_power, power_of
+from deplan.motion.profile import synchronised_knots
 from deplan.optimize import compass, de
 from deplan.planning.budget import Budget
 from deplan.planning.detours import detour_configurations
 from deplan.planning.homotopy import shorter_rival
 from deplan.planning.ik import PoseKinematics, ik_solutions, solve_pose_ik_batch
-from deplan.planning.path_decode import PEAK_TO_MEAN, REST_TO_REST, decode_batch
+from deplan.planning.path_decode import INFEASIBLE, PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
 from deplan.world.obstacle_set import ObstacleSet
 
 log = logging.getLogger(__name__)
 
-INFEASIBLE = 1e9
 #: durations (the ``lam`` of a candidate) of the straight rest-to-rest seeds: the energy
 #: against duration of a motion has its minimum anywhere in the span
 CUBIC_STRETCHES = (0.0, 0.1, 0.25, 0.5, 0.8)
@@ -94,6 +95,8 @@ class Decoded:
 
 class PathProblem:
     """The batched objective of the whole-path search (see the module docstring)."""
+
+    feasible_below = INFEASIBLE  #: costs from here up are infeasible (for DE's stall stop)
 
     def __init__(
         self,
@@ -202,10 +205,13 @@ class PathProblem:
         batch = decode_batch(self, x[None], energy_samples or self.options.energy_samples)
         return Decoded(batch.motion(0), float(batch.energy[0]), float(batch.violation[0]))
 
-    def __call__(self, X: np.ndarray) -> np.ndarray:
-        """Feasibility-ranked costs of a population (the module docstring), decoded at once."""
+    def __call__(self, X: np.ndarray, beat: np.ndarray | None = None) -> np.ndarray:
+        """Feasibility-ranked costs of a population (the module docstring), decoded at once;
+        a row that cannot match its ``beat`` (DE's target) gets a cost above it, unswept."""
         self.evaluations += len(X)
-        batch = decode_batch(self, X, self.options.energy_samples)
+        batch = decode_batch(self, X, self.options.energy_samples, beat)
+        if batch.unchecked is not None:
+            self.skipped_checks = getattr(self, "skipped_checks", 0) + int(batch.unchecked.sum())
         return np.where(batch.violation == 0.0, batch.energy, INFEASIBLE * (1.0 + batch.violation))
 
     # --- seeds --------------------------------------------------------------------------
@@ -266,6 +272,10 @@ class PathProblem:
             stretch = float(np.clip((self.greedy_duration - reference) / span, 0.0, 1.0))
             out.append(self.encode(knots, stretch))
         for end in branches:
+            if self.fixed_duration:  # near the fastest duration only a trapezoid-like law fits
+                vias, steps = self.options.via_points, self.max_steps
+                knots = synchronised_knots(self.q0, end, vias, steps, self.dt, self.robot)
+                out.append(self.encode(knots, 0.0))
             for stretch in (0.05, 0.5):
                 out.append(self.encode(self.line_knots(end), stretch))
             for stretch in CUBIC_STRETCHES:
@@ -304,6 +314,7 @@ class PathProblem:
             if all(np.abs(q - other).max() > 0.1 for other in found):
                 found.append(q)
         return sorted(found, key=lambda q: float(np.abs(q - self.q0).max()))
+
 
 def plan_path(
     problem: PathProblem,
