@@ -71,6 +71,12 @@ def json_result(plan: Plan, args: argparse.Namespace) -> dict[str, Any]:
         ),
         **clearance_keys(plan.motion_check if plan.motion_check is not None else check),
         "planning_time_s": plan.planning_time_s,
+        "first_valid_s": plan.first_valid_s,
+        "energy_over_time": (
+            None
+            if plan.energy_over_time is None
+            else [[float(t), float(e)] for t, e in plan.energy_over_time]
+        ),
         "time_limit_hit": plan.time_limit_hit,
         "method": plan.method,
         "backend": plan.backend,

@@ -62,6 +62,7 @@ def summary_table(plan: Plan) -> Table:
         )
         rows.append(("waypoint path: clearances", clearance))
     rows += executed_rows(plan)
+    rows += first_valid_rows(plan)
     rows += [
         ("planning time", f"{plan.planning_time_s:.3f} s"),
         ("evaluations", f"{plan.evaluations:,} ({plan.evaluations_per_second:,.0f} /s)"),
@@ -69,3 +70,14 @@ def summary_table(plan: Plan) -> Table:
     for key, value in rows:
         table.add_row(key, value)
     return table
+
+
+def first_valid_rows(plan) -> list[tuple[str, str]]:
+    """The time to the first valid motion and the best energy over time, when measured."""
+    rows = []
+    if plan.first_valid_s is not None:
+        rows.append(("first valid motion", f"after {plan.first_valid_s * 1000:.0f} ms"))
+    if plan.energy_over_time is not None and len(plan.energy_over_time):
+        steps = ", ".join(f"{e:.2f} J at {t:.2f} s" for t, e in plan.energy_over_time)
+        rows.append(("best energy over time", steps))
+    return rows

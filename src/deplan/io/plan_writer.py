@@ -103,6 +103,12 @@ def plan_to_dict(plan: Plan, folder: str | Path = ".") -> dict[str, Any]:
         doc["greedy_energy_J"] = plan.greedy_energy
     if plan.rescued_at_step is not None:
         doc["rescued_at_step"] = plan.rescued_at_step
+    if plan.first_valid_s is not None:
+        doc["first_valid_s"] = plan.first_valid_s
+    if plan.energy_over_time is not None:
+        doc["energy_over_time"] = [
+            {"t_s": float(t), "energy_J": float(e)} for t, e in plan.energy_over_time
+        ]
     if plan.search_history is not None:
         doc["search_history_J"] = _floats(plan.search_history)
         doc["search_seed_energy_J"] = finite_or_none(plan.search_seed_energy)

@@ -3,8 +3,10 @@
 Attempts of the feasibility engine (:mod:`deplan.planning.feasible.engine`) follow each other
 until one's waypoints pass the plan's own checks (:meth:`deplan.planning.run.Run.conclude`:
 the goal, the path and the executed spline continuously in time, every limit) or the
-time runs out.  Attempt ``k`` may search for ``ATTEMPT_SECONDS * 2^k`` s at most (a timed
-search then starts again with a longer horizon and less of the limits used).
+time runs out.  Attempt ``k`` may search for ``ATTEMPT_ROUNDS * 2^k`` rounds at most (a
+timed search then starts again with a longer horizon and less of the limits used): a
+count, not a time, so the same seed gives the same motion on any machine, unless the time
+limit stops it first.
 """
 
 from __future__ import annotations
@@ -22,8 +24,8 @@ from deplan.planning.feasible.engine import Engine, engine_backend
 from deplan.planning.result import Plan
 from deplan.planning.run import Run
 
-#: the first attempt's search time (s); each later one doubles it
-ATTEMPT_SECONDS = 0.15
+#: the first attempt's search rounds; each later one doubles them
+ATTEMPT_ROUNDS = 2000
 #: attempts at most
 ATTEMPTS = 12
 
@@ -61,12 +63,7 @@ def first_motion(
             break
         if on_progress is not None:
             on_progress(f"feasibility engine, attempt {k + 1}")
-        deadline = time.perf_counter() + ATTEMPT_SECONDS * 2.0**k
-
-        def stop(deadline: float = deadline) -> bool:
-            return budget.expired() or time.perf_counter() >= deadline
-
-        attempt = engine.attempt(rng, stop, k)
+        attempt = engine.attempt(rng, budget.expired, k, ATTEMPT_ROUNDS * 2**k)
         rounds, samples = rounds + attempt.rounds, samples + attempt.samples
         if attempt.q is None:
             reason = attempt.reason

@@ -76,9 +76,14 @@ class Engine:
         self.goals: list[np.ndarray] | None = None
 
     def attempt(
-        self, rng: np.random.Generator, expired: Callable[[], bool], round_: int = 0
+        self,
+        rng: np.random.Generator,
+        expired: Callable[[], bool],
+        round_: int = 0,
+        rounds: int | None = None,
     ) -> Attempt:
-        """One attempt (module docstring); ``round_`` counts the attempts before it."""
+        """One attempt (module docstring) of at most ``rounds`` search rounds (None: until
+        ``expired``); ``round_`` counts the attempts before it."""
         began = time.perf_counter()
         checker, scenario = self.checker, self.scenario
         samples = checker.samples
@@ -99,7 +104,7 @@ class Engine:
         q0 = scenario.start
         horizon = self._horizon(limits, q0, level)
         search = SpaceTimeSearch(checker, limits, rng, self.timed, horizon, STEP)
-        path = search.run(q0, self.goals, expired)
+        path = search.run(q0, self.goals, expired, rounds)
         if path is None:
             return self._failed(search, samples, began, "the search found no path in the time")
         Q, T = path

@@ -169,15 +169,20 @@ class SpaceTimeSearch:
         return t if bool(self.checker.free(goal[None], [t])[0]) else None
 
     def run(
-        self, q0: np.ndarray, goals: list[np.ndarray], expired: Callable[[], bool]
+        self,
+        q0: np.ndarray,
+        goals: list[np.ndarray],
+        expired: Callable[[], bool],
+        rounds: int | None = None,
     ) -> tuple[np.ndarray, np.ndarray] | None:
-        """A path ``(Q (m, nq), T (m,))`` from ``(q0, 0)`` to a goal, or None when time runs out."""
+        """A path ``(Q (m, nq), T (m,))`` from ``(q0, 0)`` to a goal, or None after ``rounds``
+        rounds (None: no cap) or when ``expired``."""
         nq = len(q0)
         start, goal = Tree(nq, forward=True), Tree(nq, forward=False)
         start.add(q0, 0.0, -1)
         self._add_goals(goal, goals, q0)
         a, b = start, goal
-        while not expired():
+        while not expired() and (rounds is None or self.rounds < rounds):
             self.rounds += 1
             if self.timed and self.rounds % GOAL_EVERY == 0:
                 self._add_goals(goal, goals, q0)
