@@ -172,7 +172,7 @@ def test_empty_scene_energy_no_higher_than_the_straight_joint_path(paper_scenari
     energy = motion_energy(scenario.robot.model, plan.t, plan.q, scenario.robot.drive.power).energy
     assert energy == pytest.approx(plan.metrics.planned_energy)
     assert energy <= min(straight) + 1e-9
-    assert plan.greedy_energy is not None and energy <= plan.greedy_energy
+    assert energy <= plan.energy_over_time[0, 1] + 1e-9  # no dearer than the engine's motion
 
 
 def test_path_method_is_deterministic(blocker, blocker_path_plan):

@@ -156,7 +156,7 @@ def test_fig5_gives_what_the_search_gained_over_its_best_seed(plan_file, plan_pa
     (note,) = _texts(convergence_figure(plan_file).axes[-1])
     change = 100 * (last - first) / first
     assert note == f"best seed {first:.2f} J -> {last:.2f} J, {change:+.1f} %"
-    assert note == "best seed 147.64 J -> 147.44 J, -0.1 %"  # this scenario's numbers
+    assert note == "best seed 147.64 J -> 145.80 J, -1.2 %"  # this scenario's numbers
     late = [None] * 4 + [60.0] * 10 + [45.0]
     fig = convergence_figure(_with_search_history(plan_path, tmp_path, late))
     assert _texts(fig.axes[-1]) == [

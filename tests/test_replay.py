@@ -91,7 +91,7 @@ def test_a_plan_without_the_blocks_is_refused_clearly(tmp_path, paper_scenario):
 
 def test_replay_needs_exactly_one_source(tmp_path, capsys):
     assert cli.main(["plan"]) == 2
-    assert "give a scenario file or --replay PLAN" in capsys.readouterr().err
+    assert "give a scenario file, --replay PLAN" in capsys.readouterr().err
     assert cli.main(["plan", str(EXAMPLES / "paper.toml"), "--replay", "x.json"]) == 2
 
 

@@ -84,9 +84,11 @@ def _write(doc: dict, path: Path, obstacles: list[dict]) -> Path:
 
 @pytest.fixture(scope="module")
 def static_doc(tmp_path_factory) -> dict:
-    """A real plan of ``examples/static.toml`` (its two spheres), as its JSON document."""
+    """A real plan of ``examples/static.toml`` (its two spheres), as its JSON document: the
+    paper's greedy loop, whose motion keeps the probes below in view of one camera."""
     path = tmp_path_factory.mktemp("shapes") / "static.json"
-    deplan.plan(deplan.load_scenario(EXAMPLES / "static.toml")).to_json(path)
+    scenario = deplan.load_scenario(EXAMPLES / "static.toml").with_options(method="greedy")
+    deplan.plan(scenario).to_json(path)
     return json.loads(path.read_text())
 
 

@@ -188,11 +188,20 @@ def _region_size(region: Field) -> float | None:
         return None
     kind = primitive.get("type", "").data
     dims = primitive.get("dimensions", []).numbers(None, "a list of finite numbers (m)")
-    if kind in ("sphere", 2) and len(dims) >= 1 and dims[0] > 0:
-        return float(dims[0])
-    if kind in ("box", 1) and len(dims) == 3 and np.all(dims > 0):
-        return float(dims.min() / 2.0)
-    return None
+    reach = REGION_REACH.get(kind)
+    return None if reach is None else reach(dims)
+
+
+def _sphere_reach(dims: np.ndarray) -> float | None:
+    return float(dims[0]) if len(dims) >= 1 and dims[0] > 0 else None
+
+
+def _box_reach(dims: np.ndarray) -> float | None:
+    return float(dims.min() / 2.0) if len(dims) == 3 and np.all(dims > 0) else None
+
+
+#: MoveIt's primitive type (name or code) -> the distance its region surely allows (m)
+REGION_REACH = {"sphere": _sphere_reach, 2: _sphere_reach, "box": _box_reach, 1: _box_reach}
 
 
 def _check_frame(constraint: Field, frames: set[str]) -> None:

@@ -161,10 +161,25 @@ def _obstacle(primitive: Field, frame: Frame, who: str) -> Obstacle:
     dims = field.numbers(count, what)
     if not np.all(dims > 0):
         field.refuse(what)
-    center = frame.translation
-    if name == "box":
-        return Obstacle(center, shape="box", size=dims, rotation=frame.rotation)
-    if name == "sphere":
-        return Obstacle(center, radius=float(dims[0]))
+    return CONVERTERS[name](frame, dims)
+
+
+def _box(frame: Frame, dims: np.ndarray) -> Obstacle:
+    """A MoveIt box: full edge lengths along its frame's axes."""
+    return Obstacle(frame.translation, shape="box", size=dims, rotation=frame.rotation)
+
+
+def _sphere(frame: Frame, dims: np.ndarray) -> Obstacle:
+    return Obstacle(frame.translation, radius=float(dims[0]))
+
+
+def _cylinder(frame: Frame, dims: np.ndarray) -> Obstacle:
+    """A MoveIt cylinder: ``[height, radius]``, its axis along its frame's z."""
     height, radius = (float(d) for d in dims)
-    return Obstacle(center, radius=radius, shape="cylinder", length=height, rotation=frame.rotation)
+    return Obstacle(
+        frame.translation, radius=radius, shape="cylinder", length=height, rotation=frame.rotation
+    )
+
+
+#: MoveIt's primitive type -> the deplan obstacle of it (by MoveIt's names, not deplan's)
+CONVERTERS = {"box": _box, "sphere": _sphere, "cylinder": _cylinder}
