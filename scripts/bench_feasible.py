@@ -1,7 +1,7 @@
 """Feasible first, measured: per family and arm, the feasibility engine's success and time
 to the first valid motion, and the default method's planning time and energy.
 
-    python scripts/bench_feasible.py [--count 5] [--path-count 2] [--seed 0]
+    python scripts/bench_feasible.py [--count 5] [--path-count 2] [--seed 2026] [--robots ur5]
 
 Scenarios: the bench's generated families (``deplan.bench.suites.generate``: static, paper,
 fast, crowded, blocker, table, shelf) on arm3dof, UR5 and Panda, and ``cells`` -- UR5 static
@@ -35,7 +35,7 @@ def cells(count: int, seed: int) -> list:
     """The UR5 cells, the goal moved up to 5 cm per scenario."""
     rng = np.random.default_rng(seed)
     out = []
-    for k in range(count):
+    for _ in range(count):
         for base in (WALL, SHELF, WINDOW, GATE):
             goal = base.goal + rng.uniform(-0.05, 0.05, 3) * np.array([1, 1, 0.4])
             spec = {"position": goal.tolist()}
@@ -86,22 +86,30 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=5)
     parser.add_argument("--path-count", type=int, default=2)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=2026)
+    parser.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated")
+    parser.add_argument("--no-cells", action="store_true", help="leave the UR5 cells out")
     args = parser.parse_args()
     deplan.plan(WALL)  # compile outside the figures
     print("| family / arm | method | valid | first valid p50 (ms) | p95 (ms) | planning p50 (s) "
           "| p95 (s) | evaluations p50 | energy p50 (J) |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as folder:
-        for robot in ROBOTS:
+        for robot in args.robots.split(","):
             for fam in FAMILIES:
-                paths = generate(folder, [robot], [fam], args.count, args.seed)
-                scenarios = [deplan.load_scenario(p) for p in paths]
                 label = f"{fam} / {robot}"
+                try:
+                    paths = generate(folder, [robot], [fam], args.count, args.seed)
+                except RuntimeError as exc:  # the generator found no scenario of the kind
+                    print(f"| {label} | - | not generated: {exc} | | | | | | |", flush=True)
+                    continue
+                scenarios = [deplan.load_scenario(p) for p in paths]
                 print(row(label, "feasible", measure(scenarios, "feasible")), flush=True)
                 if args.path_count:
                     some = scenarios[: args.path_count]
                     print(row(label, "path", measure(some, "path")), flush=True)
+    if args.no_cells:
+        return
     group = cells(args.count, args.seed)
     print(row("cells / ur5", "feasible", measure(group, "feasible")), flush=True)
     if args.path_count:

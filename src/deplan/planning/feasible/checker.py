@@ -3,8 +3,8 @@
 Built once per search from the scenario's kernel backend (its compiled kinematics, shape
 table with the floor's exemptions, self pairs) and its world's courses; counts the
 states it checks.  ``margin`` (m) is the clearance every sampled state keeps and
-``resolution`` (m) the sample spacing, at most ``margin`` so that every checked edge keeps at
-least ``margin / 2`` all along (:mod:`.edges`).
+``resolution`` (m) the sample spacing, below ``2 margin`` so that every checked edge keeps at
+least ``margin - resolution / 2 > 0`` all along (:mod:`.edges`).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ class Checker:
         self.rho = np.ascontiguousarray(backend.robot.motion_radius(), dtype=float)
         self.speed = float(self.course.speed)
         self.margin = float(margin)
-        self.resolution = float(min(resolution, margin))
+        self.resolution = float(min(resolution, 1.8 * margin))
         self.samples = 0
 
     @property

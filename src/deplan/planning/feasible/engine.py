@@ -40,10 +40,15 @@ SLOWER = 0.7
 STEP = 0.5
 #: random shortcut attempts on a found path
 SHORTCUTS = 60
+#: the sample spacing of the edge checks, in margins: a free edge keeps at least
+#: ``(1 - SPACING / 2)`` of the margin all along (:mod:`deplan.planning.feasible.edges`)
+SPACING = 1.8
 #: the share of the safety margin every second attempt keeps
 NARROW = 0.1
 #: the smallest clearance (m) the engine keeps when the safety margin is below it
 MIN_MARGIN = 1e-3
+#: how long (s) the start's own clearance bounds the margin of a timed search
+START_WINDOW = 0.3
 #: a timed search's first horizon: this many times the fastest straight move, plus HORIZON_PAD s
 HORIZON_FACTOR, HORIZON_PAD = 3.0, 2.0
 
@@ -99,7 +104,7 @@ class Engine:
         level = round_ // 2
         margin = self.margin if round_ % 2 == 0 else max(NARROW * self.margin, MIN_MARGIN)
         checker.margin = margin
-        checker.resolution = margin
+        checker.resolution = SPACING * margin
         limits = EdgeLimits.of(scenario.robot, self.fraction * SLOWER**level, 2.0 * self.dt)
         q0 = scenario.start
         horizon = self._horizon(limits, q0, level)
@@ -125,9 +130,14 @@ class Engine:
 
     def _endpoint_margin(self) -> float:
         """The margin the full-margin attempts keep: the safety margin, or less when the start
-        (at t = 0) or every goal configuration (in a static world) lies closer than it to an
-        obstacle -- nine tenths of that clearance, at least :data:`MIN_MARGIN`."""
-        closest = float(self.checker.clearance(self.scenario.start[None], [0.0])[0])
+        (over its first :data:`START_WINDOW` s) or every goal configuration (in a static
+        world) lies closer than it to an obstacle -- nine tenths of that clearance, at least
+        :data:`MIN_MARGIN`."""
+        # the arm needs time to leave its start: its clearance there over the first
+        # START_WINDOW s (an obstacle may be closing in) bounds what any motion keeps
+        times = np.linspace(0.0, START_WINDOW if self.timed else 0.0, 11)
+        start = np.repeat(self.scenario.start[None], len(times), axis=0)
+        closest = float(self.checker.clearance(start, times).min())
         if self.goals and not self.timed:
             goal = self.checker.clearance(np.array(self.goals), np.zeros(len(self.goals)))
             closest = min(closest, float(goal.max()))
