@@ -77,5 +77,6 @@ def first_motion(
         plan = run.conclude()
         if plan.reached:
             return FirstMotion(plan, time.perf_counter() - began, k + 1, rounds, samples)
+        engine.refused += 1
         reason = f"its motion was refused: {plan.message}"
     return FirstMotion(None, time.perf_counter() - began, k + 1, rounds, samples, reason)

@@ -7,10 +7,10 @@ every ``dt`` into waypoints.  The caller checks the waypoints as every plan is c
 (``accept``: the executed spline, continuously in time, within every limit); an attempt
 that fails there, or finds nothing in its time, is followed by another: every second
 attempt keeps only a tenth of the safety margin (:data:`NARROW`; a valid motion needs only a
-positive clearance, and a corridor narrower than the margin is still a way through), and
-after every two the edges use less of the limits (``fraction`` times :data:`SLOWER`) and a
-timed search looks further ahead (its horizon doubled), until one is accepted or the time
-runs out.  It never claims that no motion exists: it says what it tried.
+positive clearance, and a corridor narrower than the margin is still a way through), after
+every two a timed search looks further ahead (its horizon doubled), and after each motion
+the checks refused the edges use less of the limits (``fraction`` times :data:`SLOWER`),
+until one is accepted or the time runs out.  It never claims that no motion exists: it says what it tried.
 """
 
 from __future__ import annotations
@@ -78,6 +78,9 @@ class Engine:
         self.fixed = opts.duration is not None
         self.latest = opts.max_steps * opts.dt  # the longest motion the plan may hold (s)
         self.fraction = FRACTION
+        #: motions of earlier attempts that the plan's checks refused (each one makes the
+        #: next attempts' edges use less of the limits)
+        self.refused = 0
         self.goals: list[np.ndarray] | None = None
 
     def attempt(
@@ -105,7 +108,7 @@ class Engine:
         margin = self.margin if round_ % 2 == 0 else max(NARROW * self.margin, MIN_MARGIN)
         checker.margin = margin
         checker.resolution = SPACING * margin
-        limits = EdgeLimits.of(scenario.robot, self.fraction * SLOWER**level, 2.0 * self.dt)
+        limits = EdgeLimits.of(scenario.robot, self.fraction * SLOWER**self.refused, 2.0 * self.dt)
         q0 = scenario.start
         horizon = self._horizon(limits, q0, level)
         search = SpaceTimeSearch(checker, limits, rng, self.timed, horizon, STEP)

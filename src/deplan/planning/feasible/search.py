@@ -26,6 +26,8 @@ import numpy as np
 from deplan.planning.feasible.checker import Checker
 from deplan.planning.feasible.limits import EdgeLimits
 
+#: draws of a configuration before a timed sample takes the whole horizon
+SAMPLE_TRIES = 8
 #: rounds between two new goal states in a timed search
 GOAL_EVERY = 40
 
@@ -148,14 +150,27 @@ class SpaceTimeSearch:
         return -1
 
     # -- the search ---------------------------------------------------------------------
-    def _sample(self, q0: np.ndarray) -> tuple[np.ndarray, float]:
+    def _sample(self, q0: np.ndarray, goal: Tree) -> tuple[np.ndarray, float]:
+        """A configuration uniform in the joint box and, in a timed search, a time uniform
+        over the span in which a solution could pass there: after the earliest the start
+        could reach it, before the latest from which a goal state (a root of ``goal``) can
+        still be reached (conditional sampling, as ST-RRT*'s); a configuration with no
+        such span is drawn again (a few times, then the whole horizon is used)."""
         lim = self.limits
-        q = self.rng.uniform(lim.lower, lim.upper)
-        if not self.timed:
-            return q, 0.0
-        earliest = float(lim.shortest(q - q0))
-        if earliest >= self.horizon:
-            return q, self.horizon
+        for _ in range(SAMPLE_TRIES):
+            q = self.rng.uniform(lim.lower, lim.upper)
+            if not self.timed:
+                return q, 0.0
+            earliest = float(lim.shortest(q - q0))
+            roots = goal.parent[: goal.n] < 0
+            if roots.any():
+                ends = goal.T[: goal.n][roots] - lim.shortest(goal.Q[: goal.n][roots] - q)
+                latest = min(float(ends.max()), self.horizon)
+            else:
+                latest = self.horizon
+            if earliest < latest:
+                return q, float(self.rng.uniform(earliest, latest))
+        earliest = min(float(lim.shortest(q - q0)), self.horizon)
         return q, float(self.rng.uniform(earliest, self.horizon))
 
     def _goal_state(self, goal: np.ndarray, q0: np.ndarray) -> float | None:
@@ -188,7 +203,7 @@ class SpaceTimeSearch:
                 self._add_goals(goal, goals, q0)
             if goal.n == 0:
                 continue
-            q, t = self._sample(q0)
+            q, t = self._sample(q0, goal)
             k, _ = self._extend(a, q, t)
             if k >= 0:
                 j = self._connect(b, a.Q[k], a.T[k])
