@@ -10,7 +10,8 @@ attempt keeps only a tenth of the safety margin (:data:`NARROW`; a valid motion 
 positive clearance, and a corridor narrower than the margin is still a way through), after
 every two a timed search looks further ahead (its horizon doubled), and after each motion
 the checks refused the edges use less of the limits (``fraction`` times :data:`SLOWER`),
-until one is accepted or the time runs out.  It never claims that no motion exists: it says what it tried.
+until one is accepted or the time runs out.  It never claims that no motion exists: it
+says what it tried.
 """
 
 from __future__ import annotations
