@@ -23,19 +23,14 @@ from deplan.backends import make_backend
 from deplan.robot import known as robots
 from deplan.robot.fit_quality import fit_quality, hull_volume
 from deplan.robot.link_surface import urdf_surfaces
-from deplan.robot.loading import load_robot
+from deplan.robot.loading import load_known
 from deplan.world.obstacle_set import ObstacleSet
 
 BATCH, REPEATS, SPHERES = 150, 50, 10
 
 
 def load(name: str, model: str):
-    arm, urdf, srdf = robots.resolve(name)
-    defaults = {**robots.loading_defaults(arm), "collision_model": model}
-    return load_robot(
-        urdf, arm.ee_frame, robots.package_dirs(arm), srdf=srdf,
-        locked_joints=arm.locked_joints, **defaults,
-    )  # fmt: skip
+    return load_known(name, collision_model=model)[1]
 
 
 def fits(robot, link: str) -> list:

@@ -102,7 +102,7 @@ def test_compiled_centres_follow_the_obstacles_courses():
 
 def _checker(scenario: Scenario, margin: float = 0.05) -> tuple[Checker, object]:
     backend = scenario_backend(scenario, "kernel")
-    return Checker(backend, scenario.world_obstacles, margin, margin), backend
+    return Checker(backend, scenario.world_obstacles, margin), backend
 
 
 def test_a_free_edge_keeps_half_the_margin_all_along_and_a_blocked_one_is_caught():

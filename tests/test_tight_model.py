@@ -22,7 +22,7 @@ from deplan.robot.fit_quality import (
     union_depth,
 )
 from deplan.robot.link_surface import urdf_surfaces
-from deplan.robot.loading import load_robot
+from deplan.robot.loading import load_known, load_robot
 from deplan.world.obstacle_set import ObstacleSet
 
 #: the largest mean distance (m) from the union's boundary to a moving link's surface, and
@@ -33,12 +33,7 @@ COVER_TOL = 1e-9
 
 
 def _load(name: str, model: str):
-    arm, urdf, srdf = robots.resolve(name)
-    defaults = {**robots.loading_defaults(arm), "collision_model": model}
-    return load_robot(
-        urdf, arm.ee_frame, robots.package_dirs(arm), srdf=srdf,
-        locked_joints=arm.locked_joints, **defaults,
-    )  # fmt: skip
+    return load_known(name, collision_model=model)[1]
 
 
 @pytest.fixture(scope="module")

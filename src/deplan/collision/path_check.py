@@ -154,9 +154,11 @@ def _measured(
 def _clearances(
     backend: Backend, obstacles: ObstacleSet, q_all: np.ndarray, centres: np.ndarray
 ) -> tuple[np.ndarray, dict[str, float]]:
-    """The smallest clearance of each sample (m, ``(S,)``) and :func:`clearance_kinds`, from
-    one pass over the pairs: the minimum of every obstacle pair and every self pair, which
-    is ``backend.min_clearance`` bit for bit (the kernel's fused minimum is defined so)."""
+    """The smallest clearance of each sample (m, ``(S,)``) -- the minimum of every obstacle
+    pair and every self pair, which is ``backend.min_clearance`` bit for bit (the kernel's
+    fused minimum is defined so) -- and the smallest obstacle, floor and self clearance over
+    all samples (m, the module's notes: keys ``obstacle_clearance``, ``floor_clearance``,
+    ``self_clearance``), from one pass over the pairs."""
     out = dict.fromkeys(("obstacle_clearance", "floor_clearance", "self_clearance"), math.inf)
     S = len(q_all)
     if not S or not backend.robot.capsules:
@@ -178,26 +180,3 @@ def _clearances(
         out["self_clearance"] = float(part.min())
         lowest = np.minimum(lowest, part)
     return lowest, out
-
-
-def clearance_kinds(
-    backend: Backend, obstacles: ObstacleSet, q_all: np.ndarray, centres: np.ndarray
-) -> dict[str, float]:
-    """The smallest obstacle, floor and self clearance (m, the module's notes) over the
-    configurations ``q_all (S, nq)`` with the obstacles at ``centres (S, J, 3)``: the keys
-    ``obstacle_clearance``, ``floor_clearance``, ``self_clearance``."""
-    out = dict.fromkeys(("obstacle_clearance", "floor_clearance", "self_clearance"), math.inf)
-    if not len(q_all) or not backend.robot.capsules:
-        return out
-    if len(obstacles):
-        pairs = backend.clearances(q_all[:, None, :], centres)[:, 0]  # (S, C, J)
-        for key, columns in (
-            ("obstacle_clearance", ~obstacles.is_floor),
-            ("floor_clearance", obstacles.is_floor),
-        ):
-            if columns.any():
-                out[key] = float(pairs[:, :, columns].min())
-    own = backend.self_clearances(q_all[:, None, :])[:, 0]
-    if own.size:
-        out["self_clearance"] = float(own.min())
-    return out

@@ -53,7 +53,7 @@ def first_motion(
 ) -> FirstMotion:
     """The engine's first valid motion of ``scenario`` (module docstring)."""
     engine = Engine(scenario, engine_backend(scenario, backend))
-    rounds = samples = 0
+    rounds = samples = made = 0
     reason = "the time limit came first"
     start_clear = engine.checker.clearance(scenario.start[None], [0.0])[0]
     if start_clear < 0.0:
@@ -64,6 +64,7 @@ def first_motion(
         if on_progress is not None:
             on_progress(f"feasibility engine, attempt {k + 1}")
         attempt = engine.attempt(rng, budget.expired, k, ATTEMPT_ROUNDS * 2**k)
+        made += 1
         rounds, samples = rounds + attempt.rounds, samples + attempt.samples
         if attempt.q is None:
             reason = attempt.reason
@@ -76,7 +77,7 @@ def first_motion(
         run.evaluations = samples
         plan = run.conclude()
         if plan.reached:
-            return FirstMotion(plan, time.perf_counter() - began, k + 1, rounds, samples)
+            return FirstMotion(plan, time.perf_counter() - began, made, rounds, samples)
         engine.refused += 1
         reason = f"its motion was refused: {plan.message}"
-    return FirstMotion(None, time.perf_counter() - began, k + 1, rounds, samples, reason)
+    return FirstMotion(None, time.perf_counter() - began, made, rounds, samples, reason)

@@ -161,11 +161,27 @@ def ik_solutions(
     Q, errors = solve_ik_batch(
         pose_kinematics(robot), goal, starts, robot.lower, robot.upper, tolerance=tolerance
     )
-    found: list[np.ndarray] = []
-    for q, error in zip(Q, errors):
-        if error < tolerance and all(np.abs(q - other).max() > DISTINCT for other in found):
-            found.append(q)
+    found = distinct_rows(Q[errors < tolerance])
     return sorted(found, key=lambda q: float(np.abs(q - start).max()))
+
+
+def distinct_rows(rows: np.ndarray, known: list[np.ndarray] | tuple = ()) -> list[np.ndarray]:
+    """``known``, then each row of ``rows (n, nq)`` in order that is more than
+    :data:`DISTINCT` rad (on some joint) from every configuration kept before it."""
+    kept = list(known)
+    rows = np.asarray(rows, dtype=float)
+    if not len(rows):
+        return kept
+    held = np.empty((len(kept) + len(rows), rows.shape[1]))
+    if kept:
+        held[: len(kept)] = kept
+    count = len(kept)
+    for q in rows:
+        if count == 0 or np.abs(held[:count] - q).max(axis=1).min() > DISTINCT:
+            held[count] = q
+            count += 1
+            kept.append(q)
+    return kept
 
 
 SEARCH = de.DEOptions(population=60, generations=150, cr=0.9, f=0.6)

@@ -65,7 +65,7 @@ from deplan.optimize import compass, de
 from deplan.planning.budget import Budget
 from deplan.planning.detours import detour_configurations
 from deplan.planning.homotopy import shorter_rival
-from deplan.planning.ik import PoseKinematics, ik_solutions, solve_pose_ik_batch
+from deplan.planning.ik import PoseKinematics, distinct_rows, ik_solutions, solve_pose_ik_batch
 from deplan.planning.path_decode import INFEASIBLE, PEAK_TO_MEAN, REST_TO_REST, decode_batch
 from deplan.robot import Robot
 from deplan.world.obstacle_set import ObstacleSet
@@ -309,10 +309,7 @@ class PathProblem:
             spec.orientation_tolerance * 0.1,
         )
         good = (errors <= self.tolerance) & (angles <= spec.orientation_tolerance)
-        found: list[np.ndarray] = []
-        for q in Q[good]:
-            if all(np.abs(q - other).max() > 0.1 for other in found):
-                found.append(q)
+        found = distinct_rows(Q[good])
         return sorted(found, key=lambda q: float(np.abs(q - self.q0).max()))
 
 

@@ -136,12 +136,10 @@ def min_enclosing_circle(points: np.ndarray, rng: np.random.Generator) -> tuple[
     return centre, radius
 
 
-def fit_capsule(
-    centres: np.ndarray, radii: np.ndarray, samples: int = 64
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """The capsule ``(a, b, radius)`` around balls at ``centres`` ``(n, 3)`` of ``radii``."""
-    centres = np.asarray(centres, dtype=float)
-    radii = np.asarray(radii, dtype=float)
+def principal_frame(centres: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``(mean, axis, e1, e2)`` of points ``centres (n, 3)``: their mean, their principal
+    axis (the largest singular vector of the centred points; z for a single point) and two
+    unit vectors completing it to an orthonormal frame."""
     mean = centres.mean(axis=0)
     offsets = centres - mean
     if len(centres) > 1 and np.abs(offsets).max() > 0:
@@ -151,8 +149,17 @@ def fit_capsule(
     helper = np.eye(3)[np.argmin(np.abs(axis))]
     e1 = np.cross(axis, helper)
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(axis, e1)
-    planar = np.stack([offsets @ e1, offsets @ e2], axis=1)
+    return mean, axis, e1, np.cross(axis, e1)
+
+
+def fit_capsule(
+    centres: np.ndarray, radii: np.ndarray, samples: int = 64
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The capsule ``(a, b, radius)`` around balls at ``centres`` ``(n, 3)`` of ``radii``."""
+    centres = np.asarray(centres, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    mean, axis, e1, e2 = principal_frame(centres)
+    planar = np.stack([(centres - mean) @ e1, (centres - mean) @ e2], axis=1)
     centre2, _ = min_enclosing_circle(convex_hull_2d(planar), np.random.default_rng(0))
     origin = mean + centre2[0] * e1 + centre2[1] * e2
     rel = centres - origin

@@ -328,8 +328,9 @@ def _checked_self_pairs(
     return tuple(p for p in candidates if p not in touching)
 
 
-def load_known(name: str) -> tuple[robots.KnownArm, Robot]:
-    """``(KnownArm, Robot)``: the known arm ``name`` loaded with its registry's defaults."""
+def load_known(name: str, **overrides) -> tuple[robots.KnownArm, Robot]:
+    """``(KnownArm, Robot)``: the known arm ``name`` loaded with its registry's defaults,
+    ``overrides`` (keywords of :func:`load_robot`, e.g. ``collision_model``) replacing them."""
     arm, urdf, srdf = robots.resolve(name)
     robot = load_robot(
         urdf,
@@ -337,6 +338,6 @@ def load_known(name: str) -> tuple[robots.KnownArm, Robot]:
         robots.package_dirs(arm),
         srdf=srdf,
         locked_joints=arm.locked_joints,
-        **robots.loading_defaults(arm),
+        **{**robots.loading_defaults(arm), **overrides},
     )
     return arm, robot

@@ -19,7 +19,7 @@ import math
 import numba
 import numpy as np
 
-from deplan.robot.capsule_fit import _segment_bounds
+from deplan.robot.capsule_fit import _segment_bounds, principal_frame
 
 
 @numba.njit(cache=True)
@@ -70,16 +70,8 @@ def quick_capsule(
     centres: np.ndarray, radii: np.ndarray, samples: int = 24, iterations: int = 30
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """A capsule ``(a, b, radius)`` holding every ball ``(centres (n, 3), radii (n,))``, m."""
-    mean = centres.mean(axis=0)
+    mean, axis, e1, e2 = principal_frame(centres)
     offsets = centres - mean
-    if len(centres) > 1 and np.abs(offsets).max() > 0:
-        axis = np.linalg.svd(offsets, full_matrices=False)[2][0]
-    else:
-        axis = np.array([0.0, 0.0, 1.0])
-    helper = np.eye(3)[np.argmin(np.abs(axis))]
-    e1 = np.cross(axis, helper)
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(axis, e1)
     planar = np.ascontiguousarray(np.stack([offsets @ e1, offsets @ e2], axis=1))
     cx, cy = _circle_centre(planar, 60)
     origin = mean + cx * e1 + cy * e2

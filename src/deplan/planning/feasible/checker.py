@@ -3,8 +3,8 @@
 Built once per search from the scenario's kernel backend (its compiled kinematics, shape
 table with the floor's exemptions, self pairs) and its world's courses; counts the
 states it checks.  ``margin`` (m) is the clearance every sampled state keeps and
-``resolution`` (m) the sample spacing, below ``2 margin`` so that every checked edge keeps at
-least ``margin - resolution / 2 > 0`` all along (:mod:`.edges`).
+``resolution`` (m) the sample spacing, :data:`SPACING` margins (below 2), so that every
+checked edge keeps at least ``margin - resolution / 2 > 0`` all along (:mod:`.edges`).
 """
 
 from __future__ import annotations
@@ -16,13 +16,15 @@ from deplan.planning.feasible import edges
 from deplan.planning.feasible.course import Course
 from deplan.world.obstacle_set import ObstacleSet
 
+#: the sample spacing of the edge checks, in margins: a free edge keeps at least
+#: ``(1 - SPACING / 2)`` of the margin all along
+SPACING = 1.8
+
 
 class Checker:
     """Collision checks of states and edges among ``obstacles`` (module docstring)."""
 
-    def __init__(
-        self, backend: KernelBackend, obstacles: ObstacleSet, margin: float, resolution: float
-    ) -> None:
+    def __init__(self, backend: KernelBackend, obstacles: ObstacleSet, margin: float) -> None:
         kernel = backend.kernel
         self.course = Course.of(obstacles)
         self._kin, self._caps = kernel.tree.kin, kernel.caps
@@ -31,9 +33,13 @@ class Checker:
         self._args = self.course.args
         self.rho = np.ascontiguousarray(backend.robot.motion_radius(), dtype=float)
         self.speed = float(self.course.speed)
-        self.margin = float(margin)
-        self.resolution = float(min(resolution, 1.8 * margin))
         self.samples = 0
+        self.keep(margin)
+
+    def keep(self, margin: float) -> None:
+        """Check for ``margin`` (m) from now on, samples :data:`SPACING` margins apart."""
+        self.margin = float(margin)
+        self.resolution = SPACING * self.margin
 
     @property
     def moving(self) -> bool:

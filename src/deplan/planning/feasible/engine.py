@@ -2,14 +2,14 @@
 
 One attempt: the goal configurations (:mod:`.goals`), a space-time RRT-Connect search
 (:mod:`.search`) over the edge limits (:mod:`.limits`: the robot's speed and acceleration
-limits times a headroom ``fraction``), shortcuts (:mod:`.timing`), and the path sampled
+limits times a headroom :data:`FRACTION`), shortcuts (:mod:`.timing`), and the path sampled
 every ``dt`` into waypoints.  The caller checks the waypoints as every plan is checked
 (``accept``: the executed spline, continuously in time, within every limit); an attempt
 that fails there, or finds nothing in its time, is followed by another: every second
 attempt keeps only a tenth of the safety margin (:data:`NARROW`; a valid motion needs only a
 positive clearance, and a corridor narrower than the margin is still a way through), after
 every two a timed search looks further ahead (its horizon doubled), and after each motion
-the checks refused the edges use less of the limits (``fraction`` times :data:`SLOWER`),
+the checks refused the edges use less of the limits (times :data:`SLOWER`),
 until one is accepted or the time runs out.  It never claims that no motion exists: it
 says what it tried.
 """
@@ -30,6 +30,7 @@ from deplan.planning.feasible.goals import MOST, goal_configurations
 from deplan.planning.feasible.limits import EdgeLimits
 from deplan.planning.feasible.search import SpaceTimeSearch
 from deplan.planning.feasible.timing import shortcut, timed, waypoints
+from deplan.planning.scenario_backend import scenario_backend
 
 log = logging.getLogger(__name__)
 
@@ -41,9 +42,6 @@ SLOWER = 0.7
 STEP = 0.5
 #: random shortcut attempts on a found path
 SHORTCUTS = 60
-#: the sample spacing of the edge checks, in margins: a free edge keeps at least
-#: ``(1 - SPACING / 2)`` of the margin all along (:mod:`deplan.planning.feasible.edges`)
-SPACING = 1.8
 #: the share of the safety margin every second attempt keeps
 NARROW = 0.1
 #: the smallest clearance (m) the engine keeps when the safety margin is below it
@@ -73,12 +71,11 @@ class Engine:
         opts = scenario.options
         self.scenario = scenario
         self.safety = self.margin = max(opts.cost.safety_margin, MIN_MARGIN)
-        self.checker = Checker(backend, scenario.world_obstacles, self.margin, self.margin)
+        self.checker = Checker(backend, scenario.world_obstacles, self.margin)
         self.timed = self.checker.moving
         self.dt = opts.dt
         self.fixed = opts.duration is not None
         self.latest = opts.max_steps * opts.dt  # the longest motion the plan may hold (s)
-        self.fraction = FRACTION
         #: motions of earlier attempts that the plan's checks refused (each one makes the
         #: next attempts' edges use less of the limits)
         self.refused = 0
@@ -98,7 +95,7 @@ class Engine:
         samples = checker.samples
         if self.goals is None or (round_ > 0 and len(self.goals) < MOST):
             # the first attempt's goals, and more from fresh IK starts after one that failed
-            checker.margin = MIN_MARGIN  # goals inside the margin may still be arrived at
+            checker.keep(MIN_MARGIN)  # goals inside the margin may still be arrived at
             self.goals = goal_configurations(scenario, checker, rng, self.goals or [])
             self.margin = self._endpoint_margin()
         if not self.goals:
@@ -107,9 +104,8 @@ class Engine:
             )
         level = round_ // 2
         margin = self.margin if round_ % 2 == 0 else max(NARROW * self.margin, MIN_MARGIN)
-        checker.margin = margin
-        checker.resolution = SPACING * margin
-        limits = EdgeLimits.of(scenario.robot, self.fraction * SLOWER**self.refused, 2.0 * self.dt)
+        checker.keep(margin)
+        limits = EdgeLimits.of(scenario.robot, FRACTION * SLOWER**self.refused, 2.0 * self.dt)
         q0 = scenario.start
         horizon = self._horizon(limits, q0, level)
         search = SpaceTimeSearch(checker, limits, rng, self.timed, horizon, STEP)
@@ -120,8 +116,8 @@ class Engine:
         Q, T = shortcut(checker, Q, T, rng, SHORTCUTS, expired)
         if not self.timed:
             T = timed(Q, limits)
-        if self.fixed:
-            T = T * (self.latest / T[-1]) if T[-1] <= self.latest and not self.timed else T
+        if self.fixed and not self.timed and T[-1] <= self.latest:
+            T = T * (self.latest / T[-1])  # a static world's motion stretched to the duration
         q = waypoints(Q, T, self.dt)
         if len(q) - 1 > round(self.latest / self.dt):
             why = f"the path found needs {T[-1]:.2f} s, more than the plan may last"
@@ -161,6 +157,4 @@ def engine_backend(scenario: Scenario, backend) -> KernelBackend:
     world (the engine always searches on compiled checks; the plan is checked on ``backend``)."""
     if isinstance(backend, KernelBackend):
         return backend
-    from deplan.planning.scenario_backend import scenario_backend
-
     return scenario_backend(scenario, "kernel")

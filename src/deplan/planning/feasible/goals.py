@@ -3,7 +3,7 @@
 A joint goal is its one configuration.  A position or pose goal has many: IK (the one
 compiled solver, :func:`deplan.planning.ik.solve_pose_ik_batch`) from the start and
 ``restarts`` random configurations at once, the solutions within tolerance kept when they
-are distinct (more than ``DISTINCT`` rad apart on some joint), nearest the start first.  In
+are distinct (:func:`~deplan.planning.ik.distinct_rows`), nearest the start first.  In
 a static world only those clear of the obstacles by the margin are kept; with moving
 obstacles a configuration may be blocked now and free later, so the search checks each
 at its arrival time.
@@ -15,7 +15,7 @@ import numpy as np
 
 from deplan.config.scenario import Scenario
 from deplan.planning.feasible.checker import Checker
-from deplan.planning.ik import DISTINCT, pose_kinematics, solve_pose_ik_batch
+from deplan.planning.ik import distinct_rows, pose_kinematics, solve_pose_ik_batch
 
 #: random IK starts for a position or pose goal
 RESTARTS = 256
@@ -46,10 +46,7 @@ def goal_configurations(
         if spec.rotation is not None:
             good &= angles <= spec.orientation_tolerance * 0.1
         order = np.argsort(np.abs(Q - q0).max(axis=1))
-        found = list(known)
-        for q in Q[order][good[order]]:
-            if all(np.abs(q - other).max() > DISTINCT for other in found):
-                found.append(q)
+        found = distinct_rows(Q[order][good[order]], known)
     if not checker.moving and len(found) > len(known):
         fresh = found[len(known) :]
         free = checker.free(np.array(fresh), np.zeros(len(fresh)))
