@@ -68,6 +68,20 @@ class OnlineOptions:
         doc="age of a reading when the planner gets it (at most 10 s, a replan period's "
         "bound)",
     )
+    certify: bool = option(
+        True,
+        "boolean",
+        doc="adopt only proposals whose brake keeps the safety margin from every obstacle's "
+        "reachable set (the safety certificate, docs/online.md); false: the prediction alone",
+    )
+    max_obstacle_speed: float = option(
+        0.5, "number", minimum=0.0, maximum=100.0, unit="m/s",
+        doc="the speed no obstacle exceeds: the certificate's assumption (at most 100 m/s)",
+    )
+    noise_bound: float | None = option(
+        None, "number", minimum=0.0, maximum=10.0, optional=True, unit="m",
+        doc="the most an observed centre is off (derived: 5 noise_m; at most 10 m)",
+    )
     predictor: str = option(
         "constant-velocity",
         "choice",
@@ -162,6 +176,12 @@ class OnlineOptions:
                     f"at most {most} ticks of replan_period = {self.replan_period:g} s, "
                     f"{most * self.replan_period:g} s (raise replan_period)",
                 )
+
+    @property
+    def reach_noise(self) -> float:
+        """The certificate's noise bound (m): ``noise_bound``, or 5 ``noise_m`` (a 3-D
+        Gaussian error of per-axis std ``noise_m`` exceeds it with probability 1.5e-5)."""
+        return 5.0 * self.noise_m if self.noise_bound is None else self.noise_bound
 
     @property
     def tick_budget(self) -> float:

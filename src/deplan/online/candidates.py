@@ -11,6 +11,7 @@ obstacle pair and self pair (the backend's ``min_clearance``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +19,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from deplan.backends.base import Backend
 from deplan.online.bspline import basis
+from deplan.online.certificate import Certificate, branch
 
 
 @dataclass(frozen=True, eq=False)
@@ -26,7 +28,8 @@ class TickProblem:
     ``(3, nq)``, the time ``t_next`` (s) at which a new motion would start (``t_(k+1)``), the
     tick ``period`` (s), the largest step change a tick (``change``, rad), the predicted
     obstacle centres (``predict(times) -> (S, J, 3)``), the backend, and
-    ``samples`` per tick."""
+    ``samples`` per tick; the loop's safety ``certificate`` (None: off); how long (s) a
+    candidate's rest is checked against the prediction after its motion (``hold``)."""
 
     backend: Backend
     prefix: np.ndarray
@@ -35,6 +38,8 @@ class TickProblem:
     change: np.ndarray
     predict: object
     samples: int
+    certificate: Certificate | None = None
+    hold: float = 0.0
 
     def windows(self, new: np.ndarray) -> np.ndarray:
         """The four control points of each segment of candidates ``new`` ``(N, M, nq)``:
@@ -66,10 +71,26 @@ class TickProblem:
         return tuple(out)
 
     def clearance(self, new: np.ndarray) -> np.ndarray:
-        """The smallest predicted clearance (m) along each candidate's motion, ``(N,)``."""
+        """The smallest predicted clearance (m) along each candidate's motion and, at its
+        rest, for ``hold`` seconds more (one sample a tick: a plan does not stop where an
+        obstacle is predicted to run into the arm), ``(N,)``."""
         times, Q = self.sample(new)
+        ticks = math.ceil(self.hold / self.period - 1e-9)
+        if ticks > 0:
+            end = self.t_next + (new.shape[1] + 2) * self.period  # at rest from here
+            times = np.append(times, end + np.arange(ticks) * self.period)
+            Q = np.concatenate([Q, np.broadcast_to(new[:, -1], (ticks, *new[:, -1].shape))])
         centers = self.predict(times)
-        return self.backend.min_clearance(Q, centers).min(axis=0)
+        return self.backend.min_clearance(np.ascontiguousarray(Q), centers).min(axis=0)
+
+    def certified(self, new: np.ndarray) -> np.ndarray:
+        """A sound lower bound (m) of the reachable clearance of each candidate's branch (its
+        first point, then the brake: :mod:`deplan.online.certificate`), sampled
+        ``samples`` times a tick, ``(N,)``; ``+inf`` without a certificate."""
+        if self.certificate is None:
+            return np.full(len(new), np.inf)
+        motion = branch(new, self.prefix[-1], self.change)
+        return self.certificate.bound(self.prefix, motion, self.t_next, self.period, self.samples)
 
     def limit_excess(self, new: np.ndarray) -> np.ndarray:
         """How far (rad) each candidate's points leave the joint limits, ``(N,)`` (0: within;

@@ -20,6 +20,7 @@ motion's continuation) is a member of the first population.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +47,8 @@ class Proposal:
     rest_error: float
     history: np.ndarray
     limit_excess: float = 0.0
+    #: the sampled lower bound (m) of its branch's reachable clearance (the certificate)
+    certified: float = math.inf
 
 
 class GreedyCost:
@@ -70,13 +73,18 @@ class GreedyCost:
         kinetic = backend.kinetic_energy(X, (X - self.x_prev) / T)
         distance = self.goal_cost(X)
         clearance = self.problem.clearance(new)
+        certified = self.problem.certified(new)
         excess = self.problem.limit_excess(new)
         L = self.length_scale
-        penalty = violation_penalty(opts.safety_margin - clearance, opts.penalty, L)
+        worst = np.minimum(clearance, certified)
+        penalty = violation_penalty(opts.safety_margin - worst, opts.penalty, L)
         penalty += violation_penalty(excess, opts.penalty, L)
         cost = paper_step_cost(opts, self.energy_scale, L, potential, kinetic, distance)
         cost += penalty
-        return {"cost": cost, "clearance": clearance, "excess": excess, "new": new}
+        return {
+            "cost": cost, "clearance": clearance, "certified": certified, "excess": excess,
+            "new": new,
+        }  # fmt: skip
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         return self.terms(X)["cost"]
@@ -117,6 +125,7 @@ def plan_greedy_step(
         rest_error=float(rest_error(new[-1])),
         history=np.asarray(result.history),
         limit_excess=float(terms["excess"][0]),
+        certified=float(terms["certified"][0]),
     )
 
 

@@ -38,6 +38,7 @@ from deplan.config.scenario import Scenario
 from deplan.motion.trajectory import rnea
 from deplan.online import bspline
 from deplan.online.candidates import TickProblem
+from deplan.online.certificate import Certificate, branch
 from deplan.online.greedy_step import Proposal
 from deplan.online.sensor import Observation, Predictor, Sensor
 from deplan.optimize.options import DEOptions
@@ -67,6 +68,9 @@ class Tick:
     clearance: float
     evaluations: int
     rest_error: float
+    #: the adoption check's lower bound (m) of the proposal's branch's reachable clearance
+    #: (nan: not checked: no certificate, an overrun, a refusal before it, an arrival)
+    certified: float = math.nan
 
     @property
     def prediction_error(self) -> np.ndarray:
@@ -125,6 +129,16 @@ class Simulation:
         spec = scenario.goal_spec
         self.extra = None if spec.is_position_only else goal_term(pose_kinematics(robot), spec)
         self.state = LoopState([scenario.start.copy() for _ in range(4)])
+        margin = scenario.options.cost.safety_margin
+        self.certificate = (
+            Certificate(self.backend, options.max_obstacle_speed, options.reach_noise, margin)
+            if options.certify
+            else None
+        )
+        #: the last certified motion (all its control points, to rest): the arm's fallback
+        self.fallback = list(self.state.points)
+        #: readings off the truth by more than the noise bound
+        self.noise_exceeded = 0
         self._target: tuple[int, np.ndarray | None] = (-1, None)
         self._branches: list[np.ndarray] | None = None
         self._began = time.perf_counter()
@@ -155,6 +169,8 @@ class Simulation:
             self.change,
             self.predictor.at,
             self.options.samples_per_tick,
+            self.certificate,
+            self.options.horizon if self.certificate is not None else 0.0,
         )
 
     def target(self, k: int) -> np.ndarray:
@@ -229,8 +245,13 @@ class Simulation:
         t = k * self.period
         points = self.state.points
         points.extend([points[-1]] * max(0, k + 5 - len(points)))  # rests past its end
+        fallback = self.fallback
+        fallback.extend([fallback[-1]] * max(0, len(points) - len(fallback)))
         observation = self.sensor.observe(t, self.rng)
         self.predictor.update(observation)
+        if self.certificate is not None:
+            self.certificate.observe(observation.centers, observation.t_obs, observation.seen)
+            self.count_noise(observation)
         predicted, true = self.predictor.at(t)[0], self.truth.at(t)[0]
         if self.state.arrived and getattr(self.planner, "final_on_arrival", True):
             record = dict(
@@ -245,6 +266,13 @@ class Simulation:
         else:
             record = self.replan(k)
         self.state.ticks.append(Tick(t, observation, predicted, true, **record))
+
+    def count_noise(self, observation: Observation) -> None:
+        """Count the readings whose centre is off the truth by more than the noise bound
+        (the certificate's assumption)."""
+        true = self.truth.at(observation.t_obs)[0]
+        off = np.linalg.norm(observation.centers - true, axis=1)[observation.seen]
+        self.noise_exceeded += int((off > self.options.reach_noise).sum())
 
     def replan(self, k: int) -> dict:
         opts = self.options
@@ -261,20 +289,53 @@ class Simulation:
             rest_error=proposal.rest_error,
         )
         if record["overrun"]:
-            return record | {"status": "overrun"}
+            return record | {"status": "overrun"} | self.fall_back(k)
         margin = self.scenario.options.cost.safety_margin
         feasible = proposal.clearance >= margin and proposal.limit_excess <= 0
         if not feasible:
             better = proposal.limit_excess <= 0 and proposal.clearance > self.committed_clearance(k)
             if not better:
-                return record | {"status": "braking"}
+                return record | {"status": "braking"} | self.fall_back(k)
         if not self.within_box(k, proposal.points) or not self.within_effort(k, proposal.points):
-            return record | {"status": "braking"}
-        self.state.points[k + 4 :] = list(proposal.points)
+            return record | {"status": "braking"} | self.fall_back(k)
         arrived = feasible and proposal.rest_error <= self.scenario.options.goal_tolerance
+        final = arrived and getattr(self.planner, "final_on_arrival", True)
+        certified = self.certify(k, proposal.points, whole=final)
+        record["certified"] = certified
+        if certified < margin:
+            return record | {"status": "uncertified"} | self.fall_back(k)
+        self.adopt(k, proposal.points, final)
         self.state.arrived = arrived
         status = "arrived" if arrived else ("planned" if feasible else "evading")
         return record | {"status": status, "target": proposal.points[0].copy()}
+
+    def certify(self, k: int, new: np.ndarray, whole: bool = False) -> float:
+        """The adoption check's lower bound (m) of the reachable clearance of the branch of
+        ``new`` (the points from ``C_(k+4)``), or of the whole of ``new`` when ``whole`` (a
+        final arrival: nothing is replanned after it); ``+inf`` without a certificate."""
+        if self.certificate is None:
+            return math.inf
+        prefix = np.array(self.state.points[k + 1 : k + 4])
+        change = self.change
+        motion = new[None] if whole else branch(new[None], prefix[-1], change)
+        return float(self.certificate.bound(prefix, motion, (k + 1) * self.period, self.period)[0])
+
+    def adopt(self, k: int, new: np.ndarray, final: bool) -> None:
+        """Commit ``new`` from ``C_(k+4)``; its branch (all of it when ``final``) becomes the
+        fallback."""
+        points = self.state.points
+        points[k + 4 :] = list(new)
+        if self.certificate is not None:
+            tail = new if final else branch(new[None], points[k + 3], self.change)[0]
+            self.fallback = points[: k + 4] + list(tail)
+
+    def fall_back(self, k: int) -> dict:
+        """With a certificate, the arm follows its last certified motion from ``C_(k+4)`` on
+        (the points before are the same: every adopted motion starts on it).  Returns no
+        fields (it merges into a tick's record)."""
+        if self.certificate is not None:
+            self.state.points[k + 4 :] = self.fallback[k + 4 :]
+        return {}
 
     def run(self, on_tick: Callable[[int, int], None] | None = None) -> LoopState:
         """Tick until the arm rests at the goal or the deadline passes; ``on_tick(k, last)``

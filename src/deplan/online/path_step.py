@@ -82,13 +82,18 @@ class MotionCost:
         distance = self.sim.goal_cost(new.reshape(-1, nq)).reshape(N, M).sum(axis=1)
         distance = distance * problem.period / PROGRESS_TIME  # m s over PROGRESS_TIME
         clearance = problem.clearance(new)
+        certified = problem.certified(new)
         excess = problem.limit_excess(new)
         L, opts = self.length_scale, self.opts
         penalty = violation_penalty(opts.safety_margin - clearance, opts.penalty, L)
+        penalty += violation_penalty(opts.safety_margin - certified, opts.penalty, L)
         penalty += violation_penalty(excess, opts.penalty, 1.0)  # rad over 1 rad
         penalty += np.where(effort > 1.0, opts.penalty * effort, 0.0)
         cost = energy / self.energy_scale + opts.w_distance * distance / L + penalty
-        return {"cost": cost, "clearance": clearance, "excess": excess, "energy": energy}
+        return {
+            "cost": cost, "clearance": clearance, "certified": certified, "excess": excess,
+            "energy": energy,
+        }  # fmt: skip
 
 
 class PathPlanner:
@@ -173,4 +178,5 @@ class PathPlanner:
             rest_error=float(sim.rest_error(batch[best, -1])),
             history=np.asarray(result.history),
             limit_excess=float(terms["excess"][best]),
+            certified=float(terms["certified"][best]),
         )

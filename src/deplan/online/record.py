@@ -23,6 +23,7 @@ from deplan.motion.energy import EnergyReport, energy_model, mechanical_power, s
 from deplan.motion.metrics import MotionMetrics, end_effector_path
 from deplan.motion.trajectory import DEFAULT_RATE_HZ, Trajectory, rnea
 from deplan.online import bspline
+from deplan.online.sensor import true_velocities
 from deplan.planning.result import Plan
 from deplan.planning.scenario_backend import floor_contact_of, step_energies
 
@@ -151,10 +152,33 @@ def build_run(sim, state, began: float, elapsed: float) -> OnlineRun:
             s: sum(t.status == s for t in ticks) for s in sorted({t.status for t in ticks})
         },
         "simulation_time_s": elapsed,
+        **assumptions(sim, trajectory.t),
     }
     message = _message(status, summary, options)
     plan = _as_plan(sim, state, Q, trajectory, status, message, energy, elapsed)
     return OnlineRun(scenario, options, ticks, points[: rest + 3], plan, summary)
+
+
+def assumptions(sim, times: np.ndarray) -> dict[str, Any]:
+    """Whether the certificate's assumptions held over the run (``docs/online.md``): the
+    speed bound (m/s), the observed obstacles' top true speed at the executed motion's
+    sample ``times`` (m/s), and the readings whose centre was off by more than the noise
+    bound."""
+    options, truth = sim.options, sim.truth
+    seen = ~truth.is_floor
+    top = 0.0
+    if seen.any() and len(times):
+        top = max(float(np.linalg.norm(true_velocities(truth, t)[seen], axis=1).max()) for t in times)
+    return {
+        "certified": options.certify,
+        "max_obstacle_speed_mps": options.max_obstacle_speed,
+        "obstacle_top_speed_mps": top,
+        "noise_bound_m": options.reach_noise,
+        "readings_beyond_noise_bound": int(sim.noise_exceeded),
+        "within_assumptions": bool(
+            top <= options.max_obstacle_speed * (1 + 1e-9) and sim.noise_exceeded == 0
+        ),
+    }
 
 
 def _as_plan(sim, state, Q, trajectory, status, message, energy, elapsed) -> Plan:
@@ -217,6 +241,10 @@ def _as_plan(sim, state, Q, trajectory, status, message, energy, elapsed) -> Pla
 
 
 def _message(status: str, summary: dict, options: OnlineOptions) -> str:
+    return _outcome(status, summary, options) + _beyond(summary)
+
+
+def _outcome(status: str, summary: dict, options: OnlineOptions) -> str:
     moving, resting = summary["collisions_moving"], summary["collisions_at_rest"]
     where = f"{summary['goal_error_m'] * 1000:.2f} mm from the goal"
     if status == "reached":
@@ -227,6 +255,22 @@ def _message(status: str, summary: dict, options: OnlineOptions) -> str:
     if status == "collision":
         return f"the executed motion collides ({moving} while moving, {resting} at rest), {where}"
     return f"goal not reached at rest within the deadline ({options.deadline:g} s): {where}"
+
+
+def _beyond(summary: dict) -> str:
+    """What of the certificate's assumptions did not hold ('' when all did, or it was off)."""
+    if not summary["certified"] or summary["within_assumptions"]:
+        return ""
+    parts = []
+    top, bound = summary["obstacle_top_speed_mps"], summary["max_obstacle_speed_mps"]
+    if top > bound * (1 + 1e-9):
+        parts.append(f"an obstacle moved at {top:.3g} m/s, above max_obstacle_speed = {bound:g} m/s")
+    if summary["readings_beyond_noise_bound"]:
+        parts.append(
+            f"{summary['readings_beyond_noise_bound']} readings were off by more than "
+            f"noise_bound = {summary['noise_bound_m']:g} m"
+        )
+    return "; outside the certificate's assumptions: " + " and ".join(parts)
 
 
 def online_block(run: OnlineRun) -> dict[str, Any]:
@@ -257,6 +301,7 @@ def online_block(run: OnlineRun) -> dict[str, Any]:
             "status": [t.status for t in ticks],
             "evaluations": [t.evaluations for t in ticks],
             "clearance_predicted_m": _floats([t.clearance for t in ticks]),
+            "certified_lower_bound_m": _floats([t.certified for t in ticks]),
             "rest_goal_error_m": _floats([t.rest_error for t in ticks]),
             "target": [None if t.target is None else _floats(t.target) for t in ticks],
             "observed_centers": per_obstacle([t.observation.centers for t in ticks]),

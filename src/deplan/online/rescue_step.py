@@ -52,7 +52,7 @@ class RescuePlanner:
         distance = float(sim.goal_cost(sim.state.points[k + 3][None])[0])
         if distance < self.best - STALL_PROGRESS:
             self.best, self.progress_at = distance, k
-        if proposal.clearance < sim.scenario.options.cost.safety_margin:
+        if min(proposal.clearance, proposal.certified) < sim.scenario.options.cost.safety_margin:
             return "cornered"
         if k - self.progress_at >= sim.options.stall_ticks:
             return "stalled"
