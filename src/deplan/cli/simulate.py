@@ -96,11 +96,15 @@ def run(args: argparse.Namespace, console: Console) -> int:
     if args.out:
         result.to_json(args.out)
     if args.html:
+        from deplan.io.plan_view import plan_source
+        from deplan.online.record import online_block
         from deplan.viewer import write_html
 
         name = scenario.name or args.scenario.stem
         margin = scenario.options.cost.safety_margin
-        write_html(result.plan, args.html, margin=margin, name=name)
+        source = plan_source(result.plan)  # with the online block: predictions, reachable sets
+        source.document["online"] = online_block(result)
+        write_html(source, args.html, margin=margin, name=name)
     if not args.quiet:
         console.print(summary_table(result))
         for label, path in (("run", args.out), ("html", args.html)):

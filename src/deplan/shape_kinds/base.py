@@ -9,8 +9,10 @@ through an entry reader of :mod:`deplan.world.obstacle_codec`) and written back
 ...``) and packed into the ``dims`` row (:meth:`ShapeKind.dims`, m) -- plus, for a shape of
 variable size, its points (:meth:`ShapeKind.points`, ``ObstacleSet.points``) -- its
 bounding radius, its Coal geometry (for the validator and the Pinocchio backend; ``coal``
-is imported when asked, not with this module) and its viewer geometry (the viewer hands
-in ``meshcat.geometry``, so this layer imports nothing of the viewer).
+is imported when asked, not with this module), its viewer geometry (the viewer hands
+in ``meshcat.geometry``, so this layer imports nothing of the viewer) and how that drawing
+grows by a ball (:meth:`ShapeKind.grown`: the viewer's reachable sets; by default the
+bounding sphere grown, an outer approximation).
 
 Every shape is placed by a centre ``c`` (m) and a rotation ``R`` (world from local): a
 point ``p`` of its local frame is ``c + R p`` in the world.
@@ -143,6 +145,27 @@ class ShapeKind:
         at :attr:`opacity`."""
         return None
 
+    # -- grown by a ball (the viewer's reachable sets) -------------------------------------
+
+    def reach_geometry(
+        self, mg: Any, dims: np.ndarray, points: np.ndarray, plane_offset: np.ndarray | None
+    ) -> tuple[Any, np.ndarray]:
+        """What the viewer draws the shape grown by a ball with (a mesh, drawn shaded), before
+        :meth:`grown`'s scale and shift: ``(geometry, 4x4 transform in the obstacle's
+        frame)``.  By default its bounding sphere (:meth:`bounding_radius`, m)."""
+        return mg.Sphere(self.bounding_radius(dims, points)), np.eye(4)
+
+    def grown(
+        self, dims: np.ndarray, points: np.ndarray, g: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(scale (3,), shift (3,) m)``, in the obstacle's frame, that turn
+        :meth:`reach_geometry` into a drawing of the shape grown by ``g`` >= 0 (m: its
+        Minkowski sum with a ball of radius ``g``), or of a set that holds it.  By default
+        the bounding sphere grown to radius ``R + g``: an outer approximation (exact for a
+        sphere)."""
+        radius = self.bounding_radius(dims, points)
+        return np.full(3, (radius + g) / radius), np.zeros(3)
+
 
 class AxisShape(ShapeKind):
     """A shape of ``radius`` and ``length`` along its local z (the full axis length, m):
@@ -160,3 +183,7 @@ class AxisShape(ShapeKind):
 
     def unpack(self, dims: np.ndarray, rotation: np.ndarray, points: np.ndarray) -> dict[str, Any]:
         return {"radius": float(dims[0]), "length": float(2.0 * dims[1])}
+
+    def reach_geometry(self, mg, dims, points, plane_offset):
+        """Its own drawing, scaled by :meth:`grown`."""
+        return self.viewer_geometry(mg, dims, points, plane_offset)

@@ -54,5 +54,14 @@ class Box(ShapeKind):
     def viewer_geometry(self, mg, dims, points, plane_offset):
         return mg.Box([float(2.0 * d) for d in dims]), np.eye(4)
 
+    def reach_geometry(self, mg, dims, points, plane_offset):
+        return self.viewer_geometry(mg, dims, points, plane_offset)
+
+    def grown(self, dims, points, g):
+        """Each half edge ``h`` grown to ``h + g``: the box that holds the grown box (whose
+        edges and corners are rounded), an outer approximation."""
+        half = np.asarray(dims, dtype=float)
+        return (half + g) / half, np.zeros(3)
+
 
 KIND = Box()

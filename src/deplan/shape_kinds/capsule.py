@@ -26,6 +26,15 @@ class Capsule(AxisShape):
         vertices, faces = capsule_triangles(2.0 * float(dims[1]), float(dims[0]))
         return mg.TriangularMeshGeometry(vertices, faces), np.eye(4)
 
+    def grown(self, dims, points, g):
+        """The capsule's mesh scaled to radius ``r + g`` across and to half length
+        ``L/2 + r + g`` along its axis: it holds the grown capsule (of radius ``r + g``, as
+        long; its straight part is drawn a little longer, its caps as flatter half
+        ellipsoids), an outer approximation."""
+        r, half = float(dims[0]), float(dims[1])
+        across = (r + g) / r
+        return np.array([across, across, (half + r + g) / (half + r)]), np.zeros(3)
+
 
 def capsule_triangles(length: float, radius: float, segments: int = 24) -> tuple[Any, Any]:
     """A capsule along z, centred on the origin: a cylinder of ``length`` capped by half

@@ -29,5 +29,11 @@ class Cylinder(AxisShape):
     def viewer_geometry(self, mg, dims, points, plane_offset):
         return mg.Cylinder(2.0 * float(dims[1]), float(dims[0])), Y_TO_Z.copy()
 
+    def grown(self, dims, points, g):
+        """Radius ``r + g`` and half length ``L/2 + g``: the cylinder that holds the grown
+        one (whose rims are rounded), an outer approximation."""
+        across = (float(dims[0]) + g) / float(dims[0])
+        return np.array([across, across, (float(dims[1]) + g) / float(dims[1])]), np.zeros(3)
+
 
 KIND = Cylinder()

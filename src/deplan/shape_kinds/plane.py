@@ -70,5 +70,13 @@ class Plane(ShapeKind):
         T[:3, 3] = [u, v, -PLANE_THICKNESS / 2.0]
         return slab, T
 
+    def reach_geometry(self, mg, dims, points, plane_offset):
+        return self.viewer_geometry(mg, dims, points, plane_offset)
+
+    def grown(self, dims, points, g):
+        """The half-space grown by ``g`` is the one whose plane is ``g`` farther out along the
+        normal: the slab shifted by ``g`` (exact)."""
+        return np.ones(3), np.array([0.0, 0.0, float(g)])
+
 
 KIND = Plane()

@@ -11,10 +11,11 @@ from __future__ import annotations
 import base64
 import html
 import textwrap
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 
-from deplan.viewer.palette import Palette
+from deplan.viewer.palette import RGB, Palette
 from deplan.viewer.windows import RecordingWindow, ViewerError
 
 #: characters per line of the legend's caption (about 420 px of its font)
@@ -73,9 +74,9 @@ def viewer_script() -> str:
         raise ViewerError(f"meshcat's viewer script is missing: {path}: {exc}") from None
 
 
-def _rgb_css(rgb: tuple[float, float, float]) -> str:
+def _rgb_css(rgb: RGB, opacity: float = 1.0) -> str:
     r, g, b = (round(255 * c) for c in rgb)
-    return f"rgb({r}, {g}, {b})"
+    return f"rgb({r}, {g}, {b})" if opacity >= 1.0 else f"rgba({r}, {g}, {b}, {opacity:g})"
 
 
 def legend_html(
@@ -86,28 +87,32 @@ def legend_html(
     capsules: bool,
     robot_colored: bool,
     obstacles: bool = True,
+    extra: Sequence[tuple[RGB, float, str]] = (),
 ) -> str:
     """The legend's HTML: the caption (wrapped at ``CAPTION_WIDTH`` characters) and one
     swatch per colour (the robot's only when
     deplan coloured it, as meshes with their own colours need none; the obstacles' only
-    when there are some)."""
-    items = []
+    when there are some), then ``extra``'s ``(colour, opacity, text)`` after the obstacles'
+    (a closed-loop run's reachable sets and predictions)."""
+    items: list[tuple[RGB, float, str]] = []
     if robot_colored:
-        items.append((palette.robot, "robot (collision capsules)" if capsules else "robot"))
+        items.append((palette.robot, 1.0, "robot (collision capsules)" if capsules else "robot"))
     if obstacles:
         items += [
-            (palette.obstacle, "obstacle"),
-            (palette.warning, f"obstacle within the {margin * 1000:.0f} mm safety margin"),
+            (palette.obstacle, 1.0, "obstacle"),
+            (palette.warning, 1.0, f"obstacle within the {margin * 1000:.0f} mm safety margin"),
         ]
+    items += list(extra)
     items += [
-        (palette.goal, "goal"),
-        (palette.path, "end-effector path, a dot per waypoint"),
+        (palette.goal, 1.0, "goal"),
+        (palette.path, 1.0, "end-effector path, a dot per waypoint"),
     ]
     # the caption wrapped, so that the legend keeps to the page's corner, clear of the scene
     rows = [f"<b>{html.escape(line)}</b>" for line in textwrap.wrap(caption, CAPTION_WIDTH)]
     rows += [
-        f'<span class="swatch" style="background: {_rgb_css(rgb)}"></span>{html.escape(text)}'
-        for rgb, text in items
+        f'<span class="swatch" style="background: {_rgb_css(rgb, opacity)}"></span>'
+        f"{html.escape(text)}"
+        for rgb, opacity, text in items
     ]
     return "<br>".join(rows)
 

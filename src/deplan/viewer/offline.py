@@ -15,6 +15,7 @@ from deplan.io.plan_record import PlanFile
 from deplan.io.plan_view import PlanSource, plan_source
 from deplan.planning.result import Plan
 from deplan.viewer.html import legend_html, page, write_page
+from deplan.viewer.run_ticks import RunTicks
 from deplan.viewer.scene import PlanScene, visualizer
 from deplan.viewer.windows import RecordingWindow
 from deplan.world.clearance_kinds import describe_recorded
@@ -64,7 +65,8 @@ def scene_obstacles(source: PlanSource) -> ObstacleSet:
 def make_scene(
     source: PlanSource, *, collision: bool = False, margin: float | None = None
 ) -> PlanScene:
-    """The :class:`PlanScene` of a plan (its robot, goal, obstacles and floor)."""
+    """The :class:`PlanScene` of a plan (its robot, goal, obstacles and floor; a closed-loop
+    run's ticks: its predictions and reachable sets)."""
     return PlanScene(
         source.robot(),
         scene_obstacles(source),
@@ -73,6 +75,7 @@ def make_scene(
         source.margin if margin is None else margin,
         collision=collision,
         goal_rotation=goal_rotation(source.document),
+        run_ticks=RunTicks.of(source.document),
     )
 
 
@@ -132,6 +135,7 @@ def plan_html(
         capsules=scene.shows_capsules,
         robot_colored=scene.robot_colored,
         obstacles=len(scene.drawn) > 0,
+        extra=() if scene.run_view is None else scene.run_view.legend(),
     )
     if at_time is None and not autoplay:
         at_time = 0.0  # paused at the start, its time slider live at once

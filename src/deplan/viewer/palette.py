@@ -14,6 +14,8 @@ class Palette:
     robot: RGB = (0.30, 0.42, 0.62)
     obstacle: RGB = (0.96, 0.58, 0.10)
     warning: RGB = (0.86, 0.06, 0.06)
+    #: an online run's predicted obstacles (wireframes): a darker obstacle colour
+    predicted: RGB = (0.55, 0.30, 0.02)
     goal: RGB = (0.10, 0.72, 0.25)
     path: RGB = (0.55, 0.12, 0.70)
     floor: RGB = (0.62, 0.64, 0.68)

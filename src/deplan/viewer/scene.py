@@ -13,6 +13,9 @@ The scene, in the plan's world frame (m):
 * the floor (a plane flagged ``is_floor``) as the floor grid at its height, never in
   the warning colour: the links that stand on it touch it;
 * the end-effector path as a line with a mark at each waypoint;
+* for a closed-loop run (a plan file with an ``online`` block), each observed obstacle
+  where the planner predicted it, as a wireframe, and with a speed bound its reachable set
+  since the last observation, translucent (:mod:`~deplan.viewer.run_view`);
 * an animation (meshcat's ``set_animation``, which gives play/pause/scrub in its
   panel) in which the arm and the obstacles move together at the plan's times; a
   keyframed obstacle has an animation key at each of its key times too, so that
@@ -54,6 +57,8 @@ from deplan.viewer.framing import (
 from deplan.viewer.meshcat_compat import Animation, meshcat, mg
 from deplan.viewer.obstacle_view import ObstacleView
 from deplan.viewer.palette import PALETTE, Palette, hex_color
+from deplan.viewer.run_ticks import RunTicks
+from deplan.viewer.run_view import RunView
 from deplan.viewer.shapes import capsule_mesh, phong, translation
 from deplan.viewer.timeline import (
     ANIMATION_RATE,
@@ -115,7 +120,7 @@ class PlanScene:
     floor grid at its height.  ``margin`` (m) is the safety margin: an obstacle (other
     than the floor) is drawn in the warning colour while the arm is closer to it than
     that.  ``collision`` draws the collision capsules instead of the URDF's visual
-    geometry.
+    geometry.  ``run_ticks`` (a closed-loop run's) adds its predictions and reachable sets.
     """
 
     def __init__(
@@ -129,6 +134,7 @@ class PlanScene:
         collision: bool = False,
         palette: Palette = PALETTE,
         goal_rotation: np.ndarray | None = None,
+        run_ticks: RunTicks | None = None,
     ) -> None:
         self.robot = robot
         #: the goal's orientation (3x3, world from end effector) for a pose goal, else None
@@ -153,6 +159,8 @@ class PlanScene:
         self.drawn = self.obstacle_view.drawn
         #: Height (m) of the floor plane, None when the obstacles hold no floor.
         self.floor_height = self.obstacle_view.floor_height
+        #: A closed-loop run's predictions and reachable sets, None for a plan.
+        self.run_view = None if run_ticks is None else RunView(run_ticks, obstacles, palette, ROOT)
         self.camera: Camera | None = None
         self.offset = np.zeros(3)
         self._floor: np.ndarray | None = None
@@ -231,6 +239,8 @@ class PlanScene:
         self._draw_robot(vis)
         self._draw_goal(vis)
         self.obstacle_view.draw(vis, self.camera.target, duration)
+        if self.run_view is not None:
+            self.run_view.draw(vis, self.camera.target)
         self.show(vis, q, 0.0)
 
     def _draw_robot(self, vis: meshcat.Visualizer) -> None:
@@ -367,4 +377,6 @@ class PlanScene:
                 frame[node].set_transform(T)
         warn = warning_frames(self.obstacle_clearance, self.margin, frames_t, frames_q, t, q)
         self.obstacle_view.animate(anim, vis, frames_t, fps, warn & ~self.obstacles.is_floor)
+        if self.run_view is not None:
+            self.run_view.animate(anim, vis, frames_t, fps)
         return anim

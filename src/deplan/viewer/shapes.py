@@ -8,7 +8,8 @@ world-from-local rotation), as its description says
 mesh along local z; a cylinder ``Cylinder(L, r)`` turned from meshcat's local y onto
 local z; a plane a :data:`PLANE_SIZE` square slab :data:`PLANE_THICKNESS` thick, its top
 face on the plane, translucent, centred on the point of the plane nearest to the scene's
-centre; a point cloud its points, each a dot of its balls' diameter.
+centre; a point cloud its points, each a dot of its balls' diameter.  A ghost (a closed-loop
+run's predicted obstacle, :mod:`~deplan.viewer.run_view`) is the same geometry as a wireframe.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ from deplan.viewer.palette import RGB, hex_color
 __all__ = ["PLANE_OPACITY", "PLANE_SIZE", "PLANE_THICKNESS", "Y_TO_Z"]
 
 _NO_POINTS = np.zeros((0, 3))
+#: Opacity of an obstacle's ghost's wireframe (where the planner predicted it).
+GHOST_OPACITY = 0.8
 
 
 def bounding_radius(kind: int, dims: np.ndarray, points: np.ndarray | None = None) -> float:
@@ -55,6 +58,17 @@ def obstacle_material(kind: int, rgb: RGB, dims: np.ndarray) -> mg.Material:
     shape = kind_of(kind)
     own = shape.viewer_material(mg, hex_color(rgb), np.asarray(dims, dtype=float))
     return own if own is not None else phong(rgb, shape.opacity)
+
+
+def ghost_material(kind: int, rgb: RGB, dims: np.ndarray) -> mg.Material:
+    """The material of an obstacle's ghost (where the planner predicted it), colour ``rgb``:
+    its own (a cloud's points), else a wireframe."""
+    own = kind_of(kind).viewer_material(mg, hex_color(rgb), np.asarray(dims, dtype=float))
+    if own is not None:
+        return own
+    return mg.MeshBasicMaterial(
+        color=hex_color(rgb), wireframe=True, opacity=GHOST_OPACITY, transparent=True
+    )
 
 
 def placement(center: np.ndarray, rotation: np.ndarray) -> np.ndarray:
