@@ -4,8 +4,8 @@ animated with two keys a tick; a plain plan, or a run without a speed bound, dra
 reachable set.
 
 The run is a short one of ``examples/paper_turns.toml`` (1 s deadline, the evaluations
-clock); its ``online.options`` get ``max_obstacle_speed`` and ``noise_bound`` put in here
-(where the loop does not write them).  Every shape's drawing of itself grown by a ball holds
+clock, sensor noise of 4 mm per axis); the loop writes the bounds its certificate assumed
+in ``online.certificate`` (0.5 m/s, the default, and 20 mm, 5 times the noise).  Every shape's drawing of itself grown by a ball holds
 the grown shape (checked with the kernel's distances).
 """
 
@@ -42,9 +42,12 @@ def run_doc(tmp_path_factory):
     """``(folder, document)`` of the run's plan file, with a speed and a noise bound."""
     folder = tmp_path_factory.mktemp("online_view")
     scenario = deplan.load_scenario(EXAMPLES / "paper_turns.toml")
-    run = simulate(scenario, OnlineOptions(deadline=1.0, clock="evaluations"))
+    options = OnlineOptions(deadline=1.0, clock="evaluations", noise_m=NOISE / 5)
+    run = simulate(scenario, options)
     doc = json.loads(run.to_json(folder / "run.json").read_text())
-    doc["online"]["options"].update(max_obstacle_speed=SPEED, noise_bound=NOISE)
+    certificate = doc["online"]["certificate"]
+    assert certificate["max_obstacle_speed"] == SPEED
+    assert certificate["noise_bound"] == pytest.approx(NOISE)
     return folder, doc
 
 
@@ -139,14 +142,14 @@ def test_the_prediction_is_a_wireframe_where_the_planner_put_it(run_doc, run_pag
 def test_no_speed_bound_no_reachable_set_and_a_plain_plan_draws_neither(run_doc):
     folder, doc = run_doc
     unbounded = json.loads(json.dumps(doc))
-    for key in ("max_obstacle_speed", "noise_bound"):
-        del unbounded["online"]["options"][key]
+    unbounded["online"]["certificate"] = None  # what the loop writes with certify = false
     commands, scene, page = _page(folder, unbounded, "unbounded")
     paths = {c["path"] for c in commands}
     assert not any(p.startswith(REACH) for p in paths) and "reachable" not in _legend(page)
     assert f"{PREDICTED}/0/shape" in paths  # the predictions need the online block only
     assert scene.run_view.reachable == []
-    unbounded["online"]["options"]["max_obstacle_speed"] = None  # null: no certificate
+    del unbounded["online"]["certificate"]  # a record from before the certificate
+    unbounded["online"]["options"].pop("max_obstacle_speed", None)
     commands, *_ = _page(folder, unbounded, "null")
     assert not any(c["path"].startswith(REACH) for c in commands)
     plain = {k: v for k, v in doc.items() if k != "online"}

@@ -28,8 +28,7 @@ class TickProblem:
     ``(3, nq)``, the time ``t_next`` (s) at which a new motion would start (``t_(k+1)``), the
     tick ``period`` (s), the largest step change a tick (``change``, rad), the predicted
     obstacle centres (``predict(times) -> (S, J, 3)``), the backend, and
-    ``samples`` per tick; the loop's safety ``certificate`` (None: off); how long (s) a
-    candidate's rest is checked against the prediction after its motion (``hold``)."""
+    ``samples`` per tick; the loop's safety ``certificate`` (None: off)."""
 
     backend: Backend
     prefix: np.ndarray
@@ -39,7 +38,6 @@ class TickProblem:
     predict: object
     samples: int
     certificate: Certificate | None = None
-    hold: float = 0.0
 
     def windows(self, new: np.ndarray) -> np.ndarray:
         """The four control points of each segment of candidates ``new`` ``(N, M, nq)``:
@@ -70,12 +68,11 @@ class TickProblem:
             out.append(values.reshape(M * len(s), N, nq))
         return tuple(out)
 
-    def clearance(self, new: np.ndarray) -> np.ndarray:
+    def clearance(self, new: np.ndarray, hold: float = 0.0) -> np.ndarray:
         """The smallest predicted clearance (m) along each candidate's motion and, at its
-        rest, for ``hold`` seconds more (one sample a tick: a plan does not stop where an
-        obstacle is predicted to run into the arm), ``(N,)``."""
+        rest, for ``hold`` seconds more (one sample a tick), ``(N,)``."""
         times, Q = self.sample(new)
-        ticks = math.ceil(self.hold / self.period - 1e-9)
+        ticks = math.ceil(hold / self.period - 1e-9)
         if ticks > 0:
             end = self.t_next + (new.shape[1] + 2) * self.period  # at rest from here
             times = np.append(times, end + np.arange(ticks) * self.period)

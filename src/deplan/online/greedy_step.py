@@ -11,6 +11,11 @@ limits.  DE minimises the paper's cost over a box, as the offline greedy loop do
 where ``A = n_f (1 + (m - c) / L)`` when the candidate's smallest predicted clearance ``c``
 (its whole motion to rest, :class:`~deplan.online.candidates.TickProblem`) is below the
 safety margin ``m``, plus ``n_f (1 + excess / L)`` when its brake leaves the joint limits.
+With the loop's safety certificate (:mod:`deplan.online.certificate`) two more terms of the
+same form: the predicted clearance of its rest held for ``horizon`` seconds after the brake
+(so the arm does not stop where an obstacle is predicted to run into it), and, weighed
+:data:`CERTIFY_WEIGHT` times, the sampled lower bound of its reachable clearance (a move
+the loop would refuse costs more than one the prediction dislikes).
 The box: ``|x - x_prev| <= v_max T`` (velocity), ``|x - 2 x_prev + C_(k+2)| <= a_max T^2``
 (acceleration) and the joint limits -- hard, by the B-spline's convex hull -- narrowed where
 possible to the braking reach towards the goal configuration (so the arm can stop there,
@@ -31,6 +36,11 @@ from deplan.online.candidates import TickProblem
 from deplan.optimize import de
 from deplan.optimize.options import DEOptions
 from deplan.planning.cost import paper_step_cost, violation_penalty
+
+
+#: how much more an uncertified branch weighs than a predicted violation: a certified move
+#: (away from an obstacle's course) is preferred to one the loop would refuse
+CERTIFY_WEIGHT = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,8 +64,10 @@ class Proposal:
 class GreedyCost:
     """The batched cost of the module docstring for one tick."""
 
-    def __init__(self, problem: TickProblem, goal_cost, cost_options, x_prev, before) -> None:
-        self.problem, self.goal_cost, self.opts = problem, goal_cost, cost_options
+    def __init__(
+        self, problem: TickProblem, goal_cost, cost_options, x_prev, before, hold: float = 0.0
+    ) -> None:
+        self.problem, self.goal_cost, self.opts, self.hold = problem, goal_cost, cost_options, hold
         backend = problem.backend
         self.energy_scale, self.length_scale = cost_options.scales(backend.robot)
         self.x_prev, self.before = x_prev, before
@@ -76,8 +88,13 @@ class GreedyCost:
         certified = self.problem.certified(new)
         excess = self.problem.limit_excess(new)
         L = self.length_scale
-        worst = np.minimum(clearance, certified)
-        penalty = violation_penalty(opts.safety_margin - worst, opts.penalty, L)
+        penalty = violation_penalty(opts.safety_margin - clearance, opts.penalty, L)
+        if self.problem.certificate is not None:
+            held = self.problem.clearance(new, self.hold)
+            penalty += violation_penalty(opts.safety_margin - held, opts.penalty, L)
+            penalty += CERTIFY_WEIGHT * violation_penalty(
+                opts.safety_margin - certified, opts.penalty, L
+            )
         penalty += violation_penalty(excess, opts.penalty, L)
         cost = paper_step_cost(opts, self.energy_scale, L, potential, kinetic, distance)
         cost += penalty
@@ -107,13 +124,14 @@ def plan_greedy_step(
     de_options: DEOptions,
     target: np.ndarray | None,
     rng: np.random.Generator,
+    hold: float = 0.0,
 ) -> Proposal:
     """One tick of the greedy planner (module docstring); ``committed_next`` is the committed
     ``C_(k+4)`` (the previous motion's continuation), ``goal_cost(X) -> (N,)`` the goal
     distance term (m), ``rest_error(q) -> float`` the goal error of a rest configuration."""
     before, x_prev = problem.prefix[1], problem.prefix[2]
     low, high = step_box(problem, before, x_prev, target)
-    cost = GreedyCost(problem, goal_cost, cost_options, x_prev, before)
+    cost = GreedyCost(problem, goal_cost, cost_options, x_prev, before, hold)
     result = de.minimize(cost, low, high, rng, de_options, initial=committed_next[None])
     terms = cost.terms(result.x[None])
     new = terms["new"][0]
@@ -150,4 +168,5 @@ class GreedyPlanner:
             sim.de,
             sim.target(k),
             sim.rng,
+            sim.options.horizon,
         )

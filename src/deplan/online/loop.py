@@ -170,7 +170,6 @@ class Simulation:
             self.predictor.at,
             self.options.samples_per_tick,
             self.certificate,
-            self.options.horizon if self.certificate is not None else 0.0,
         )
 
     def target(self, k: int) -> np.ndarray:

@@ -273,6 +273,14 @@ def _beyond(summary: dict) -> str:
     return "; outside the certificate's assumptions: " + " and ".join(parts)
 
 
+def certificate_block(options: OnlineOptions) -> dict[str, Any] | None:
+    """The bounds the certificate assumed (``max_obstacle_speed`` m/s, ``noise_bound`` m,
+    the derived one filled in), or None when it was off."""
+    if not options.certify:
+        return None
+    return {"max_obstacle_speed": options.max_obstacle_speed, "noise_bound": options.reach_noise}
+
+
 def online_block(run: OnlineRun) -> dict[str, Any]:
     """The ``online`` block (``docs/online.md``)."""
     ticks = run.ticks
@@ -291,6 +299,7 @@ def online_block(run: OnlineRun) -> dict[str, Any]:
         "budget_s": run.options.tick_budget,
         "planner": run.options.planner,
         "options": run.options.as_table(),
+        "certificate": certificate_block(run.options),
         "control_points": _floats(run.points),
         "observed": [bool(s) for s in seen],
         "ticks": {

@@ -83,7 +83,8 @@ class RunTicks:
         if any(a is None for a in arrays) or len({len(a) for a in arrays}) != 1 or not len(t):
             log.warning("the plan's online block is malformed: its ticks are not drawn")
             return None
-        options = block.get("options")
+        # the certificate's own block (the bounds it used, null when it was off) first
+        options = block.get("certificate", block.get("options"))
         return cls(
             t=t,
             t_obs=t_obs,
