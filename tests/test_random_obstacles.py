@@ -13,7 +13,7 @@ from rich.console import Console
 
 import deplan
 from deplan.backends import make_backend
-from deplan.bench import jobs, suites
+from deplan.bench import jobs, resting_clearance, suites
 from deplan.bench import random_obstacles as ro
 from deplan.cli import bench as bench_command
 from deplan.config.planner_options import PlannerOptions
@@ -21,7 +21,7 @@ from deplan.config.scenario import Scenario, tomllib
 from deplan.config.scenario_writer import scenario_to_dict, scenario_to_toml
 from deplan.errors import DeplanError, ScenarioError
 from deplan.validate.world import WorldScene
-from deplan.world.motion import segment_speeds
+from deplan.world.motion import Keyframes, segment_speeds
 
 SPACE = ro.Workspace(center=[0.0, 0.0, 0.5], radius=1.0, keepout=0.15, floor=0.02)
 HORIZON = 35.0
@@ -236,6 +236,9 @@ def test_the_validators_world_takes_these_obstacles(suite):
         (["--families", "random-obstacles", "--obstacles", "2,2"], "2 is given twice"),
         (["--families", "random-obstacles", "--max-speed", "0"], "--max-speed 0.0: expected"),
         (["--families", "random-obstacles", "--max-speed", "nan"], "--max-speed nan: expected"),
+        (["--families", "random-obstacles", "--radius", "0"], "--radius 0.0: expected a radius"),
+        (["--families", "random-obstacles", "--radius", "nan"], "--radius nan: expected a"),
+        (["--families", "paper", "--radius", "0.05"], "--radius 0.05: only the random-obstacles"),
     ],
 )
 def test_generate_flags_are_refused_where_they_mean_nothing(tmp_path, flags, message):
@@ -249,6 +252,83 @@ def test_generate_refuses_counts_and_speed_without_the_family(tmp_path):
         suites.generate(tmp_path, ["arm3dof"], ["paper"], 1, 0, obstacle_counts=[1])
     with pytest.raises(DeplanError, match="max_speed = 0.3: only the random-obstacles"):
         suites.generate(tmp_path, ["arm3dof"], ["paper"], 1, 0, max_speed=0.3)
+    with pytest.raises(DeplanError, match="radius = 0.05: only the random-obstacles and int"):
+        suites.generate(tmp_path, ["arm3dof"], ["paper"], 1, 0, radius=0.05)
+    with pytest.raises(DeplanError, match=re.escape("radius = 0.7: expected a number >= 0.001")):
+        suites.generate(tmp_path, ["arm3dof"], ["random-obstacles"], 1, 0, radius=0.7)
+
+
+def test_the_radius_is_checked():
+    for bad in (0.0005, 0.51, -1.0, True, math.nan, "0.1"):
+        with pytest.raises(DeplanError, match=re.escape(f"random-obstacles: radius = {bad!r}")):
+            ro.RandomObstaclesFamily(radius=bad)
+    for good in (0.001, 0.5):
+        assert ro.RandomObstaclesFamily(radius=good).sphere_radius(None) == good
+
+
+def test_large_fast_spheres_keep_the_start_clear_for_react_time(tmp_path):
+    """--radius 0.05 --max-speed 1.6: the start keeps the margin from every sphere for
+    react_time, by Coal's distances every half millisecond (less what a sphere at 1.6 m/s
+    covers in a quarter of one)."""
+    flags = ["--obstacles", "10", "--max-speed", "1.6", "--radius", "0.05", "--count", "2"]
+    robots = ["--robots", "arm3dof,ur5", "--families", "random-obstacles"]
+    assert run_command("generate", str(tmp_path), *robots, *flags) == 0
+    paths = sorted(tmp_path.glob("*.toml"))
+    assert len(paths) == 4
+    times = np.arange(0.0, 0.5 + 1e-9, 5e-4)
+    for path in paths:
+        s = deplan.load_scenario(path)
+        assert {o.radius for o in s.obstacles} == {0.05} and len(s.obstacles) == 10
+        assert max(o.keyframes.max_speed for o in s.obstacles) <= 1.6 * (1 + 1e-9)
+        backend = make_backend("pinocchio", s.robot, s.obstacle_set.radii)
+        Q = np.broadcast_to(s.start, (len(times), 1, s.robot.nq))
+        clear = backend.clearances(Q, s.obstacle_set.at(times)).min()
+        assert clear >= s.options.cost.safety_margin - 1.6 * 2.5e-4
+        space = ro.RandomObstaclesFamily(radius=0.05).workspace(s.robot, s.options)
+        assert space.floor == pytest.approx(0.05)  # centres 5 cm up: the spheres above it
+        for obstacle in s.obstacles:
+            assert space.contains(fine_samples(obstacle.keyframes, 2e-3), tol=1e-9).all()
+
+
+def test_the_resting_clearance_is_exact_between_samples():
+    """A sphere flying through a capsule between two samples 0.1 s apart: samples see it
+    clear, the exact clearance does not; on a slower, turning course the exact clearance
+    agrees with Coal's distance every 0.1 ms."""
+    robot, _ = suites.suite_robot("arm3dof")
+    ball = make_backend("pinocchio", robot, np.array([0.01]))
+    q = np.array([0.0, 0.5, 0.3])
+    arm = resting_clearance.arm_at_rest(ball, q)
+    A, B = ball.segments(q[None, None])
+    middle = (A[0, 0, 1] + B[0, 0, 1]) / 2  # the upper arm's mid-axis (radius 6 cm)
+    normal = np.cross(B[0, 0, 1] - A[0, 0, 1], [0.0, 0.0, 1.0])
+    normal /= np.linalg.norm(normal)
+    fast = Keyframes([0.0, 1.0], [middle - 2.2 * normal, middle + 1.8 * normal])  # 4 m/s
+    times = np.linspace(0.0, 1.0, 11)  # through the axis at t = 0.55
+    sampled = ball.clearances(np.broadcast_to(q, (11, 1, 3)), fast.at(times)[:, None]).min()
+    exact = resting_clearance.course_clearance(arm, fast, 0.01, 0.0, 1.0)
+    assert sampled > 0.1 and exact == pytest.approx(-0.06 - 0.01, abs=1e-12)
+    slow = Keyframes([0.0, 0.2, 0.5], [middle + 0.3 * normal, middle + [0, 0, 0.4], middle])
+    times = np.arange(0.0, 0.4 + 1e-9, 1e-4)
+    Q = np.broadcast_to(q, (len(times), 1, 3))
+    dense = ball.clearances(Q, slow.at(times)[:, None]).min()
+    exact = resting_clearance.course_clearance(arm, slow, 0.01, 0.0, 0.4)
+    assert dense - 1e-4 <= exact <= dense + 1e-9  # 1 m/s between samples 0.1 ms apart
+    at0 = ball.clearances(q[None, None], slow.at(0.0)[:, None]).min()
+    assert resting_clearance.course_clearance(arm, slow, 0.01, 0.0, 0.0) == pytest.approx(at0)
+
+
+def test_an_impossible_family_is_refused_after_a_bounded_number_of_draws(monkeypatch):
+    robot, backend = suites.suite_robot("arm3dof")
+    options = PlannerOptions(backend=backend)
+    fam = ro.RandomObstaclesFamily(obstacles=3, radius=0.5, react_time=35.0, max_speed=10.0)
+    monkeypatch.setattr(ro, "COURSE_BUDGET", 30)
+    with pytest.raises(DeplanError) as error:
+        fam.draw(robot, np.random.default_rng(0), options)
+    message = str(error.value)
+    assert "\n" not in message and "30 obstacle courses drawn" in message
+    assert "radius = 0.5 m at up to max_speed = 10 m/s" in message
+    with pytest.raises(DeplanError, match="none kept clearance = 2 m from the floor"):
+        ro.RandomObstaclesFamily(clearance=2.0).draw(robot, np.random.default_rng(0), options)
 
 
 def test_generate_from_the_command_line(tmp_path):

@@ -9,13 +9,15 @@ Sizes scale with the arm's reach ``R = Robot.arm_length`` (m).  A scenario of N 
   below ``z = floor + r``.  An obstacle's centre stays in it, so no obstacle runs through
   the base column (which no motion of the arm can dodge) or the floor;
 * each obstacle is a sphere of radius ``r`` (default ``RADIUS_PER_REACH * R``: RPMPLv2's
-  1 cm cube next to its 0.7 m arm, as the sphere round the cube), starting at a point drawn
-  uniformly in the workspace, moving in a straight line at a speed drawn uniformly in
-  ``(0, max_speed]`` in a random direction (uniform on the unit sphere);
+  1 cm cube next to its 0.7 m arm, as the sphere round the cube; a given one lies within
+  :data:`RADIUS_RANGE`), starting at a point drawn uniformly in the workspace, moving in a
+  straight line at a speed drawn uniformly in ``(0, max_speed]`` in a random direction
+  (uniform on the unit sphere);
 * where its course would leave the workspace it turns: a new random direction, the same
   speed, drawn again until it leads at least :data:`MIN_FLIGHT` into the workspace.  The
   point of the turn is computed in closed form (the line meets the sphere, the cylinder or
-  the floor plane), so the keys lie on the boundary and the course never leaves it;
+  the floor plane), so the keys lie on the boundary and the course never leaves it
+  (:mod:`deplan.bench.courses`, which the ``interceptor`` family shares);
 * the true course is written as keyframes (a key at t = 0, one at every turn, one at the
   ``horizon``, 35 s by default; the obstacle then holds still), which an online planner
   must not be shown: it observes the obstacles tick by tick.  ``[online] deadline`` (30 s)
@@ -26,7 +28,12 @@ Sizes scale with the arm's reach ``R = Robot.arm_length`` (m).  A scenario of N 
   configurations keep ``clearance`` (default: the planner's safety margin) from the floor
   and from themselves, and from every obstacle at t = 0 -- the start for the first
   ``react_time`` seconds of the obstacles' courses, so that no obstacle hits the resting
-  arm before a planner could react.  An obstacle failing this is drawn again.
+  arm before a planner could react.  The clearance over that interval is exact (the course
+  is straight between keys: :mod:`deplan.bench.resting_clearance`), so no obstacle,
+  however fast or large, passes through the resting arm between two samples.  An obstacle
+  failing this is drawn again (up to :data:`COURSE_DRAWS` times, then a new start and
+  goal; after ``tries`` of those or :data:`COURSE_BUDGET` courses in all, a one-line
+  DeplanError names the radius, speed and count: generation never loops without end).
 
 Planner options: ``max_steps`` at least ``deadline / dt`` (300 at dt = 0.1 s).
 """
@@ -35,12 +42,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from deplan.backends import make_backend
+from deplan.bench.courses import MIN_FLIGHT as MIN_FLIGHT  # re-exported, as below
+from deplan.bench.courses import TOLERANCE as TOLERANCE
+from deplan.bench.courses import Workspace, course
+from deplan.bench.courses import unit_vector as unit_vector
+from deplan.bench.resting_clearance import arm_at_rest, course_clearance
 from deplan.config.planner_options import PlannerOptions
 from deplan.config.scenario import Scenario
 from deplan.config.world_reader import default_world
@@ -59,114 +72,15 @@ DEFAULT_MAX_SPEED = 0.5  # m/s
 RPMPL_RADIUS = math.sqrt(3.0) / 2.0 * 0.01
 RPMPL_REACH = 0.7
 RADIUS_PER_REACH = RPMPL_RADIUS / RPMPL_REACH
-#: Shortest straight run after a turn (m): a new direction must lead this far inside.
-MIN_FLIGHT = 0.01
-#: How far (m) a point may be outside the workspace and still count as in it.
-TOLERANCE = 1e-9
-
-
-@dataclass(frozen=True)
-class Workspace:
-    """Where the obstacles' centres may be (m): ``|x - center| <= radius``, outside the
-    vertical cylinder ``|x_xy - center_xy| >= keepout``, and ``z >= floor`` (``-inf``: no
-    floor)."""
-
-    center: np.ndarray
-    radius: float
-    keepout: float
-    floor: float = -math.inf
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "center", np.array(self.center, dtype=float))
-        if self.center.shape != (3,) or not np.all(np.isfinite(self.center)):
-            raise DeplanError(f"workspace center = {self.center}: expected 3 finite numbers (m)")
-        if not 0.0 <= self.keepout < self.radius:
-            raise DeplanError(
-                f"workspace keepout = {self.keepout:g} m, radius = {self.radius:g} m: "
-                f"expected 0 <= keepout < radius"
-            )
-        if self.floor >= self.center[2] + self.radius:
-            raise DeplanError(f"workspace floor = {self.floor:g} m: above the whole sphere")
-
-    def contains(self, points: np.ndarray, tol: float = TOLERANCE) -> np.ndarray:
-        """Whether each point ``(..., 3)`` is in the workspace, within ``tol`` (m)."""
-        offset = np.asarray(points, dtype=float) - self.center
-        inside = np.linalg.norm(offset, axis=-1) <= self.radius + tol
-        outside_keepout = np.linalg.norm(offset[..., :2], axis=-1) >= self.keepout - tol
-        return inside & outside_keepout & (offset[..., 2] + self.center[2] >= self.floor - tol)
-
-    def boundary_gap(self, point: np.ndarray) -> float:
-        """Distance (m) from ``point`` (in the workspace) to the nearest of its walls."""
-        offset = np.asarray(point, dtype=float) - self.center
-        return float(
-            min(
-                abs(np.linalg.norm(offset) - self.radius),
-                abs(np.linalg.norm(offset[:2]) - self.keepout),
-                abs(point[2] - self.floor),
-            )
-        )
-
-    def free_flight(self, point: np.ndarray, direction: np.ndarray) -> float:
-        """How far (m) ``point`` can move along the unit ``direction`` before it leaves the
-        sphere, enters the cylinder or reaches the floor: the smallest ``s >= 0`` of
-        ``|p + s d - c| = radius``, ``|(p + s d - c)_xy| = keepout`` (met from outside) and
-        ``p_z + s d_z = floor``; 0 where it would leave at once."""
-        p, d = np.asarray(point, dtype=float) - self.center, np.asarray(direction, dtype=float)
-        b = float(p @ d)
-        s = -b + math.sqrt(max(b * b - (float(p @ p) - self.radius**2), 0.0))  # sphere
-        a, bb = float(d[:2] @ d[:2]), float(p[:2] @ d[:2])
-        disc = bb * bb - a * (float(p[:2] @ p[:2]) - self.keepout**2)
-        if a > 0.0 and bb < 0.0 and disc > 0.0:  # heading for the axis, meets the cylinder
-            s = min(s, (-bb - math.sqrt(disc)) / a)
-        if d[2] < 0.0:
-            s = min(s, (self.floor - point[2]) / d[2])
-        return max(s, 0.0)
-
-    def sample(self, rng: np.random.Generator) -> np.ndarray:
-        """A point drawn uniformly in the workspace (rejection from the sphere)."""
-        for _ in range(10_000):
-            point = self.center + self.radius * rng.uniform() ** (1 / 3) * unit_vector(rng)
-            if self.contains(point, 0.0):
-                return point
-        raise RuntimeError("no point of the workspace in 10000 draws")
-
-
-def unit_vector(rng: np.random.Generator) -> np.ndarray:
-    """A direction drawn uniformly on the unit sphere."""
-    v = rng.normal(size=3)
-    return v / np.linalg.norm(v)
-
-
-def _heading(space: Workspace, point: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """A random direction that leads at least :data:`MIN_FLIGHT` into the workspace."""
-    for _ in range(10_000):
-        direction = unit_vector(rng)
-        if space.free_flight(point, direction) >= MIN_FLIGHT:
-            return direction
-    raise RuntimeError(f"no way into the workspace from {point.tolist()} in 10000 draws")
-
-
-def course(
-    space: Workspace, start: np.ndarray, speed: float, horizon: float, rng: np.random.Generator
-) -> Keyframes:
-    """The keyframed course of an obstacle from ``start`` at ``speed`` (m/s) until
-    ``horizon`` (s): straight runs at that speed, each ending where it would leave
-    ``space`` and turning there to a new random direction (module notes); the last key is
-    at ``horizon``, where the obstacle then stays."""
-    if not speed > 0.0 or not horizon > 0.0:
-        raise DeplanError(f"course speed = {speed}, horizon = {horizon}: expected both > 0")
-    point, t = np.asarray(start, dtype=float), 0.0
-    times, centers = [0.0], [point]
-    while True:
-        direction = _heading(space, point, rng)
-        flight = space.free_flight(point, direction)
-        if t + flight / speed >= horizon:
-            times.append(horizon)
-            centers.append(point + (horizon - t) * speed * direction)
-            return Keyframes(np.array(times), np.array(centers))
-        point, t = point + flight * direction, t + flight / speed
-        times.append(t)
-        centers.append(point)
+#: The radii (m) an obstacle may be given (``radius``, ``--radius``): a millimetre to 0.5 m.
+RADIUS_RANGE = (0.001, 0.5)
+#: Draws of each obstacle's course before a start and goal are given up (``_obstacles``).
+COURSE_DRAWS = 200
+#: Obstacle courses drawn for one scenario, over all its starts and goals, before it is
+#: given up (a count the families' benchmark scenarios stay far below).
+COURSE_BUDGET = 10_000
+#: A course drawn from the random generator: ``draw(rng) -> Keyframes``.
+CourseDraw = Callable[[np.random.Generator], Keyframes]
 
 
 def shoulder_and_base(robot: Robot) -> tuple[np.ndarray, float]:
@@ -186,20 +100,37 @@ def shoulder_and_base(robot: Robot) -> tuple[np.ndarray, float]:
     return shoulder, float(max(reach, default=0.0))
 
 
-def _checked(name: str, value: float, low: float, strict: bool, unit: str) -> None:
+def checked_number(
+    family: str, name: str, value: float, low: float, strict: bool, unit: str
+) -> None:
+    """DeplanError naming ``family``'s field ``name`` unless ``value`` is finite and above
+    ``low`` (``strict``) or at least ``low``."""
     if not (value > low if strict else value >= low) or not math.isfinite(value):
         raise DeplanError(
-            f"{NAME}: {name} = {value!r}: expected a finite number {'>' if strict else '>='} "
+            f"{family}: {name} = {value!r}: expected a finite number {'>' if strict else '>='} "
             f"{low:g} ({unit})"
+        )
+
+
+def checked_radius(radius: float | None, where: str = "") -> None:
+    """DeplanError (its message starting with ``where``) unless ``radius`` is None or a
+    number within :data:`RADIUS_RANGE` (m)."""
+    low, high = RADIUS_RANGE
+    if radius is not None and not (
+        isinstance(radius, (int, float)) and not isinstance(radius, bool) and low <= radius <= high
+    ):
+        raise DeplanError(
+            f"{where}radius = {radius!r}: expected a number >= {low:g} and <= {high:g} (m)"
         )
 
 
 @dataclass(frozen=True)
 class RandomObstaclesFamily:
     """The random-obstacles family (module notes; SI).  ``obstacles`` is the N of the
-    scenarios drawn; ``counts`` the Ns of a suite.  ``radius`` (m), ``keepout`` (m) and
-    ``clearance`` (m) left None are derived from the arm: ``RADIUS_PER_REACH * R``, the
-    base's radius + ``radius`` + the safety margin, and the safety margin."""
+    scenarios drawn; ``counts`` the Ns of a suite.  ``radius`` (m, within
+    :data:`RADIUS_RANGE`), ``keepout`` (m) and ``clearance`` (m) left None are derived from
+    the arm: ``RADIUS_PER_REACH * R``, the base's radius + ``radius`` + the safety margin,
+    and the safety margin."""
 
     name: str = NAME
     obstacles: int = 10
@@ -215,25 +146,28 @@ class RandomObstaclesFamily:
     react_time: float = 0.5
 
     def __post_init__(self) -> None:
+        family = self.name
         for name, value in (("obstacles", self.obstacles), *(("counts", n) for n in self.counts)):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise DeplanError(f"{NAME}: {name} = {value!r}: expected an integer >= 1")
+                raise DeplanError(f"{family}: {name} = {value!r}: expected an integer >= 1")
         if not self.counts:
-            raise DeplanError(f"{NAME}: counts = (): expected at least one obstacle count")
-        _checked("max_speed", self.max_speed, 0.0, True, "m/s")
+            raise DeplanError(f"{family}: counts = (): expected at least one obstacle count")
+        checked_number(family, "max_speed", self.max_speed, 0.0, True, "m/s")
         if self.max_speed > MAX_SPEED:
-            raise DeplanError(f"{NAME}: max_speed = {self.max_speed!r}: expected <= 100 (m/s)")
-        for name in ("radius", "keepout"):
-            if getattr(self, name) is not None:
-                _checked(name, getattr(self, name), 0.0, True, "m")
-        _checked("deadline", self.deadline, 0.0, True, "s")
-        _checked("horizon", self.horizon, self.deadline, False, "s, at least the deadline")
-        _checked("min_travel", self.min_travel, 0.0, False, "fraction of the reach")
+            raise DeplanError(f"{family}: max_speed = {self.max_speed!r}: expected <= 100 (m/s)")
+        checked_radius(self.radius, f"{family}: ")
+        if self.keepout is not None:
+            checked_number(family, "keepout", self.keepout, 0.0, True, "m")
+        checked_number(family, "deadline", self.deadline, 0.0, True, "s")
+        checked_number(
+            family, "horizon", self.horizon, self.deadline, False, "s, at least the deadline"
+        )
+        checked_number(family, "min_travel", self.min_travel, 0.0, False, "fraction of the reach")
         if not 0.0 <= self.limit_margin < 1.0:
-            raise DeplanError(f"{NAME}: limit_margin = {self.limit_margin!r}: expected in [0, 1)")
+            raise DeplanError(f"{family}: limit_margin = {self.limit_margin!r}: expected in [0, 1)")
         if self.clearance is not None:
-            _checked("clearance", self.clearance, 0.0, False, "m")
-        _checked("react_time", self.react_time, 0.0, False, "s")
+            checked_number(family, "clearance", self.clearance, 0.0, False, "m")
+        checked_number(family, "react_time", self.react_time, 0.0, False, "s")
 
     def label(self) -> str:
         """The family of a scenario as the bench reports group it: ``random-obstacles-n10``."""
@@ -258,6 +192,10 @@ class RandomObstaclesFamily:
         """``options`` with ``max_steps`` raised to cover the deadline."""
         steps = math.ceil(self.deadline / options.dt - 1e-9)
         return dataclasses.replace(options, max_steps=max(options.max_steps, steps))
+
+    def online_table(self) -> dict[str, float]:
+        """The scenarios' ``[online]`` table: the deadline (s)."""
+        return {"deadline": self.deadline}
 
     def description(self, robot: Robot, options: PlannerOptions) -> str:
         """What a scenario's file says about its obstacles (its ``description``)."""
@@ -284,7 +222,9 @@ class RandomObstaclesFamily:
     ) -> tuple[Scenario, np.ndarray]:
         """One scenario (:meth:`draw`) and the goal configuration (rad) it was drawn from:
         its end effector is the goal, and it keeps the clearance from every obstacle at
-        t = 0."""
+        t = 0.  After ``tries`` start and goal pairs (each obstacle drawn up to
+        :data:`COURSE_DRAWS` times for each) or :data:`COURSE_BUDGET` courses, a DeplanError
+        says what could not be met."""
         options = self.planner_options(options)
         space = self.workspace(robot, options)
         clearance = options.cost.safety_margin if self.clearance is None else self.clearance
@@ -294,12 +234,19 @@ class RandomObstaclesFamily:
             fixed = fixed.with_floor(world.floor_height)
         arm = make_backend("pinocchio", robot, fixed, options.cost.safety_margin)
         ball = make_backend("pinocchio", robot, np.array([self.sphere_radius(robot)]))
-        at = fixed.at(0.0)
+        at, pairs, clear_pairs, drawn = fixed.at(0.0), 0, 0, 0
         for _ in range(tries):
+            pairs += 1
             pair = self._start_and_goal(robot, rng)
             if arm.min_clearance(pair[None], at).min() < clearance:
                 continue
-            obstacles = self._obstacles(ball, pair, space, rng, clearance)
+            clear_pairs += 1
+            draw_course = self.course_draw(ball, pair, space, clearance)
+            left = COURSE_BUDGET - drawn
+            obstacles, used = self._obstacles(ball, pair, draw_course, rng, clearance, left)
+            drawn += used
+            if obstacles is None and drawn >= COURSE_BUDGET:
+                break
             if obstacles is None:
                 continue
             scenario = Scenario(
@@ -310,10 +257,30 @@ class RandomObstaclesFamily:
                 options=options,
                 name=self.label(),
                 world=world,
-                online={"deadline": self.deadline},
+                online=self.online_table(),
             )
             return scenario, pair[1].copy()
-        raise RuntimeError(f"no acceptable '{self.label()}' scenario in {tries} draws")
+        raise DeplanError(self._refusal(robot, (pairs, clear_pairs, drawn), clearance))
+
+    def _refusal(self, robot: Robot, counts: tuple[int, int, int], clearance: float) -> str:
+        """Why no scenario was drawn, in one line naming the settings to change; ``counts``
+        are the start and goal pairs drawn, those clear of the floor and of themselves, and
+        the obstacle courses drawn."""
+        pairs, clear_pairs, drawn = counts
+        head = f"{self.label()}: no scenario for '{robot.name}' in {pairs} start and goal draws"
+        if not clear_pairs:
+            return (
+                f"{head}: none kept clearance = {clearance:g} m from the floor and from "
+                f"itself; expected a smaller clearance"
+            )
+        return (
+            f"{head} ({clear_pairs} clear of the floor and itself; {drawn} obstacle courses "
+            f"drawn for them): {self.obstacles} spheres of radius = "
+            f"{self.sphere_radius(robot):.4g} m at up to max_speed = {self.max_speed:g} m/s "
+            f"did not all keep {clearance:g} m from the resting start for react_time = "
+            f"{self.react_time:g} s and from the goal at t = 0; expected a smaller radius, "
+            f"max_speed or obstacle count"
+        )
 
     def _start_and_goal(self, robot: Robot, rng: np.random.Generator) -> np.ndarray:
         """``[q_start, q_goal]`` within the shrunk limits, their end effectors at least
@@ -327,25 +294,46 @@ class RandomObstaclesFamily:
                 return pair
         raise RuntimeError(f"no start and goal {self.min_travel} R apart in 10000 draws")
 
+    def course_draw(self, ball, pair: np.ndarray, space: Workspace, clearance: float) -> CourseDraw:
+        """How one obstacle's course is drawn for the start and goal ``pair`` (rad): a start
+        uniform in ``space``, a speed uniform in ``(0, max_speed]``, then :func:`course`.
+        (``clearance``, m, what the start keeps during ``react_time``, is for families
+        that can tell a course fails before it is whole.)"""
+
+        def draw(rng: np.random.Generator) -> Keyframes:
+            start = space.sample(rng)
+            speed = self.max_speed * (1.0 - rng.uniform())  # in (0, max_speed]
+            return course(space, start, speed, self.horizon, rng)
+
+        return draw
+
     def _obstacles(
-        self, ball, pair: np.ndarray, space: Workspace, rng: np.random.Generator, clearance: float
-    ) -> list[Obstacle] | None:
-        """``obstacles`` spheres, each drawn until it keeps ``clearance`` (m) from the goal
-        configuration at t = 0 and from the start during ``[0, react_time]``; None when one
-        does not after 200 draws."""
+        self,
+        ball,
+        pair: np.ndarray,
+        draw_course: CourseDraw,
+        rng: np.random.Generator,
+        clearance: float,
+        budget: int = COURSE_BUDGET,
+    ) -> tuple[list[Obstacle] | None, int]:
+        """``obstacles`` spheres, each drawn (``draw_course``) until it keeps ``clearance``
+        (m) from the goal configuration at t = 0 and from the start during
+        ``[0, react_time]``, exactly (:mod:`deplan.bench.resting_clearance`), and the number
+        of courses drawn; None when one does not after :data:`COURSE_DRAWS` draws or when
+        ``budget`` courses are drawn."""
         radius = self.sphere_radius(ball.robot)
-        times = np.linspace(0.0, self.react_time, 11)
-        Q = np.broadcast_to(pair, (len(times), 2, ball.robot.nq))
-        out = []
+        start, goal = arm_at_rest(ball, pair[0]), arm_at_rest(ball, pair[1])
+        out, drawn = [], 0
         for _ in range(self.obstacles):
-            for _ in range(200):
-                start = space.sample(rng)
-                speed = self.max_speed * (1.0 - rng.uniform())  # in (0, max_speed]
-                keys = course(space, start, speed, self.horizon, rng)
-                gaps = ball.clearances(Q, keys.at(times)[:, None])[..., 0].min(axis=2)  # (S, 2)
-                if gaps[:, 0].min() >= clearance and gaps[0, 1] >= clearance:
+            for _ in range(min(COURSE_DRAWS, budget - drawn)):
+                keys = draw_course(rng)
+                drawn += 1
+                if (
+                    course_clearance(start, keys, radius, 0.0, self.react_time) >= clearance
+                    and course_clearance(goal, keys, radius, 0.0, 0.0) >= clearance
+                ):
                     out.append(Obstacle(radius=radius, keyframes=keys))
                     break
             else:
-                return None
-        return out
+                return None, drawn
+        return out, drawn

@@ -16,7 +16,10 @@ arm moves -- see :mod:`deplan.bench.scenario_gen`):
   keyframes and stopping, and a moving sphere (:mod:`deplan.bench.world_gen`);
 * ``random-obstacles`` -- N small spheres on straight courses that turn at the workspace's
   walls, for online planning; one set per N, named ``random-obstacles-n<N>-<k>``
-  (:mod:`deplan.bench.random_obstacles`).  Not a default family.
+  (:mod:`deplan.bench.random_obstacles`).  Not a default family;
+* ``interceptor`` -- N spheres in the same workspace flying at exactly the speed bound and
+  re-aimed at the arm every 0.4 s; named ``interceptor-n<N>-<k>``
+  (:mod:`deplan.bench.interceptor`).  Not a default family.
 
 ``mbm`` (MotionBenchMaker problems converted from an archive, :mod:`deplan.bench.mbm`) is
 not drawn: ``deplan bench generate --families mbm --mbm-archive PATH`` converts it.
@@ -29,7 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from deplan.bench.random_obstacles import RandomObstaclesFamily
+from deplan.bench.interceptor import InterceptorFamily
+from deplan.bench.random_obstacles import RandomObstaclesFamily, checked_radius
 from deplan.bench.scenario_gen import PAPER, Family, random_scenario
 from deplan.bench.world_gen import WorldFamily
 from deplan.config.planner_options import PlannerOptions
@@ -51,6 +55,7 @@ FAMILIES: dict[str, AnyFamily] = {
     "table": WorldFamily("table"),
     "shelf": WorldFamily("shelf"),
     "random-obstacles": RandomObstaclesFamily(),
+    "interceptor": InterceptorFamily(),
 }
 #: The families drawn when none are named: the five sphere families of the paper's kind.
 DEFAULT_FAMILIES = ("static", "paper", "fast", "crowded", "blocker")
@@ -77,18 +82,27 @@ def family(name: str) -> AnyFamily:
     return lookup(FAMILIES, name, "scenario family")
 
 
+def obstacle_families() -> tuple[str, ...]:
+    """The families that take an obstacle count, a speed bound and a radius
+    (``--obstacles``, ``--max-speed``, ``--radius``): ``random-obstacles`` and its kin."""
+    return tuple(n for n, f in FAMILIES.items() if isinstance(f, RandomObstaclesFamily))
+
+
 def variants(
-    name: str, counts: list[int] | None = None, max_speed: float | None = None
+    name: str,
+    counts: list[int] | None = None,
+    max_speed: float | None = None,
+    radius: float | None = None,
 ) -> list[tuple[str, tuple[int, ...], AnyFamily]]:
     """``(label, seed key, family)`` of each set of scenarios family ``name`` makes: one of
-    every obstacle count (``counts``, default the family's) for ``random-obstacles``, labelled
-    ``random-obstacles-n<N>`` and keyed ``(N,)`` (at ``max_speed`` m/s when given); the
-    family itself, keyed ``()``, for the others."""
+    every obstacle count (``counts``, default the family's) for the
+    :func:`obstacle_families`, labelled ``<name>-n<N>`` and keyed ``(N,)`` (at ``max_speed``
+    m/s and of ``radius`` m when given); the family itself, keyed ``()``, for the others."""
     fam = family(name)
     if not isinstance(fam, RandomObstaclesFamily):
         return [(name, (), fam)]
-    if max_speed is not None:
-        fam = replace(fam, max_speed=max_speed)
+    given = {"max_speed": max_speed, "radius": radius}
+    fam = replace(fam, **{k: v for k, v in given.items() if v is not None})
     if counts is not None:
         fam = replace(fam, counts=tuple(counts))
     return [(f"{name}-n{n}", (n,), replace(fam, obstacles=n)) for n in fam.counts]
@@ -110,6 +124,7 @@ def generate(
     max_steps: int = 150,
     obstacle_counts: list[int] | None = None,
     max_speed: float | None = None,
+    radius: float | None = None,
 ) -> list[Path]:
     """Write ``count`` scenarios per robot and family into ``out_dir``; returns the files.
 
@@ -119,12 +134,14 @@ def generate(
     ``random-obstacles`` family writes ``<robot>-random-obstacles-n<N>-<k>.toml`` for each
     N of ``obstacle_counts`` (default 1, 2, 5, 10, 20, 50), drawn from
     ``default_rng([seed, r, f, N, k])``, its obstacles at up to ``max_speed`` m/s (default
-    0.5); the two are refused without that family.
+    0.5) and of ``radius`` m (default: the family's, scaled to the arm); ``interceptor``
+    likewise (``<robot>-interceptor-n<N>-<k>.toml``, default N 1, 2, 5, 10, every obstacle
+    at ``max_speed``); the three are refused without one of these families.
     """
     if count < 1:
         raise DeplanError(f"count = {count}: expected >= 1")
-    _check_random_obstacles_only(family_names, obstacle_counts, max_speed)
-    sets = [(f, *v) for f in family_names for v in variants(f, obstacle_counts, max_speed)]
+    _check_obstacle_families(family_names, obstacle_counts, max_speed, radius)
+    sets = [(f, *v) for f in family_names for v in variants(f, obstacle_counts, max_speed, radius)]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -148,15 +165,26 @@ def generate(
     return paths
 
 
-def _check_random_obstacles_only(
-    family_names: list[str], obstacle_counts: list[int] | None, max_speed: float | None
+def _check_obstacle_families(
+    family_names: list[str],
+    obstacle_counts: list[int] | None,
+    max_speed: float | None,
+    radius: float | None,
 ) -> None:
-    """DeplanError when obstacle counts or a speed are given without the family using them."""
-    if "random-obstacles" in family_names:
+    """DeplanError when obstacle counts, a speed or a radius are given without a family
+    using them (:func:`obstacle_families`); a radius outside the families' range."""
+    takers = obstacle_families()
+    if radius is not None:
+        checked_radius(radius)
+    if any(name in takers for name in family_names):
         return
-    for what, value in (("obstacle_counts", obstacle_counts), ("max_speed", max_speed)):
+    for what, value in (
+        ("obstacle_counts", obstacle_counts),
+        ("max_speed", max_speed),
+        ("radius", radius),
+    ):
         if value is not None:
             raise DeplanError(
-                f"{what} = {value!r}: only the random-obstacles family uses it; the families "
-                f"asked for are {', '.join(family_names)}"
+                f"{what} = {value!r}: only the {' and '.join(takers)} families use it; the "
+                f"families asked for are {', '.join(family_names)}"
             )

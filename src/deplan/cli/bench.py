@@ -2,8 +2,9 @@
 
 * ``deplan bench generate OUT [--robots arm3dof,ur5] [--families static,paper,fast,crowded]
   [--count 10] [--seed 0]`` writes seeded scenario files (``--families random-obstacles``
-  also takes ``--obstacles 1,2,5,10,20,50`` and ``--max-speed 0.5``, m/s; ``--families mbm``
-  converts a MotionBenchMaker archive, ``--mbm-archive PATH [--mbm-margin 0.002]``);
+  and ``interceptor`` also take ``--obstacles 1,2,5,10,20,50``, ``--max-speed 0.5``, m/s,
+  and ``--radius``, m; ``--families mbm`` converts a MotionBenchMaker archive,
+  ``--mbm-archive PATH [--mbm-margin 0.002]``);
 * ``deplan bench run SUITE... [--planners deplan,straight] [--seeds 0-9] [--jobs N]
   [--out rows.jsonl] [--executor local|dask] [--scheduler ADDRESS] [--resume]`` runs
   planner x scenario x seed (here, or on a dask cluster), validates every plan, writes one
@@ -24,15 +25,13 @@ from pathlib import Path
 
 from rich.console import Console
 
+from deplan.cli.bench_generate import add_generate, generate
+from deplan.cli.bench_generate import names as _names
 from deplan.cli.common import EXIT_OK, Progress, check_output_dir, check_output_file
 from deplan.errors import DeplanError
 
 NAME = "bench"
 HELP = "generate scenario suites, compare planners, report"
-
-
-def _names(text: str) -> list[str]:
-    return [t.strip() for t in text.split(",") if t.strip()]
 
 
 def seeds(text: str) -> list[int]:
@@ -56,131 +55,9 @@ def seeds(text: str) -> list[int]:
     return values
 
 
-def obstacle_counts(text: str) -> list[int]:
-    """``--obstacles "1,2,5"``: distinct counts >= 1."""
-    try:
-        values = [int(x) for x in _names(text)]
-    except ValueError:
-        values = []
-    if not values or min(values) < 1:
-        raise DeplanError(
-            f"--obstacles {text!r}: expected a comma-separated list of obstacle counts >= 1, "
-            f"e.g. 1,2,5,10,20,50"
-        )
-    twice = sorted({n for n in values if values.count(n) > 1})
-    if twice:
-        raise DeplanError(f"--obstacles {text!r}: {twice[0]} is given twice")
-    return values
-
-
-def _random_obstacles_flags(
-    args: argparse.Namespace, families: list[str]
-) -> tuple[list[int] | None, float | None]:
-    """``--obstacles`` and ``--max-speed`` (None when not given), refused without the
-    random-obstacles family, the only one that uses them."""
-    for flag, value in (("--obstacles", args.obstacles), ("--max-speed", args.max_speed)):
-        if value is not None and "random-obstacles" not in families:
-            raise DeplanError(
-                f"{flag} {value}: only the random-obstacles family uses it; --families is "
-                f"{','.join(families)}"
-            )
-    speed = args.max_speed
-    if speed is not None and not (0.0 < speed <= 100.0):
-        raise DeplanError(f"--max-speed {speed}: expected a speed > 0 and <= 100 (m/s)")
-    counts = None if args.obstacles is None else obstacle_counts(args.obstacles)
-    return counts, speed
-
-
-MBM = "mbm"
-
-
-def _mbm_flags(args: argparse.Namespace, families: list[str]):
-    """The mbm family's options (None without it); its flags refused without it."""
-    from deplan.bench.mbm import MbmOptions
-
-    flags = (
-        ("--mbm-archive", args.mbm_archive),
-        ("--mbm-margin", args.mbm_margin),
-        ("--mbm-time-limit", args.mbm_time_limit),
-    )
-    if MBM not in families:
-        for flag, value in flags:
-            if value is not None:
-                raise DeplanError(
-                    f"{flag} {value}: only the mbm family uses it; --families is "
-                    f"{','.join(families)}"
-                )
-        return None
-    if args.mbm_archive is None:
-        raise DeplanError(
-            "--families mbm needs --mbm-archive PATH (a MotionBenchMaker problems.tar.bz2)"
-        )
-    margin = MbmOptions.margin if args.mbm_margin is None else args.mbm_margin
-    if not (1e-4 <= margin <= 10.0):
-        raise DeplanError(f"--mbm-margin {margin}: expected a margin >= 0.0001 and <= 10 (m)")
-    limit = args.mbm_time_limit
-    if limit is not None and not (0.0 < limit <= 1e6):
-        raise DeplanError(f"--mbm-time-limit {limit}: expected a time > 0 and <= 1e6 (s)")
-    return MbmOptions(margin=margin, time_limit=limit)
-
-
-def _generate_mbm(args: argparse.Namespace, options, console: Console) -> list[Path]:
-    """Convert the archive's problems; print the refusals and where they are written."""
-    from deplan.bench import mbm
-
-    paths, refusals = mbm.generate(args.out, _names(args.robots), args.mbm_archive, options)
-    for refusal in refusals:
-        console.print(f"refused {refusal}", markup=False, soft_wrap=True)
-    console.print(mbm.summary(paths, refusals), markup=False)
-    console.print(f"wrote the refusals to {args.out / mbm.REFUSALS_FILE}", markup=False)
-    return paths
-
-
-def _add_generate(sub) -> None:
-    """``deplan bench generate``'s arguments."""
-    g = sub.add_parser("generate", help="write seeded scenario files")
-    g.add_argument("out", type=Path, help="folder for the scenario files")
-    g.add_argument("--robots", default="arm3dof", help="comma-separated, e.g. arm3dof,ur5,panda")
-    g.add_argument(
-        "--families",
-        help="comma-separated, e.g. static,paper,fast,crowded (default: every family)",
-    )
-    g.add_argument("--count", type=int, default=10, help="scenarios per robot and family")
-    g.add_argument("--seed", type=int, default=0)
-    g.add_argument(
-        "--obstacles",
-        help="random-obstacles only: comma-separated obstacle counts, one set of scenarios "
-        "each (default: 1,2,5,10,20,50)",
-    )
-    g.add_argument(
-        "--max-speed",
-        type=float,
-        help="random-obstacles only: fastest obstacle speed in m/s (default: 0.5)",
-    )
-    g.add_argument(
-        "--mbm-archive",
-        type=Path,
-        metavar="PATH",
-        help="mbm only: a MotionBenchMaker problems.tar.bz2 (VAMP's resources/<arm>/); "
-        "every problem is converted, --count does not apply",
-    )
-    g.add_argument(
-        "--mbm-margin",
-        type=float,
-        metavar="METRES",
-        help="mbm only: the scenarios' [planner.cost] safety_margin in m (default: 0.002)",
-    )
-    g.add_argument(
-        "--mbm-time-limit",
-        type=float,
-        metavar="SECONDS",
-        help="mbm only: the scenarios' [planner] time_limit in s (default: deplan's, 120)",
-    )
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="bench_command", required=True, parser_class=type(p))
-    _add_generate(sub)
+    add_generate(sub)
     r = sub.add_parser("run", help="run planners on scenario files and validate every plan")
     r.add_argument("suite", nargs="+", type=Path, help="scenario files or folders of them")
     r.add_argument(
@@ -355,29 +232,10 @@ def _write_reports(rows: list[dict], args: argparse.Namespace, console: Console)
 
 
 def run(args: argparse.Namespace, console: Console) -> int:
-    from deplan.bench import runner, suites
+    from deplan.bench import runner
 
     if args.bench_command == "generate":
-        check_output_dir("out", args.out)
-        families = list(suites.DEFAULT_FAMILIES) if args.families is None else _names(args.families)
-        counts, max_speed = _random_obstacles_flags(args, families)
-        mbm_options = _mbm_flags(args, families)
-        drawn = [f for f in families if f != MBM]
-        paths = []
-        if drawn:
-            paths += suites.generate(
-                args.out,
-                _names(args.robots),
-                drawn,
-                args.count,
-                args.seed,
-                obstacle_counts=counts,
-                max_speed=max_speed,
-            )
-        if mbm_options is not None:
-            paths += _generate_mbm(args, mbm_options, console)
-        console.print(f"wrote {len(paths)} scenarios to {args.out}")
-        return EXIT_OK
+        return generate(args, console)
     if args.bench_command == "run":
         return _run_suite(args, console)
     rows = []
