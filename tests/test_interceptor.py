@@ -211,10 +211,8 @@ def test_the_files_carry_the_online_table_and_write_back(suite):
     _, paths = suite
     assert [p.name for p in paths] == ["arm3dof-interceptor-n2-000.toml"]
     s = deplan.load_scenario(paths[0])
-    expected = {"deadline": 30.0}
-    if "max_obstacle_speed" in {f.name for f in dataclasses.fields(OnlineOptions)}:
-        expected["max_obstacle_speed"] = SPEED
-    assert s.online == expected
+    assert s.online == {"deadline": 30.0, "max_obstacle_speed": SPEED}
+    assert OnlineOptions.from_table(s.online).max_obstacle_speed == SPEED
     assert s.name == "interceptor-n2-000" and len(s.obstacles) == 2
     assert {o.radius for o in s.obstacles} == {RADIUS}
     assert max(o.keyframes.max_speed for o in s.obstacles) == pytest.approx(SPEED, rel=1e-9)

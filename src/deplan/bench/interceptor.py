@@ -34,13 +34,12 @@ an obstacle failing it drawn again).  An obstacle:
 
 Every segment of the keyframes is flown at ``max_speed`` (to rounding) up to the horizon,
 when the obstacle holds still.  The planner is not told the aim: it observes the spheres
-tick by tick, as in random-obstacles.  Where ``OnlineOptions`` has a
-``max_obstacle_speed`` option, ``[online]`` states the bound.
+tick by tick, as in random-obstacles.  ``[online]`` states the bound,
+``max_obstacle_speed = max_speed``: the assumption of the loop's safety certificate.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -49,7 +48,6 @@ import numpy as np
 from deplan.bench.courses import MIN_FLIGHT, MIN_RUN, Workspace, fly, heading, held_until
 from deplan.bench.random_obstacles import CourseDraw, RandomObstaclesFamily, checked_number
 from deplan.bench.resting_clearance import arm_at_rest, course_clearance, point_clearance
-from deplan.config.online_options import OnlineOptions
 from deplan.config.planner_options import PlannerOptions
 from deplan.errors import DeplanError
 from deplan.motion.profile import trapezoid_time
@@ -59,7 +57,7 @@ from deplan.world.motion import Keyframes
 NAME = "interceptor"
 #: Obstacle counts of a suite when none are given.
 DEFAULT_COUNTS = (1, 2, 5, 10)
-#: The ``[online]`` key of the obstacles' speed bound, written where the loop reads it.
+#: The ``[online]`` key of the obstacles' speed bound (an ``OnlineOptions`` field).
 SPEED_KEY = "max_obstacle_speed"
 #: Start points drawn per course before the approach distance is given up.
 START_DRAWS = 10_000
@@ -188,11 +186,9 @@ class InterceptorFamily(RandomObstaclesFamily):
         checked_number(self.name, "stretch", self.stretch, 0.0, True, "times the fastest move")
 
     def online_table(self) -> dict[str, float]:
-        """The deadline (s), and the speed bound (m/s) where the loop's options take it."""
-        table = super().online_table()
-        if SPEED_KEY in {f.name for f in dataclasses.fields(OnlineOptions)}:
-            table[SPEED_KEY] = self.max_speed
-        return table
+        """The deadline (s) and the speed bound (m/s) the loop's safety certificate
+        assumes: ``max_speed``, exactly what every obstacle flies at."""
+        return {**super().online_table(), SPEED_KEY: self.max_speed}
 
     def description(self, robot: Robot, options: PlannerOptions) -> str:
         """What a scenario's file says about its obstacles (its ``description``)."""
