@@ -165,7 +165,7 @@ def test_suite_scenarios_follow_the_rules(suite):
         s = deplan.load_scenario(path)
         space = fam.workspace(s.robot, s.options)
         margin = s.options.cost.safety_margin
-        assert s.online == {"deadline": 30.0}
+        assert s.online == {"deadline": 30.0, "max_obstacle_speed": fam.max_speed}
         assert s.options.max_steps >= 300 and s.options.dt == 0.1
         assert s.world.floor
         start_ee = make_backend("pinocchio", s.robot, np.zeros(0)).ee_position(s.start[None])[0]

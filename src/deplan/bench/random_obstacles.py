@@ -194,8 +194,9 @@ class RandomObstaclesFamily:
         return dataclasses.replace(options, max_steps=max(options.max_steps, steps))
 
     def online_table(self) -> dict[str, float]:
-        """The scenarios' ``[online]`` table: the deadline (s)."""
-        return {"deadline": self.deadline}
+        """The scenarios' ``[online]`` table: the deadline (s) and the obstacles' speed bound
+        (m/s, what the loop's certificate may assume: the family's ``max_speed``)."""
+        return {"deadline": self.deadline, "max_obstacle_speed": self.max_speed}
 
     def description(self, robot: Robot, options: PlannerOptions) -> str:
         """What a scenario's file says about its obstacles (its ``description``)."""

@@ -196,10 +196,18 @@ class Simulation:
         return min(self._branches, key=lambda q: float(np.abs(q - here).max()))
 
     def spent(self, evaluations: int) -> float:
-        """Compute used so far by this tick's replan (s), by the run's ``clock``."""
+        """The compute a planner's search has used this tick (s), as its budget counts it:
+        ``evaluations * evaluation_cost``, whatever the clock -- a search stops after as many
+        evaluations on every machine, so a seed gives one run; the clock decides overruns
+        only (:meth:`measured`)."""
+        return evaluations * self.options.evaluation_cost
+
+    def measured(self, evaluations: int) -> float:
+        """This tick's compute (s) by the run's ``clock``: wall seconds since the replan
+        began, or the evaluations charged."""
         if self.options.clock == "wall":
             return time.perf_counter() - self._began
-        return evaluations * self.options.evaluation_cost
+        return self.spent(evaluations)
 
     def propose(self, k: int) -> Proposal:
         """The planner's proposal at tick ``k`` (the points from ``C_(k+4)`` on)."""
@@ -277,7 +285,7 @@ class Simulation:
         opts = self.options
         self._began = time.perf_counter()
         proposal = self.propose(k)
-        compute = self.spent(proposal.evaluations)
+        compute = self.measured(proposal.evaluations)
         self.state.histories.append(proposal.history)
         record = dict(
             compute_s=compute,

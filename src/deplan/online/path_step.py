@@ -26,7 +26,8 @@ limits (``e`` the excess fraction).  ``E_s``, ``L``, ``w_D``, ``n_f`` are ``[pla
 The first population holds the previous tick's motion (the committed points from
 ``C_(k+4)``, read as vias), the greedy step's proposal and the straight line to ``g``; the
 greedy proposal and the committed motion themselves are costed too, and the cheapest of
-all is proposed.  DE stops early when the tick's compute (the loop's clock) reaches
+all is proposed.  DE stops early when the evaluations charged (``evaluation_cost`` each,
+whatever the clock: a seed gives one run) reach
 ``BUDGET_SHARE`` of the budget.
 """
 

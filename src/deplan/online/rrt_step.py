@@ -6,18 +6,16 @@ from) to the goal configuration ``g``, a state being valid when every obstacle, 
 predicted centre at ``t_(k+1)`` and grown by how far its observed velocity carries it in
 ``LOOKAHEAD`` seconds, and every self pair clear the safety margin (the offline contender's
 rule, :func:`deplan.planning.ompl_rrt.clearance_check`, with the prediction for the truth).  The
-solve is given ``SOLVE_SHARE`` of the tick's budget, simplification included, by the run's
-``clock``: wall seconds, or with ``clock = "evaluations"`` validity checks (the share over
-``evaluation_cost``), OMPL's generator seeded per tick from ``[planner] seed`` and the
-tick, so that the run is the same from one process to the next
-(:mod:`deplan.planning.ompl_rrt`).
+solve is given ``SOLVE_SHARE`` of the tick's budget in validity checks (the share over
+``evaluation_cost``), whatever the clock, OMPL's generator seeded per tick from ``[planner]
+seed`` and the tick, so that the run is the same from one process to the next
+(:mod:`deplan.planning.ompl_rrt`; the clock decides only overruns).
 The path found (simplified) is run through at the velocity limits and followed for
 ``horizon`` seconds within the box limits, then braked to rest
 (:mod:`deplan.online.follow`); the loop checks the followed motion's predicted clearance
 like any proposal.  Without a path the committed motion is proposed again.
 
-With the wall clock it is not bit-reproducible: the solve's length varies with the
-machine's load.  The evaluations are the validity checks.
+The evaluations are the validity checks.
 """
 
 from __future__ import annotations
@@ -58,10 +56,10 @@ class RrtPlanner:
         sim = self.sim
         margin = sim.scenario.options.cost.safety_margin
         valid = ompl_rrt.clearance_check(sim.backend, centres, grow, margin)
-        before, counted = self.space.checks, {}
-        if sim.options.clock == "evaluations":
-            seed = 1 + (int(sim.scenario.options.seed) * 100_003 + k) % (2**31 - 2)
-            counted = {"seed": seed, "max_checks": seconds / sim.options.evaluation_cost}
+        before = self.space.checks
+        # budgeted by validity checks whatever the clock, so that a seed gives one run
+        seed = 1 + (int(sim.scenario.options.seed) * 100_003 + k) % (2**31 - 2)
+        counted = {"seed": seed, "max_checks": seconds / sim.options.evaluation_cost}
         path = self.space.search(start, goal, valid, seconds, budgeted=True, **counted)
         return path, self.space.checks - before
 
