@@ -108,22 +108,33 @@ def test_the_certificate_refuses_what_only_the_worst_case_catches(tmp_path):
             assert np.array_equal(sim.state.points[4], x)  # the fallback: at rest
 
 
-@pytest.mark.parametrize("planner", ["greedy", "rescue"])
-def test_an_interceptor_at_the_bound_meets_the_arm_at_rest(tmp_path, planner):
-    # a ball aimed at the elbow at exactly the bound; the arm is asked to move towards it
-    scenario = _scenario(tmp_path, [{"radius": 0.05, "center": [0.0, 0.0, 0.0]}])
-    elbow = _elbow(scenario)
-    speed = 0.5
-    start = elbow + np.array([0.0, 0.9, 0.0])
-    velocity = (elbow - start) / np.linalg.norm(elbow - start) * speed
-    obstacle = {"radius": 0.05, "center": start.tolist(), "velocity": velocity.tolist()}
-    scenario = _scenario(tmp_path, [obstacle], online={"planner": planner, "deadline": 3.0})
-    run = deplan.simulate(scenario)
-    summary = run.summary
-    assert summary["within_assumptions"]
-    assert summary["collisions_moving"] == 0
-    # the ball does reach the arm: the attack is real, and met with the arm at rest
-    assert summary["collisions_at_rest"] >= 1 or summary["min_clearance_m"] < 0.2
+def _interceptor(tmp_path, arrival: float, direction, certify: bool, planner: str):
+    """A ball at exactly the bound (0.5 m/s) that reaches, at ``arrival`` s, the elbow of the
+    motion the arm runs without obstacles (and without the certificate)."""
+    free = _scenario(tmp_path, [{"radius": 0.05, "center": [2.0, 2.0, 2.0]}],
+                     online={"deadline": 6.0, "certify": False})  # fmt: skip
+    motion = deplan.simulate(free).trajectory
+    backend = Simulation(free, _options(free), np.random.default_rng(0)).backend
+    elbow = backend.segments(motion.q[:, None])[1][np.searchsorted(motion.t, arrival), 0, 1]
+    heading = np.asarray(direction, dtype=float)
+    obstacle = {"radius": 0.05, "center": (elbow + heading * 0.5 * arrival).tolist(),
+                "velocity": (-heading * 0.5).tolist()}  # fmt: skip
+    online = {"deadline": 6.0, "certify": certify, "planner": planner}
+    return deplan.simulate(_scenario(tmp_path, [obstacle], online=online)).summary
+
+
+@pytest.mark.parametrize(
+    "arrival, direction", [(1.0, [0.0, 0.0, 1.0]), (2.0, [0.0, 0.0, 1.0])]
+)
+def test_an_interceptor_at_the_bound_meets_the_arm_at_rest(tmp_path, arrival, direction):
+    # without the certificate the arm, following the prediction, is hit while it moves
+    blind = _interceptor(tmp_path, arrival, direction, False, "greedy")
+    assert blind["collisions_moving"] >= 1
+    for planner in ("greedy", "rescue"):
+        summary = _interceptor(tmp_path, arrival, direction, True, planner)
+        assert summary["within_assumptions"]
+        assert summary["collisions_moving"] == 0, planner
+        assert summary["collisions_at_rest"] >= 1  # the ball does reach the arm: at rest
 
 
 def test_a_run_beyond_the_bound_says_so(tmp_path):
@@ -158,12 +169,3 @@ def test_the_record_carries_the_certificate(tmp_path):
     assert len(online["ticks"]["certified_lower_bound_m"]) == len(online["ticks"]["t"])
     assert online["summary"]["certified"] is True
 
-
-def _debug_interceptor(tmp_path, planner, certify):
-    scenario = _scenario(tmp_path, [{"radius": 0.05, "center": [0.0, 0.0, 0.0]}])
-    elbow = _elbow(scenario)
-    start = elbow + np.array([0.0, 0.9, 0.0])
-    velocity = (elbow - start) / np.linalg.norm(elbow - start) * 0.5
-    obstacle = {"radius": 0.05, "center": start.tolist(), "velocity": velocity.tolist()}
-    scenario = _scenario(tmp_path, [obstacle], online={"planner": planner, "deadline": 3.0, "certify": certify})
-    return deplan.simulate(scenario).summary

@@ -21,7 +21,9 @@ from deplan.online.sensor import Predictor, Sensor, true_velocities
 from deplan.planning import plan
 
 TURNS = EXAMPLES / "paper_turns.toml"
-CLOCKED = OnlineOptions(clock="evaluations")
+#: examples/paper_turns.toml's period (its [online] table)
+PERIOD = 0.05
+CLOCKED = OnlineOptions(clock="evaluations", replan_period=PERIOD)
 
 
 @pytest.fixture(scope="module")
@@ -132,7 +134,7 @@ def test_the_executed_motion_is_continuous_and_within_limits(turns_run):
         h * (traj.qdd[1:] + traj.qdd[:-1]) / 2,
         atol=1e-9 + h.max() * np.abs(np.diff(traj.qdd, axis=0)).max(),
     )
-    change = bspline.step_change(robot, 0.1, CLOCKED.ramp_ticks) / 0.01
+    change = bspline.step_change(robot, PERIOD, CLOCKED.ramp_ticks) / PERIOD**2
     assert np.all(np.abs(traj.qdd) <= change + 1e-9)
     np.testing.assert_allclose(traj.qd[[0, -1]], 0.0)
 
@@ -156,32 +158,46 @@ def test_runs_are_deterministic_by_seed(turns, turns_run):
     assert not np.array_equal(other.points, turns_run.points)
 
 
-def test_an_overrun_keeps_the_previous_motion(turns):
+def test_an_overrun_follows_the_last_certified_motion(turns):
     sim = Simulation(turns, CLOCKED, np.random.default_rng(1))
     for k in range(5):
         sim.tick(k)
     assert sim.state.ticks[-1].status == "planned"
     before = [p.copy() for p in sim.state.points]
+    fallback = [p.copy() for p in sim.fallback]
     sim.options = dataclasses.replace(CLOCKED, evaluation_cost=1.0)  # every replan overruns
     sim.tick(5)
     tick = sim.state.ticks[-1]
     assert tick.overrun and tick.status == "overrun" and tick.target is None
     after = sim.state.points
-    assert len(after) >= len(before)
-    for a, b in zip(before, after):
+    for a, b in zip(before[: 5 + 4], after):  # what was executed or committed stays
+        np.testing.assert_array_equal(a, b)
+    for a, b in zip(fallback[5 + 4 :], after[5 + 4 :]):  # then the certified brake
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(after[-1], after[-2])  # to rest
+    uncertified = Simulation(turns, dataclasses.replace(CLOCKED, certify=False),
+                             np.random.default_rng(1))  # fmt: skip
+    for k in range(5):
+        uncertified.tick(k)
+    before = [p.copy() for p in uncertified.state.points]
+    uncertified.options = dataclasses.replace(
+        CLOCKED, certify=False, evaluation_cost=1.0
+    )  # without the certificate an overrun keeps the previous motion as it is
+    uncertified.tick(5)
+    for a, b in zip(before, uncertified.state.points):
         np.testing.assert_array_equal(a, b)
 
 
 def test_every_tick_overrunning_leaves_the_arm_at_its_start(turns):
     options = dataclasses.replace(CLOCKED, evaluation_cost=1.0, deadline=1.0)
     run = simulate(turns, options)
-    assert run.summary["overruns"] == run.summary["ticks"] == 11
+    assert run.summary["overruns"] == run.summary["ticks"] == 21
     np.testing.assert_allclose(run.trajectory.q, np.tile(turns.start, (len(run.trajectory.t), 1)))
     assert run.plan.status == "not_reached"
 
 
 def test_options_read_the_online_table_with_one_line_errors(turns):
-    assert online_options(turns).replan_period == 0.1
+    assert online_options(turns).replan_period == PERIOD
     with_table = dataclasses.replace(turns)
     object.__setattr__(with_table, "online", {"replan_period": 0.2, "latency": 0.05})
     options = online_options(with_table, {"noise_m": 0.01})
@@ -218,11 +234,17 @@ def test_the_simulate_command_writes_a_run_that_validates(turns, tmp_path, capsy
 
 
 def test_a_run_blind_to_motion_collides_and_fails_validation(turns, tmp_path):
-    options = dataclasses.replace(CLOCKED, predictor="static", latency=0.5)
+    options = OnlineOptions(
+        clock="evaluations", predictor="static", latency=0.5, certify=False
+    )  # at the 0.1 s default period
     run = simulate(turns, options)
     assert run.plan.status == "collision" and run.summary["collisions_moving"] >= 1
     assert not deplan.validate(run.to_json(tmp_path / "bad.json")).valid
     assert main(["validate", str(tmp_path / "bad.json"), "-q"]) == 1
+    # the certificate assumes no prediction: blind and late, the arm still never moves
+    # into an obstacle (the reachable sets grow from each late reading)
+    safe = simulate(turns, dataclasses.replace(options, certify=True)).summary
+    assert safe["within_assumptions"] and safe["collisions_moving"] == 0
 
 
 def test_the_loop_adopts_no_proposal_that_breaks_the_box(turns):

@@ -17,7 +17,8 @@ from deplan.errors import DeplanError, OptionError
 from deplan.online import OnlineOptions, bspline, simulate
 from deplan.online.loop import planner_class
 
-CLOCKED = OnlineOptions(clock="evaluations")
+#: examples/paper_turns.toml's period (its [online] table)
+CLOCKED = OnlineOptions(clock="evaluations", replan_period=0.05)
 
 
 def _ompl_missing() -> bool:
@@ -74,7 +75,11 @@ def test_rrt_connect_reaches_the_goal_among_moving_obstacles(turns):
     # with the evaluations clock OMPL's solve stops after a number of validity checks (here
     # 0.05 s / 10 us = 5000 a tick) and its generator is seeded per tick: the run is the
     # same every time, bit for bit
-    options = OnlineOptions(planner="rrt-connect", clock="evaluations", evaluation_cost=1e-5)
+    # without the certificate: the contender runs its paths at the velocity limits, and near
+    # an obstacle the certificate refuses such motions (its brake is too long)
+    options = OnlineOptions(
+        planner="rrt-connect", clock="evaluations", evaluation_cost=1e-5, certify=False
+    )
     run = simulate(turns, options)
     _assert_reaches_within_limits(run)
     again = simulate(turns, options)

@@ -45,8 +45,9 @@ from deplan.optimize import de
 from deplan.optimize.options import DEOptions
 from deplan.planning.cost import violation_penalty
 
-#: the slowest speed fraction of a candidate
-LAM_MIN = 0.2
+#: the slowest speed fraction of a candidate: slow enough to creep past an obstacle, as the
+#: safety certificate wants near one (its brake must keep clear of the reachable sets)
+LAM_MIN = 0.05
 #: DE stops once the tick's compute reaches this share of the budget
 BUDGET_SHARE = 0.6
 #: the time (s) over which the goal distance weighs as much as one ``w_D D / L`` term
