@@ -30,10 +30,33 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--predictor", help="constant-velocity or static")
     p.add_argument("--clock", help="wall (measured compute) or evaluations (deterministic)")
     p.add_argument("--seed", type=int, help="override [planner] seed")
+    p.add_argument(
+        "--max-obstacle-speed", type=float, metavar="MPS",
+        help="the speed no obstacle exceeds (m/s): the safety certificate's assumption",
+    )  # fmt: skip
+    p.add_argument(
+        "--noise-bound", type=float, metavar="M",
+        help="the most an observed centre is off (m): the certificate's assumption",
+    )  # fmt: skip
+    p.add_argument(
+        "--no-certify", dest="certify", action="store_false", default=None,
+        help="no safety certificate: adopt proposals on the prediction alone",
+    )  # fmt: skip
 
 
 def _ms(seconds: float) -> str:
     return f"{seconds * 1000:.1f} ms"
+
+
+def _certificate_row(s: dict) -> str:
+    """The certificate's bounds and whether the run kept within them."""
+    if not s["certified"]:
+        return "off (--no-certify)"
+    held = "held" if s["within_assumptions"] else "NOT held"
+    return (
+        f"obstacles <= {s['max_obstacle_speed_mps']:g} m/s (fastest "
+        f"{s['obstacle_top_speed_mps']:.3g}), noise <= {s['noise_bound_m'] * 1000:g} mm: {held}"
+    )
 
 
 def summary_table(run) -> Table:
@@ -52,6 +75,7 @@ def summary_table(run) -> Table:
         ),
         ("planner statuses", ", ".join(f"{k} {v}" for k, v in s["statuses"].items())),
         ("collisions moving / at rest", f"{s['collisions_moving']} / {s['collisions_at_rest']}"),
+        ("safety certificate", _certificate_row(s)),
         (
             "min clearance (true motion)",
             "none" if not math.isfinite(clearance) else f"{clearance * 1000:.1f} mm",
@@ -84,6 +108,9 @@ def run(args: argparse.Namespace, console: Console) -> int:
             "planner": args.planner,
             "predictor": args.predictor,
             "clock": args.clock,
+            "max_obstacle_speed": args.max_obstacle_speed,
+            "noise_bound": args.noise_bound,
+            "certify": args.certify,
         },
     )
     with Progress("simulate", args.quiet) as progress:  # on stderr; none with -q

@@ -68,17 +68,24 @@ class TickProblem:
             out.append(values.reshape(M * len(s), N, nq))
         return tuple(out)
 
-    def clearance(self, new: np.ndarray, hold: float = 0.0) -> np.ndarray:
-        """The smallest predicted clearance (m) along each candidate's motion and, at its
-        rest, for ``hold`` seconds more (one sample a tick), ``(N,)``."""
+    def clearance(self, new: np.ndarray) -> np.ndarray:
+        """The smallest predicted clearance (m) along each candidate's motion, ``(N,)``."""
+        times, Q = self.sample(new)
+        centers = self.predict(times)
+        return self.backend.min_clearance(Q, centers).min(axis=0)
+
+    def held_clearance(self, new: np.ndarray, hold: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`clearance`, and the smallest predicted clearance (m) of the motion and of its
+        rest (its last point) held ``hold`` seconds more (one sample a tick), from one batch:
+        2 x ``(N,)``."""
         times, Q = self.sample(new)
         ticks = math.ceil(hold / self.period - 1e-9)
-        if ticks > 0:
-            end = self.t_next + (new.shape[1] + 2) * self.period  # at rest from here
-            times = np.append(times, end + np.arange(ticks) * self.period)
-            Q = np.concatenate([Q, np.broadcast_to(new[:, -1], (ticks, *new[:, -1].shape))])
-        centers = self.predict(times)
-        return self.backend.min_clearance(np.ascontiguousarray(Q), centers).min(axis=0)
+        end = self.t_next + (new.shape[1] + 2) * self.period  # at rest from here
+        times = np.append(times, end + np.arange(ticks) * self.period)
+        rest = np.broadcast_to(new[:, -1], (ticks, *new[:, -1].shape))
+        c = self.backend.min_clearance(np.concatenate([Q, rest]), self.predict(times))
+        moving = c[: len(c) - ticks].min(axis=0)
+        return moving, np.minimum(moving, c[len(c) - ticks :].min(axis=0, initial=np.inf))
 
     def certified(self, new: np.ndarray) -> np.ndarray:
         """A sound lower bound (m) of the reachable clearance of each candidate's branch (its

@@ -112,7 +112,8 @@ class Certificate:
         (the points from ``C_(k+4)``, after the committed ``prefix`` ``C_(k+1) .. C_(k+3)``)
         over its moving segments from ``t_next`` on: ``(N,)``, ``+inf`` when it never moves.
 
-        ``samples`` per segment (``s = 0, 1/n, .., 1``); None: the adoption check's, each
+        ``samples`` per segment (``s = 0, 1/n, .., (n - 1)/n``, and the motion's end); None:
+        the adoption check's, each
         segment sampled so that ``L_m h <= FINE_SHARE margin`` (at most ``FINE_MOST``)."""
         N, M, nq = motion.shape
         points = np.concatenate([np.broadcast_to(prefix, (N, 3, nq)), motion], axis=1)
@@ -123,12 +124,13 @@ class Certificate:
         if samples is None:
             most = float(lipschitz[moving].max(initial=0.0)) * period
             samples = min(FINE_MOST, max(1, math.ceil(most / (FINE_SHARE * self.margin))))
-        s = np.arange(samples + 1) / samples
-        b = basis(s)[0]  # (n + 1, 4)
-        Q = np.einsum("nmjk,sk->msnj", windows, b)  # (M, n + 1, N, nq)
-        times = t_next + (np.arange(M)[:, None] + s[None, :]) * period  # (M, n + 1)
-        f = self.clearance(Q.reshape(-1, N, nq), times.reshape(-1)).reshape(M, samples + 1, N)
+        s = np.arange(samples) / samples
+        Q = np.einsum("nmjk,sk->msnj", windows, basis(s)[0]).reshape(M * samples, N, nq)
+        end = np.einsum("njk,k->nj", windows[:, -1], basis(np.ones(1))[0][0])  # (N, nq)
+        Q = np.concatenate([Q, end[None]])  # every segment's samples, then the motion's end
+        times = t_next + np.arange(M * samples + 1) / samples * period
+        f = self.clearance(Q, times)  # (M n + 1, N)
+        segment = np.arange(M * samples) // samples
         h = period / samples
-        lower = (f[:, :-1] + f[:, 1:]) / 2.0 - (lipschitz.T * h / 2.0)[:, None, :]
-        lower = np.where(moving.T[:, None, :], lower, np.inf)
-        return lower.min(axis=(0, 1))
+        lower = (f[:-1] + f[1:]) / 2.0 - lipschitz.T[segment] * h / 2.0  # (M n, N)
+        return np.where(moving.T[segment], lower, np.inf).min(axis=0)

@@ -84,13 +84,15 @@ class GreedyCost:
         potential = np.abs(backend.potential_energy(X) - self.p_prev)
         kinetic = backend.kinetic_energy(X, (X - self.x_prev) / T)
         distance = self.goal_cost(X)
-        clearance = self.problem.clearance(new)
         certified = self.problem.certified(new)
+        if self.problem.certificate is None:
+            clearance = held = self.problem.clearance(new)
+        else:
+            clearance, held = self.problem.held_clearance(new, self.hold)
         excess = self.problem.limit_excess(new)
         L = self.length_scale
         penalty = violation_penalty(opts.safety_margin - clearance, opts.penalty, L)
         if self.problem.certificate is not None:
-            held = self.problem.clearance(new, self.hold)
             penalty += violation_penalty(opts.safety_margin - held, opts.penalty, L)
             penalty += CERTIFY_WEIGHT * violation_penalty(
                 opts.safety_margin - certified, opts.penalty, L
