@@ -169,3 +169,26 @@ def test_the_record_carries_the_certificate(tmp_path):
     assert len(online["ticks"]["certified_lower_bound_m"]) == len(online["ticks"]["t"])
     assert online["summary"]["certified"] is True
 
+
+
+def test_the_simulate_command_sets_the_certificate(tmp_path, capsys):
+    import json
+
+    from deplan.cli import main
+
+    scenario = tmp_path / "cli.toml"
+    scenario.write_text(scenario_text(
+        obstacles=[{"radius": 0.05, "center": [0.8, 0.8, 1.6]}],
+        planner={"backend": "analytic", "dt": 0.1, "max_steps": 100, "seed": 3},
+        online={"clock": "evaluations", "deadline": 0.5},
+    ))  # fmt: skip
+    out = tmp_path / "run.json"
+    args = ["simulate", str(scenario), "--out", str(out), "-q"]
+    main([*args, "--max-obstacle-speed", "0.3", "--noise-bound", "0.01"])
+    certificate = json.loads(out.read_text())["online"]["certificate"]
+    assert certificate == {"max_obstacle_speed": 0.3, "noise_bound": 0.01}
+    main([*args, "--no-certify"])
+    assert json.loads(out.read_text())["online"]["certificate"] is None
+    capsys.readouterr()
+    assert main([*args, "--max-obstacle-speed", "-1"]) == 2
+    assert "max_obstacle_speed = -1.0: expected a number >= 0" in capsys.readouterr().err

@@ -87,6 +87,20 @@ def test_rrt_connect_reaches_the_goal_among_moving_obstacles(turns):
     assert [t.evaluations for t in again.ticks] == [t.evaluations for t in run.ticks]
 
 
+def test_the_feasibility_engine_replans_each_tick_and_reaches_the_goal(turns):
+    # the space-time engine on the prediction, warm-started from the path it follows; its
+    # search is capped by rounds, so the run is the same every time
+    options = dataclasses.replace(CLOCKED, planner="feasible")
+    run = simulate(turns, options)
+    _assert_reaches_within_limits(run)
+    assert run.plan.method == "online-feasible"
+    again = simulate(turns, options)
+    np.testing.assert_array_equal(again.points, run.points)
+    # most ticks follow the kept path: they check what is left of it and search nothing
+    checks = np.array([t.evaluations for t in run.ticks])
+    assert np.median(checks) < 0.5 * checks[0]
+
+
 def test_the_path_planner_spends_no_more_energy_than_greedy_on_static_obstacles(turns):
     # the same scenario with every obstacle standing where it is at t = 0
     still = tuple(
@@ -107,7 +121,7 @@ def test_the_path_planner_spends_no_more_energy_than_greedy_on_static_obstacles(
 
 
 def test_the_registry_names_every_planner_and_rejects_an_unknown_one():
-    assert tuple(PLANNERS) == ("greedy", "path", "rescue", "rrt-connect")
+    assert tuple(PLANNERS) == ("greedy", "path", "rescue", "rrt-connect", "feasible")
     for name in ("greedy", "path", "rescue"):
         assert callable(planner_class(name).propose)
     with pytest.raises(OptionError, match="greedy', 'path', 'rescue', 'rrt-connect'"):

@@ -32,6 +32,7 @@ PLANNERS = Registry(
         Entry("path", "deplan.online.path_step:PathPlanner", "DE over the motion ahead"),
         Entry("rescue", "deplan.online.rescue_step:RescuePlanner", "greedy, path when stalled"),
         Entry("rrt-connect", "deplan.online.rrt_step:RrtPlanner", "OMPL, each tick"),
+        Entry("feasible", "deplan.online.feasible_step:FeasiblePlanner", "the engine, each tick"),
     ),
 )
 #: How observations are carried forward in time (:class:`deplan.online.sensor.Predictor`).
@@ -96,8 +97,8 @@ class OnlineOptions:
         "default: on the random-obstacles benchmark it succeeded most and met the compute "
         "target, docs/benchmarks.md), `path` (DE over the motion within `horizon`), `rescue` "
         "(greedy, `path` when greedy stalls or is cornered: up to 24 % less energy, but its "
-        "wall-clock-budgeted search varies with the machine's load) or `rrt-connect` (OMPL, "
-        "each tick)",
+        "wall-clock-budgeted search varies with the machine's load), `rrt-connect` (OMPL, "
+        "each tick) or `feasible` (the space-time feasibility engine, each tick)",
     )
     horizon: float = option(
         1.5,
