@@ -11,13 +11,14 @@ max_obstacle_speed`` is the family's speed bound, so the certificate's assumptio
 and runs each in the closed loop (``deplan.simulate``, the scenario's ``[online]`` table).
 
 ``--mode safety`` (deterministic: ``clock = "evaluations"``, ``--jobs`` processes) runs
-:data:`GRID` and prints, per arm, family, obstacle count N, speed bound, radius and planner:
-runs, successes, collisions while moving and at rest, runs within the certificate's
-assumptions (obstacles never faster than the bound), overruns, and the medians over the
-successes of the time to goal (s) and of the executed mechanical and electrical energy (J);
-then the total of runs within the bound and their collisions while moving (the
-certificate's claim: none).  A collision while moving within the bound is a certificate
-bug: its scenario and run record (``run.to_json``) are saved under ``DIR/bugs``.
+:data:`GRID` and prints, per arm, family, obstacle count N, speed bound, radius and
+planner: runs, successes, collisions while moving, runs hit at rest (and their collisions),
+runs where the arm never left its start, runs within the certificate's assumptions
+(obstacles never faster than the bound), overruns, and the medians over the successes of
+the time to goal (s) and of the executed mechanical and electrical energy (J); then the
+total of runs within the bound and their collisions while moving (the certificate's claim:
+none). A collision while moving within the bound is a certificate bug: its scenario and run
+record (``run.to_json``) are saved under ``DIR/bugs``.
 
 ``--mode compute`` (``clock = "wall"``, one process; a short warm-up run per arm and
 planner first, so that compiling is not counted) prints the compute per tick (ms, p50 /
@@ -258,9 +259,9 @@ def safety_table(rows: list[dict]) -> str:
         groups.setdefault(key_of(row)[:6], []).append(row)
     lines = [
         "| arm | family | N | v max (m/s) | radius (m) | planner | runs | success | "
-        "collisions moving | collisions at rest | within bound | overruns | time to goal (s) "
-        "| energy mech. (J) | energy elec. (J) |",
-        "|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "collisions moving | hit at rest: runs (collisions) | never moved | within bound | "
+        "overruns | time to goal (s) | energy mech. (J) | energy elec. (J) |",
+        "|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     order = {arm: i for i, arm in enumerate(ARMS)}
     for key in sorted(groups, key=lambda g: (order[g[0]], g[1] != RO, g[3], -g[4], g[2], g[5])):
@@ -271,7 +272,9 @@ def safety_table(rows: list[dict]) -> str:
             f"| {arm} | {family} | {n} | {speed:g} | {radius:g} | {planner} | {len(group)} | "
             f"{len(wins)} ({100 * len(wins) / len(group):.0f} %) | "
             f"{sum(r['collisions_moving'] for r in group)} | "
-            f"{sum(r['collisions_at_rest'] for r in group)} | "
+            f"{sum(r['collisions_at_rest'] > 0 for r in group)} "
+            f"({sum(r['collisions_at_rest'] for r in group)}) | "
+            f"{sum(r['duration_s'] == 0 for r in group)} | "
             f"{sum(r['within_assumptions'] for r in group)} | "
             f"{sum(r['overruns'] for r in group)} | "
             f"{_median(r['duration_s'] for r in wins)} | "
