@@ -57,8 +57,6 @@ from deplan.world.motion import Keyframes
 NAME = "interceptor"
 #: Obstacle counts of a suite when none are given.
 DEFAULT_COUNTS = (1, 2, 5, 10)
-#: The ``[online]`` key of the obstacles' speed bound (an ``OnlineOptions`` field).
-SPEED_KEY = "max_obstacle_speed"
 #: Start points drawn per course before the approach distance is given up.
 START_DRAWS = 10_000
 #: The points of a capsule's axis an aim may move to (fractions of it from its end ``a``).
@@ -184,11 +182,6 @@ class InterceptorFamily(RandomObstaclesFamily):
             raise DeplanError(f"{self.name}: retarget = {self.retarget!r}: expected >= 0.001 (s)")
         checked_number(self.name, "approach", self.approach, 0.0, False, "fraction of the reach")
         checked_number(self.name, "stretch", self.stretch, 0.0, True, "times the fastest move")
-
-    def online_table(self) -> dict[str, float]:
-        """The deadline (s) and the speed bound (m/s) the loop's safety certificate
-        assumes: ``max_speed``, exactly what every obstacle flies at."""
-        return {**super().online_table(), SPEED_KEY: self.max_speed}
 
     def description(self, robot: Robot, options: PlannerOptions) -> str:
         """What a scenario's file says about its obstacles (its ``description``)."""

@@ -87,14 +87,16 @@ class TickProblem:
         moving = c[: len(c) - ticks].min(axis=0)
         return moving, np.minimum(moving, c[len(c) - ticks :].min(axis=0, initial=np.inf))
 
-    def certified(self, new: np.ndarray) -> np.ndarray:
+    def certified(self, new: np.ndarray, fine: bool = False, whole: bool = False) -> np.ndarray:
         """A sound lower bound (m) of the reachable clearance of each candidate's branch (its
-        first point, then the brake: :mod:`deplan.online.certificate`), sampled
-        ``samples`` times a tick, ``(N,)``; ``+inf`` without a certificate."""
+        first point, then the brake: :mod:`deplan.online.certificate`), or of the whole
+        candidate when ``whole``; sampled ``samples`` times a tick, or as the adoption check
+        samples when ``fine``; ``(N,)``, ``+inf`` without a certificate."""
         if self.certificate is None:
             return np.full(len(new), np.inf)
-        motion = branch(new, self.prefix[-1], self.change)
-        return self.certificate.bound(self.prefix, motion, self.t_next, self.period, self.samples)
+        motion = new if whole else branch(new, self.prefix[-1], self.change)
+        samples = None if fine else self.samples
+        return self.certificate.bound(self.prefix, motion, self.t_next, self.period, samples)
 
     def limit_excess(self, new: np.ndarray) -> np.ndarray:
         """How far (rad) each candidate's points leave the joint limits, ``(N,)`` (0: within;

@@ -140,12 +140,5 @@ class FeasiblePlanner:
             new = follow.track(
                 robot, problem.period, problem.change, problem.prefix, reference[None], end
             )
-        return Proposal(
-            points=new[0],
-            clearance=float(problem.clearance(new)[0]),
-            cost=float(len(reference) if reference is not None else math.inf),
-            evaluations=checks,
-            rest_error=float(sim.rest_error(new[0, -1])),
-            history=np.zeros(0),
-            limit_excess=float(problem.limit_excess(new)[0]),
-        )
+        cost = float(len(reference)) if reference is not None else math.inf
+        return Proposal.of_motion(sim, problem, new, cost, checks)

@@ -60,6 +60,21 @@ class Proposal:
     #: the sampled lower bound (m) of its branch's reachable clearance (the certificate)
     certified: float = math.inf
 
+    @classmethod
+    def of_motion(cls, sim, problem: TickProblem, new: np.ndarray, cost: float,
+                  evaluations: int) -> Proposal:  # fmt: skip
+        """The proposal of one whole motion's new points ``new`` ``(1, M, nq)``, measured as
+        the loop measures a proposal (predicted clearance, joint-limit excess, rest error)."""
+        return cls(
+            points=new[0],
+            clearance=float(problem.clearance(new)[0]),
+            cost=cost,
+            evaluations=evaluations,
+            rest_error=float(sim.rest_error(new[0, -1])),
+            history=np.zeros(0),
+            limit_excess=float(problem.limit_excess(new)[0]),
+        )
+
 
 class GreedyCost:
     """The batched cost of the module docstring for one tick."""

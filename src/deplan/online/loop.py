@@ -320,12 +320,7 @@ class Simulation:
         """The adoption check's lower bound (m) of the reachable clearance of the branch of
         ``new`` (the points from ``C_(k+4)``), or of the whole of ``new`` when ``whole`` (a
         final arrival: nothing is replanned after it); ``+inf`` without a certificate."""
-        if self.certificate is None:
-            return math.inf
-        prefix = np.array(self.state.points[k + 1 : k + 4])
-        change = self.change
-        motion = new[None] if whole else branch(new[None], prefix[-1], change)
-        return float(self.certificate.bound(prefix, motion, (k + 1) * self.period, self.period)[0])
+        return float(self.problem(k).certified(new[None], fine=True, whole=whole)[0])
 
     def adopt(self, k: int, new: np.ndarray, final: bool) -> None:
         """Commit ``new`` from ``C_(k+4)``; its branch (all of it when ``final``) becomes the
